@@ -1,0 +1,20 @@
+//! Path geometry: curves σ_k: I_k → R^P, their frames, arclength, the projection
+//! (Algorithm 1) and the tube coordinates of §4.2.1 (with E1–E4).
+//!
+//! The pieces, in the order the control step uses them:
+//!
+//! * [`curve`] — the [`Curve`] trait: σ_k and its λ-derivatives per segment.
+//! * [`spline`] — odd-degree C^{d−1} splines through waypoints (§4.1, §4.3.2).
+//! * [`analytic`] — circle (3.9)–(3.10), ellipse (Example 2), straight line.
+//! * [`arclength`] — s_k(λ) by Gauss–Legendre quadrature, offsets (4.4), inverse map.
+//! * [`frame`] — Frenet–Serret with orientation completion (E3), planar (Remark 4.1.2),
+//!   rotation-minimizing frames; e_j, e_j', e_j'' and the curvatures (4.11).
+//! * [`projection`] — Algorithm 1 (with E2) and the global search of Assumption 4.2.1.
+//! * [`tube`] — y, ẏ ↦ (η1, ξ1), (η2, ξ2), the Jacobian and the second-order term (E1).
+//! * [`convexity`] — the test (4.7), its squared-distance form (E4) and the safe speed.
+
+pub mod curve;
+pub mod error;
+
+pub use curve::{Curve, MAX_DERIVATIVE, Vector};
+pub use error::PathError;
