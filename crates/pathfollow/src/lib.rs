@@ -14,3 +14,5 @@
 //! per-step computation lives on the stack and allocates nothing.
 
 pub mod path;
+pub mod sim;
+pub mod system;

@@ -18,3 +18,5 @@ pub mod error;
 
 pub use curve::{Curve, MAX_DERIVATIVE, Vector};
 pub use error::PathError;
+pub mod frame;
+pub mod spline;

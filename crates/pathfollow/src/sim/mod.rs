@@ -1,0 +1,1 @@
+//! The sampled-data simulator. (being written)

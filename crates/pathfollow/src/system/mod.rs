@@ -1,0 +1,1 @@
+//! Mechanical systems: models and plants (Chapter 2). (being written)
