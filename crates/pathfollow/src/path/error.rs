@@ -6,49 +6,85 @@ use thiserror::Error;
 /// What can go wrong building or using a path.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PathError {
-    /// A spline needs at least two distinct waypoints.
-    #[error("a spline needs at least 2 waypoints, got {count}")]
-    TooFewWaypoints { count: usize },
+    /// Too few distinct waypoints for the spline asked for: every spline needs 2, a
+    /// closed one 3, and an open spline of degree d = 2m + 1 needs m + 1 (natural ends)
+    /// or m − 1 (clamped ends), since with fewer the interpolation conditions leave a
+    /// polynomial of degree ≤ m undetermined (see `path::spline`). `what` names the kind.
+    #[error("{what} needs at least {minimum} distinct waypoints, got {count}")]
+    TooFewWaypoints {
+        count: usize,
+        minimum: usize,
+        what: String,
+    },
 
     /// Two consecutive waypoints coincide: the chord length l_k would be zero.
-    #[error("waypoints {first} and {second} coincide (chord length {chord:e}): segment {first} would be degenerate")]
-    RepeatedWaypoint { first: usize, second: usize, chord: f64 },
+    #[error(
+        "waypoints {first} and {second} coincide (chord length {chord:e}): segment {first} would be degenerate"
+    )]
+    RepeatedWaypoint {
+        first: usize,
+        second: usize,
+        chord: f64,
+    },
 
     /// A waypoint holds NaN or an infinity.
     #[error("waypoint {index}, coordinate {coordinate} is not a finite number ({value})")]
-    NonFiniteWaypoint { index: usize, coordinate: usize, value: f64 },
+    NonFiniteWaypoint {
+        index: usize,
+        coordinate: usize,
+        value: f64,
+    },
 
     /// A waypoint does not have P coordinates.
     #[error("waypoint {index} has {found} coordinates but the path is in R^{expected}")]
-    DimensionMismatch { index: usize, expected: usize, found: usize },
+    DimensionMismatch {
+        index: usize,
+        expected: usize,
+        found: usize,
+    },
 
     /// Spline degrees are odd (so that the interpolant is symmetric, §4.1) and ≥ 1.
     #[error("spline degree must be odd and at least 1, got {degree}")]
     EvenDegree { degree: usize },
 
+    /// The spline degree exceeds what the construction supports accurately.
+    #[error("spline degree {degree} is above the supported maximum {maximum}")]
+    DegreeTooHigh { degree: usize, maximum: usize },
+
     /// A parameter of an analytic curve is out of range.
     #[error("invalid parameter `{name}`: {reason}")]
     InvalidParameter { name: &'static str, reason: String },
 
-    /// A closed spline must end where it starts (or is closed automatically).
-    #[error("closed path: the last waypoint must equal the first or be omitted (distance {distance:e})")]
-    NotClosed { distance: f64 },
-
     /// The curve's derivative vanishes: it is not regular there.
     #[error("segment {segment} is not regular at λ = {lambda}: ‖σ'‖ = {speed:e}")]
-    NotRegular { segment: usize, lambda: f64, speed: f64 },
+    NotRegular {
+        segment: usize,
+        lambda: f64,
+        speed: f64,
+    },
 
     /// The requested frame does not exist on this curve.
     #[error("frame `{frame}` does not exist on segment {segment} at λ = {lambda}: {reason}")]
-    FrameUndefined { frame: &'static str, segment: usize, lambda: f64, reason: String },
+    FrameUndefined {
+        frame: &'static str,
+        segment: usize,
+        lambda: f64,
+        reason: String,
+    },
 
     /// The linear system of the spline could not be solved.
     #[error("spline system could not be solved: {reason}")]
     SplineSolve { reason: String },
 
     /// A point is outside every tube (the projection's margin is not positive).
-    #[error("point is outside the tube at segment {segment}, λ = {lambda}: margin ‖σ'‖² − ⟨y−σ, σ''⟩ = {margin:e}")]
-    OutsideTube { segment: usize, lambda: f64, margin: f64 },
+    #[error(
+        "point is outside the tube at segment {segment}, λ = {lambda}: margin ‖σ'‖² − ⟨y−σ, σ''⟩ = {margin:e}"
+    )]
+    OutsideTube {
+        segment: usize,
+        lambda: f64,
+        margin: f64,
+    },
 
     /// The dimension P of a path file is not one this build supports.
     #[error("paths in R^{dimension} are not supported (supported: 2 to 6)")]

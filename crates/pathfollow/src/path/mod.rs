@@ -11,12 +11,22 @@
 //!   rotation-minimizing frames; e_j, e_j', e_j'' and the curvatures (4.11).
 //! * [`projection`] — Algorithm 1 (with E2) and the global search of Assumption 4.2.1.
 //! * [`tube`] — y, ẏ ↦ (η1, ξ1), (η2, ξ2), the Jacobian and the second-order term (E1).
+//! * [`level_set`] — Chapter 3's circle as a level set (3.11)–(3.12), same interface.
 //! * [`convexity`] — the test (4.7), its squared-distance form (E4) and the safe speed.
 
+pub mod analytic;
+pub mod arclength;
+pub mod convexity;
 pub mod curve;
 pub mod error;
+pub mod frame;
+pub mod hermite;
+// (enabled once frame.rs lands) pub mod level_set;
+pub mod projection;
+pub mod quadrature;
+pub mod spline;
+// (enabled once frame.rs lands) pub mod tube;
 
 pub use curve::{Curve, MAX_DERIVATIVE, Vector};
 pub use error::PathError;
-pub mod frame;
-pub mod spline;
+// pub use tube::{FramedPath, TubeCoordinates, TubeMap};

@@ -1,0 +1,184 @@
+//! Tube coordinates: the virtual output ŷ = (η1, ξ1) of §4.2.1 as an honest smooth
+//! function of y, with its time derivative, Jacobian and second-order term (E1).
+//!
+//! The interface [`TubeMap`] is what the controller sees of a path. Two implementations:
+//! [`FramedPath`] (Chapter 4: any [`Curve`] with a frame and Algorithm 1) and
+//! [`LevelSetCircle`](super::level_set::LevelSetCircle) (Chapter 3: (3.11)–(3.12)).
+//!
+//! With the system's ẏ and ÿ = a + b·u, the decoupling is then (E1)
+//! α = Dŷ·a + ẏᵀD²ŷẏ, β = Dŷ·b, (η2, ξ2) = Dŷ·ẏ.
+
+use nalgebra::SMatrix;
+
+use super::arclength::ArcLength;
+use super::curve::{Curve, MAX_DERIVATIVE, Vector};
+use super::error::PathError;
+use super::frame::{Frame, FrameChoice, FrameReport};
+use super::projection::{Projection, ProjectionSettings, WarmStart, global_search, project};
+
+/// Samples per segment of the global search used for the first warm start.
+pub const GLOBAL_SEARCH_SAMPLES: usize = 256;
+
+/// The virtual output and everything the decoupling needs, at one (y, ẏ).
+///
+/// `yhat = (η1, ξ1¹, …, ξ1^{P−1})` (4.4), (4.9); `yhat_dot = (η2, ξ2¹, …)` (4.5), (4.10)
+/// in their exact form (E1); `jacobian = Dŷ = ∂ŷ/∂y`; `second_order = ẏᵀ D²ŷ ẏ`, so that
+/// d²ŷ/dt² = Dŷ·ÿ + ẏᵀD²ŷẏ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TubeCoordinates<const P: usize> {
+    /// (η1, ξ1).
+    pub yhat: Vector<P>,
+    /// (η2, ξ2) = Dŷ·ẏ.
+    pub yhat_dot: Vector<P>,
+    /// Dŷ.
+    pub jacobian: SMatrix<f64, P, P>,
+    /// ẏᵀ D²ŷ ẏ (one entry per component of ŷ).
+    pub second_order: Vector<P>,
+    /// Tube margin ‖σ'‖² − ⟨y − σ, σ''⟩ (positive inside the tube; the denominator of
+    /// dλ*/dy in E1). For level-set paths: the distance to the singular axis.
+    pub margin: f64,
+    /// The projection (k*, λ*, distance, Algorithm 1's iterations).
+    pub projection: Projection,
+}
+
+impl<const P: usize> TubeCoordinates<P> {
+    /// η1, the arclength along the path (4.4).
+    pub fn eta1(&self) -> f64 {
+        self.yhat[0]
+    }
+    /// η2, the tangential speed (4.5) in its exact form.
+    pub fn eta2(&self) -> f64 {
+        self.yhat_dot[0]
+    }
+}
+
+/// A path as the controller sees it: y ↦ ŷ with derivatives, and Algorithm 1's memory.
+pub trait TubeMap<const P: usize>: Send + Sync {
+    /// The first warm start for output `y` (Assumption 4.2.1), by a global search.
+    fn start(&self, y: &Vector<P>) -> WarmStart;
+
+    /// The tube coordinates at (y, ẏ), updating the warm start. Errors (without
+    /// allocating) when y is outside the tube, where λ* is not a smooth function of y.
+    fn evaluate(&self, warm: &mut WarmStart, y: &Vector<P>, ydot: &Vector<P>) -> Result<TubeCoordinates<P>, PathError>;
+
+    /// Total length of the path (η1 wraps by this on a closed path).
+    fn length(&self) -> f64;
+
+    /// Whether the path is closed.
+    fn is_closed(&self) -> bool;
+}
+
+/// A curve with its frame, arclength tables and projection settings: the path of
+/// Chapter 4 (and any analytic curve treated the same way).
+#[derive(Debug, Clone)]
+pub struct FramedPath<const P: usize, C: Curve<P>> {
+    curve: C,
+    frame: Frame<P>,
+    frame_report: FrameReport,
+    arclength: ArcLength,
+    settings: ProjectionSettings,
+    derivatives: usize,
+}
+
+impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
+    /// Builds the frame (as `choice` asks) and the arclength tables.
+    pub fn new(curve: C, choice: FrameChoice, settings: ProjectionSettings) -> Result<Self, PathError> {
+        let (frame, frame_report) = Frame::build(&curve, choice)?;
+        let arclength = ArcLength::new(&curve);
+        // σ''' enters the second-order term; the frame may need more.
+        let derivatives = frame.derivatives_needed().max(3);
+        debug_assert!(derivatives <= MAX_DERIVATIVE);
+        Ok(Self { curve, frame, frame_report, arclength, settings, derivatives })
+    }
+
+    /// The curve.
+    pub fn curve(&self) -> &C {
+        &self.curve
+    }
+    /// The frame.
+    pub fn frame(&self) -> &Frame<P> {
+        &self.frame
+    }
+    /// Why this frame was chosen.
+    pub fn frame_report(&self) -> &FrameReport {
+        &self.frame_report
+    }
+    /// The arclength tables.
+    pub fn arclength(&self) -> &ArcLength {
+        &self.arclength
+    }
+    /// Algorithm 1's settings.
+    pub fn settings(&self) -> &ProjectionSettings {
+        &self.settings
+    }
+
+    /// The tube coordinates at a known projection (k, λ) — the computation after
+    /// Algorithm 1, exposed for tests and for callers that project by other means.
+    pub fn coordinates_at(&self, projection: Projection, y: &Vector<P>, ydot: &Vector<P>) -> Result<TubeCoordinates<P>, PathError> {
+        let (k, lambda) = (projection.segment, projection.lambda);
+        let mut sigma = [Vector::<P>::zeros(); MAX_DERIVATIVE + 1];
+        let sigma = &mut sigma[..=self.derivatives];
+        self.curve.eval(k, lambda, sigma);
+        let frame = self.frame.eval(&self.curve, k, lambda, sigma);
+        let (s1, s2, s3) = (sigma[1], sigma[2], sigma[3]);
+        let d = y - sigma[0];
+        let margin = s1.norm_squared() - d.dot(&s2);
+        if !(margin > 0.0) {
+            return Err(PathError::OutsideTube { segment: k, lambda, margin });
+        }
+        // E1: dλ*/dy = σ'ᵀ/m; along a motion λ̇ = ⟨ẏ, σ'⟩/m and, with ÿ = 0,
+        // λ̈₀ = (2⟨ẏ,σ''⟩λ̇ − 3⟨σ',σ''⟩λ̇² + ⟨y−σ, σ'''⟩λ̇²)/m (differentiate F = 0 twice).
+        let dlambda = s1.transpose() / margin;
+        let lambda_dot = ydot.dot(&s1) / margin;
+        let s12 = s1.dot(&s2);
+        let lambda_ddot0 =
+            (2.0 * ydot.dot(&s2) * lambda_dot - 3.0 * s12 * lambda_dot.powi(2) + d.dot(&s3) * lambda_dot.powi(2)) / margin;
+        let speed = s1.norm();
+
+        let mut yhat = Vector::<P>::zeros();
+        let mut yhat_dot = Vector::<P>::zeros();
+        let mut jacobian = SMatrix::<f64, P, P>::zeros();
+        let mut second_order = Vector::<P>::zeros();
+
+        // η1 = s_k(λ*) + offset (4.4): η̇1 = ‖σ'‖λ̇, η̈1 = ‖σ'‖λ̈ + (⟨σ',σ''⟩/‖σ'‖)λ̇².
+        yhat[0] = self.arclength.along(&self.curve, k, lambda);
+        yhat_dot[0] = speed * lambda_dot;
+        jacobian.set_row(0, &(dlambda * speed));
+        second_order[0] = speed * lambda_ddot0 + s12 / speed * lambda_dot.powi(2);
+
+        // ξ1^{j−1} = ⟨e_j, y − σ⟩ (4.9); ⟨e_j, σ'⟩ ≡ 0 for j ≥ 2, so
+        // ξ̇ = λ̇⟨e_j', d⟩ + ⟨e_j, ẏ⟩ (the exact (4.10)) and
+        // ξ̈ = λ̈⟨e_j',d⟩ + λ̇²(⟨e_j'',d⟩ − ⟨e_j',σ'⟩) + 2λ̇⟨e_j',ẏ⟩ + ⟨e_j,ÿ⟩.
+        for j in 1..P {
+            let (e, de, dde) = (&frame.e[j], &frame.de[j], &frame.dde[j]);
+            let de_d = de.dot(&d);
+            yhat[j] = e.dot(&d);
+            yhat_dot[j] = lambda_dot * de_d + e.dot(ydot);
+            jacobian.set_row(j, &(dlambda * de_d + e.transpose()));
+            second_order[j] = lambda_ddot0 * de_d
+                + lambda_dot.powi(2) * (dde.dot(&d) - de.dot(&s1))
+                + 2.0 * lambda_dot * de.dot(ydot);
+        }
+        Ok(TubeCoordinates { yhat, yhat_dot, jacobian, second_order, margin, projection })
+    }
+}
+
+impl<const P: usize, C: Curve<P>> TubeMap<P> for FramedPath<P, C> {
+    fn start(&self, y: &Vector<P>) -> WarmStart {
+        let p = global_search(&self.curve, y, GLOBAL_SEARCH_SAMPLES);
+        WarmStart::new(p.segment, p.lambda, self.settings.initial_step)
+    }
+
+    fn evaluate(&self, warm: &mut WarmStart, y: &Vector<P>, ydot: &Vector<P>) -> Result<TubeCoordinates<P>, PathError> {
+        let projection = project(&self.curve, y, warm, &self.settings);
+        self.coordinates_at(projection, y, ydot)
+    }
+
+    fn length(&self) -> f64 {
+        self.arclength.total()
+    }
+
+    fn is_closed(&self) -> bool {
+        self.curve.is_closed()
+    }
+}
