@@ -1,1 +1,88 @@
-fn main(){}
+//! `pathfollow`: the command line of the pathfollow library.
+//!
+//! * `pathfollow path info|sample|project FILE` — inspect a path file.
+//! * `pathfollow run [SCENARIO] [--out DIR]` — the main job.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod output;
+mod path_cmd;
+mod run_cmd;
+
+/// Robust spline path following for redundant mechanical systems.
+#[derive(Debug, Parser)]
+#[command(name = "pathfollow", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Inspect a path file (TOML with a [path] table).
+    Path {
+        #[command(subcommand)]
+        command: PathCommand,
+    },
+    /// Run a scenario (default: S3) and write its results to DIR.
+    Run {
+        /// A built-in scenario name.
+        scenario: Option<String>,
+        /// Output directory (default: out/<scenario>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum PathCommand {
+    /// Segments, length, curvature range, the frame and why, Δλ and the safe speed.
+    Info {
+        /// Path file.
+        file: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Sampling period for the safe speed, in seconds.
+        #[arg(long, default_value_t = 0.02)]
+        period: f64,
+    },
+    /// Samples as CSV on stdout: segment, λ, s, σ, derivatives, frame, curvatures.
+    Sample {
+        /// Path file.
+        file: PathBuf,
+        /// Samples per segment.
+        #[arg(long, default_value_t = 20)]
+        n: usize,
+    },
+    /// For each point of a CSV file, the global nearest point: segment, λ, s, distance.
+    Project {
+        /// Path file.
+        file: PathBuf,
+        /// CSV file with P columns per row (a header row is allowed).
+        #[arg(long)]
+        points: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Path { command } => match command {
+            PathCommand::Info { file, json, period } => path_cmd::info(&file, json, period),
+            PathCommand::Sample { file, n } => path_cmd::sample(&file, n),
+            PathCommand::Project { file, points } => path_cmd::project(&file, &points),
+        },
+        Command::Run { scenario, out } => run_cmd::run(scenario.as_deref(), out.as_deref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

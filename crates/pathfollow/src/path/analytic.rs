@@ -38,7 +38,7 @@ impl<const P: usize> Ellipse<P> {
         // degenerate (segment-like) ellipse whose speed vanishes twice per turn.
         let area2 = u.norm_squared() * w.norm_squared() - u.dot(&w).powi(2);
         let scale = u.norm_squared().max(w.norm_squared());
-        if !(area2 > 1e-24 * scale * scale) || scale == 0.0 {
+        if area2.is_nan() || area2 <= 1e-24 * scale * scale || scale == 0.0 {
             return Err(PathError::InvalidParameter {
                 name: "axes",
                 reason: "the two semi-axis vectors are zero or parallel".into(),
@@ -145,7 +145,7 @@ impl<const P: usize> Line<P> {
         }
         let d = end - start;
         let length = d.norm();
-        if !(length > 1e-12 * (1.0 + start.norm())) {
+        if length.is_nan() || length <= 1e-12 * (1.0 + start.norm()) {
             return Err(PathError::InvalidParameter {
                 name: "end",
                 reason: "line start and end coincide".into(),

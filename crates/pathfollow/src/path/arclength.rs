@@ -82,12 +82,7 @@ impl ArcLength {
 
     /// s_k(λ): arclength within segment `k` from λ_(k,min) to `lambda` (negative before
     /// the start; past the end it continues along the segment's own continuation).
-    pub fn within<const P: usize, C: Curve<P> + ?Sized>(
-        &self,
-        curve: &C,
-        k: usize,
-        lambda: f64,
-    ) -> f64 {
+    pub fn within<const P: usize, C: Curve<P> + ?Sized>(&self, curve: &C, k: usize, lambda: f64) -> f64 {
         let (a, h) = self.panels[k];
         let j = (((lambda - a) / h).floor().max(0.0) as usize).min(PANELS - 1);
         let lo = a + h * j as f64;
@@ -97,12 +92,7 @@ impl ArcLength {
     }
 
     /// η1 of (4.4): arclength along the whole path to (k, λ).
-    pub fn along<const P: usize, C: Curve<P> + ?Sized>(
-        &self,
-        curve: &C,
-        k: usize,
-        lambda: f64,
-    ) -> f64 {
+    pub fn along<const P: usize, C: Curve<P> + ?Sized>(&self, curve: &C, k: usize, lambda: f64) -> f64 {
         self.offsets[k] + self.within(curve, k, lambda)
     }
 

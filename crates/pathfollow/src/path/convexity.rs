@@ -134,11 +134,7 @@ fn half_window<const P: usize, C: Curve<P> + ?Sized>(
             return limit;
         }
         previous = delta_now;
-        delta = if delta < grid {
-            delta * 2.0
-        } else {
-            delta + grid
-        };
+        delta = if delta < grid { delta * 2.0 } else { delta + grid };
     }
 }
 
@@ -158,11 +154,7 @@ pub fn window_at<const P: usize, C: Curve<P> + ?Sized>(
     let star = d[0];
     let grid = g.total / 4096.0;
     // On a closed curve nothing beyond half the period is "near" λ*.
-    let limit = if curve.is_closed() {
-        0.5 * g.total
-    } else {
-        g.total
-    };
+    let limit = if curve.is_closed() { 0.5 * g.total } else { g.total };
     let plus = half_window(&g, test, &star, u_star, 1.0, grid, limit);
     let minus = half_window(&g, test, &star, u_star, -1.0, grid, limit);
     plus.min(minus)

@@ -21,11 +21,7 @@ pub enum PathError {
     #[error(
         "waypoints {first} and {second} coincide (chord length {chord:e}): segment {first} would be degenerate"
     )]
-    RepeatedWaypoint {
-        first: usize,
-        second: usize,
-        chord: f64,
-    },
+    RepeatedWaypoint { first: usize, second: usize, chord: f64 },
 
     /// A waypoint holds NaN or an infinity.
     #[error("waypoint {index}, coordinate {coordinate} is not a finite number ({value})")]
@@ -57,11 +53,7 @@ pub enum PathError {
 
     /// The curve's derivative vanishes: it is not regular there.
     #[error("segment {segment} is not regular at λ = {lambda}: ‖σ'‖ = {speed:e}")]
-    NotRegular {
-        segment: usize,
-        lambda: f64,
-        speed: f64,
-    },
+    NotRegular { segment: usize, lambda: f64, speed: f64 },
 
     /// The requested frame does not exist on this curve.
     #[error("frame `{frame}` does not exist on segment {segment} at λ = {lambda}: {reason}")]

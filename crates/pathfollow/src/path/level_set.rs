@@ -27,25 +27,46 @@ pub struct LevelSetCircle<const P: usize> {
 impl<const P: usize> LevelSetCircle<P> {
     /// The circle of centre `o_c`, radius `r`, in the plane of the orthonormal Y_c1, Y_c2
     /// (Y_c3 = Y_c1 × Y_c2), with the constant orientation coordinates `psi` (P − 3 of them).
-    pub fn new(center: Vector3<f64>, radius: f64, axis1: Vector3<f64>, axis2: Vector3<f64>, psi: &[f64]) -> Result<Self, PathError> {
+    pub fn new(
+        center: Vector3<f64>,
+        radius: f64,
+        axis1: Vector3<f64>,
+        axis2: Vector3<f64>,
+        psi: &[f64],
+    ) -> Result<Self, PathError> {
         if P < 3 {
             return Err(PathError::UnsupportedDimension { dimension: P });
         }
         if psi.len() != P - 3 {
             return Err(PathError::InvalidParameter {
                 name: "orientation",
-                reason: format!("needs {} orientation values for P = {P}, got {}", P - 3, psi.len()),
+                reason: format!(
+                    "needs {} orientation values for P = {P}, got {}",
+                    P - 3,
+                    psi.len()
+                ),
             });
         }
         if !(radius.is_finite() && radius > 0.0) {
-            return Err(PathError::InvalidParameter { name: "radius", reason: format!("must be positive and finite, got {radius}") });
+            return Err(PathError::InvalidParameter {
+                name: "radius",
+                reason: format!("must be positive and finite, got {radius}"),
+            });
         }
         let (n1, n2) = (axis1.norm(), axis2.norm());
-        if !(n1 > 0.0 && n2 > 0.0 && n1.is_finite() && n2.is_finite()) || (axis1 / n1).dot(&(axis2 / n2)).abs() > 1e-9 {
-            return Err(PathError::InvalidParameter { name: "axes", reason: "Y_c1 and Y_c2 must be orthogonal non-zero vectors".into() });
+        if !(n1 > 0.0 && n2 > 0.0 && n1.is_finite() && n2.is_finite())
+            || (axis1 / n1).dot(&(axis2 / n2)).abs() > 1e-9
+        {
+            return Err(PathError::InvalidParameter {
+                name: "axes",
+                reason: "Y_c1 and Y_c2 must be orthogonal non-zero vectors".into(),
+            });
         }
         if center.iter().chain(psi.iter()).any(|x| !x.is_finite()) {
-            return Err(PathError::InvalidParameter { name: "center", reason: "not finite".into() });
+            return Err(PathError::InvalidParameter {
+                name: "center",
+                reason: "not finite".into(),
+            });
         }
         let (a1, a2) = (axis1 / n1, axis2 / n2);
         let basis = Matrix3::from_rows(&[a1.transpose(), a2.transpose(), a1.cross(&a2).transpose()]);
@@ -53,7 +74,12 @@ impl<const P: usize> LevelSetCircle<P> {
         for (i, v) in psi.iter().enumerate() {
             orientation[3 + i] = *v;
         }
-        Ok(Self { basis, center, radius, orientation })
+        Ok(Self {
+            basis,
+            center,
+            radius,
+            orientation,
+        })
     }
 }
 
@@ -63,14 +89,23 @@ impl<const P: usize> TubeMap<P> for LevelSetCircle<P> {
         WarmStart::new(0, 0.0, 0.0)
     }
 
-    fn evaluate(&self, warm: &mut WarmStart, y: &Vector<P>, ydot: &Vector<P>) -> Result<TubeCoordinates<P>, PathError> {
+    fn evaluate(
+        &self,
+        warm: &mut WarmStart,
+        y: &Vector<P>,
+        ydot: &Vector<P>,
+    ) -> Result<TubeCoordinates<P>, PathError> {
         let yc = self.basis * (Vector3::new(y[0], y[1], y[2]) - self.center);
         let vc = self.basis * Vector3::new(ydot[0], ydot[1], ydot[2]);
         let rho2 = yc.x * yc.x + yc.y * yc.y;
         let angle = yc.y.atan2(yc.x);
-        if !(rho2 > 1e-12 * self.radius * self.radius) {
+        if rho2.is_nan() || rho2 <= 1e-12 * self.radius * self.radius {
             // (3.12) is singular on the circle's axis.
-            return Err(PathError::OutsideTube { segment: 0, lambda: angle, margin: rho2.sqrt() });
+            return Err(PathError::OutsideTube {
+                segment: 0,
+                lambda: angle,
+                margin: rho2.sqrt(),
+            });
         }
         let r = self.radius;
         let mut yhat = Vector::<P>::zeros();
@@ -119,7 +154,14 @@ impl<const P: usize> TubeMap<P> for LevelSetCircle<P> {
             converged: true,
             at_end: false,
         };
-        Ok(TubeCoordinates { yhat, yhat_dot, jacobian, second_order, margin: rho, projection })
+        Ok(TubeCoordinates {
+            yhat,
+            yhat_dot,
+            jacobian,
+            second_order,
+            margin: rho,
+            projection,
+        })
     }
 
     fn length(&self) -> f64 {

@@ -15,18 +15,20 @@
 //! * [`convexity`] — the test (4.7), its squared-distance form (E4) and the safe speed.
 
 pub mod analytic;
+pub mod any;
 pub mod arclength;
 pub mod convexity;
 pub mod curve;
 pub mod error;
+pub mod file;
 pub mod frame;
 pub mod hermite;
-// (enabled once frame.rs lands) pub mod level_set;
+pub mod level_set;
 pub mod projection;
 pub mod quadrature;
 pub mod spline;
-// (enabled once frame.rs lands) pub mod tube;
+pub mod tube;
 
 pub use curve::{Curve, MAX_DERIVATIVE, Vector};
 pub use error::PathError;
-// pub use tube::{FramedPath, TubeCoordinates, TubeMap};
+pub use tube::{FramedPath, TubeCoordinates, TubeMap};

@@ -120,11 +120,11 @@ fn newton_refine<const P: usize, C: Curve<P> + ?Sized>(
         let r = y - d[0];
         let f = r.dot(&d[1]);
         let margin = d[1].norm_squared() - r.dot(&d[2]);
-        if !(margin > 0.0) {
+        if margin.is_nan() || margin <= 0.0 {
             break;
         }
         let delta = f / margin;
-        if !(delta.abs() <= max_step) {
+        if delta.is_nan() || delta.abs() > max_step {
             break;
         }
         lambda += delta;
@@ -265,13 +265,7 @@ pub fn global_search<const P: usize, C: Curve<P> + ?Sized>(
                 seg_best = (f, l);
             }
         }
-        let lambda = refine_in_bracket(
-            curve,
-            k,
-            y,
-            (seg_best.1 - h).max(lo),
-            (seg_best.1 + h).min(hi),
-        );
+        let lambda = refine_in_bracket(curve, k, y, (seg_best.1 - h).max(lo), (seg_best.1 + h).min(hi));
         let (f, _) = cost_and_slope(curve, k, lambda, y);
         let f = f.min(seg_best.0);
         let lambda = if f < seg_best.0 { lambda } else { seg_best.1 };

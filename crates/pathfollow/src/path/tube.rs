@@ -59,7 +59,12 @@ pub trait TubeMap<const P: usize>: Send + Sync {
 
     /// The tube coordinates at (y, ẏ), updating the warm start. Errors (without
     /// allocating) when y is outside the tube, where λ* is not a smooth function of y.
-    fn evaluate(&self, warm: &mut WarmStart, y: &Vector<P>, ydot: &Vector<P>) -> Result<TubeCoordinates<P>, PathError>;
+    fn evaluate(
+        &self,
+        warm: &mut WarmStart,
+        y: &Vector<P>,
+        ydot: &Vector<P>,
+    ) -> Result<TubeCoordinates<P>, PathError>;
 
     /// Total length of the path (η1 wraps by this on a closed path).
     fn length(&self) -> f64;
@@ -88,7 +93,14 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
         // σ''' enters the second-order term; the frame may need more.
         let derivatives = frame.derivatives_needed().max(3);
         debug_assert!(derivatives <= MAX_DERIVATIVE);
-        Ok(Self { curve, frame, frame_report, arclength, settings, derivatives })
+        Ok(Self {
+            curve,
+            frame,
+            frame_report,
+            arclength,
+            settings,
+            derivatives,
+        })
     }
 
     /// The curve.
@@ -114,7 +126,12 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
 
     /// The tube coordinates at a known projection (k, λ) — the computation after
     /// Algorithm 1, exposed for tests and for callers that project by other means.
-    pub fn coordinates_at(&self, projection: Projection, y: &Vector<P>, ydot: &Vector<P>) -> Result<TubeCoordinates<P>, PathError> {
+    pub fn coordinates_at(
+        &self,
+        projection: Projection,
+        y: &Vector<P>,
+        ydot: &Vector<P>,
+    ) -> Result<TubeCoordinates<P>, PathError> {
         let (k, lambda) = (projection.segment, projection.lambda);
         let mut sigma = [Vector::<P>::zeros(); MAX_DERIVATIVE + 1];
         let sigma = &mut sigma[..=self.derivatives];
@@ -123,16 +140,21 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
         let (s1, s2, s3) = (sigma[1], sigma[2], sigma[3]);
         let d = y - sigma[0];
         let margin = s1.norm_squared() - d.dot(&s2);
-        if !(margin > 0.0) {
-            return Err(PathError::OutsideTube { segment: k, lambda, margin });
+        if margin.is_nan() || margin <= 0.0 {
+            return Err(PathError::OutsideTube {
+                segment: k,
+                lambda,
+                margin,
+            });
         }
         // E1: dλ*/dy = σ'ᵀ/m; along a motion λ̇ = ⟨ẏ, σ'⟩/m and, with ÿ = 0,
         // λ̈₀ = (2⟨ẏ,σ''⟩λ̇ − 3⟨σ',σ''⟩λ̇² + ⟨y−σ, σ'''⟩λ̇²)/m (differentiate F = 0 twice).
         let dlambda = s1.transpose() / margin;
         let lambda_dot = ydot.dot(&s1) / margin;
         let s12 = s1.dot(&s2);
-        let lambda_ddot0 =
-            (2.0 * ydot.dot(&s2) * lambda_dot - 3.0 * s12 * lambda_dot.powi(2) + d.dot(&s3) * lambda_dot.powi(2)) / margin;
+        let lambda_ddot0 = (2.0 * ydot.dot(&s2) * lambda_dot - 3.0 * s12 * lambda_dot.powi(2)
+            + d.dot(&s3) * lambda_dot.powi(2))
+            / margin;
         let speed = s1.norm();
 
         let mut yhat = Vector::<P>::zeros();
@@ -159,7 +181,14 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
                 + lambda_dot.powi(2) * (dde.dot(&d) - de.dot(&s1))
                 + 2.0 * lambda_dot * de.dot(ydot);
         }
-        Ok(TubeCoordinates { yhat, yhat_dot, jacobian, second_order, margin, projection })
+        Ok(TubeCoordinates {
+            yhat,
+            yhat_dot,
+            jacobian,
+            second_order,
+            margin,
+            projection,
+        })
     }
 }
 
@@ -169,7 +198,12 @@ impl<const P: usize, C: Curve<P>> TubeMap<P> for FramedPath<P, C> {
         WarmStart::new(p.segment, p.lambda, self.settings.initial_step)
     }
 
-    fn evaluate(&self, warm: &mut WarmStart, y: &Vector<P>, ydot: &Vector<P>) -> Result<TubeCoordinates<P>, PathError> {
+    fn evaluate(
+        &self,
+        warm: &mut WarmStart,
+        y: &Vector<P>,
+        ydot: &Vector<P>,
+    ) -> Result<TubeCoordinates<P>, PathError> {
         let projection = project(&self.curve, y, warm, &self.settings);
         self.coordinates_at(projection, y, ydot)
     }

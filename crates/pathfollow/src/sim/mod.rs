@@ -1,1 +1,24 @@
-//! The sampled-data simulator. (being written)
+//! The sampled-data simulator (§3.3, §4.3.3): zero-order hold at the control period,
+//! plant integration by fixed-step RK4 or adaptive Dormand–Prince 5(4), the CPM's
+//! measurement chain (encoders, inverse of (2.6), first-order differences, noise), input
+//! saturation, and a log of every control step with the controller's own channels.
+//!
+//! Controllers plug in through [`Controller`]; plants through
+//! [`crate::system::PhysicalPlant`].
+
+// Index loops over several parallel buffers read like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
+mod controller;
+mod error;
+mod integrator;
+mod log;
+mod runner;
+mod sensors;
+
+pub use controller::{ConstantInput, Controller, JointPd};
+pub use error::{ControllerError, SimError};
+pub use integrator::{Integrator, IntegratorConfig, IntegratorStats};
+pub use log::Log;
+pub use runner::{SimConfig, Simulator};
+pub use sensors::{JointSensor, Measurement, SensorConfig, Sensors, VelocitySource};

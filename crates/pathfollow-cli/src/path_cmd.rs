@@ -1,0 +1,309 @@
+//! `pathfollow path …`: inspect a path file.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use pathfollow::path::any::AnyCurve;
+use pathfollow::path::convexity::{ConvexityTest, PathWindow, path_window};
+use pathfollow::path::file::{CurveByDimension, FrameName, LoadedPath, load};
+use pathfollow::path::frame::FrameChoice;
+use pathfollow::path::projection::{ProjectionSettings, global_search};
+use pathfollow::path::{Curve, FramedPath, MAX_DERIVATIVE, TubeMap, Vector};
+use serde::Serialize;
+
+/// Samples per segment for curvature ranges and convexity windows.
+const INFO_SAMPLES: usize = 64;
+/// Samples per segment of the global search of `path project`.
+const PROJECT_SAMPLES: usize = 1024;
+
+pub(crate) fn frame_choice(name: FrameName) -> FrameChoice {
+    match name {
+        FrameName::Auto => FrameChoice::Auto,
+        FrameName::Frenet => FrameChoice::Frenet,
+        FrameName::Planar => FrameChoice::Planar,
+        FrameName::RotationMinimizing => FrameChoice::RotationMinimizing,
+    }
+}
+
+/// Calls `$body` with `$path: FramedPath<P, AnyCurve<P>>` for the file's dimension P.
+macro_rules! with_path {
+    ($loaded:expr, $file:expr, |$path:ident| $body:expr) => {{
+        let loaded: LoadedPath = $loaded;
+        let choice = frame_choice(loaded.frame);
+        let settings = ProjectionSettings::default();
+        let ctx = || format!("{}: building the path's frame", $file.display());
+        match loaded.curve {
+            CurveByDimension::P2(c) => {
+                let $path = FramedPath::new(c, choice, settings).with_context(ctx)?;
+                $body
+            }
+            CurveByDimension::P3(c) => {
+                let $path = FramedPath::new(c, choice, settings).with_context(ctx)?;
+                $body
+            }
+            CurveByDimension::P4(c) => {
+                let $path = FramedPath::new(c, choice, settings).with_context(ctx)?;
+                $body
+            }
+            CurveByDimension::P5(c) => {
+                let $path = FramedPath::new(c, choice, settings).with_context(ctx)?;
+                $body
+            }
+            CurveByDimension::P6(c) => {
+                let $path = FramedPath::new(c, choice, settings).with_context(ctx)?;
+                $body
+            }
+        }
+    }};
+}
+
+fn load_path(file: &Path) -> Result<LoadedPath> {
+    Ok(load(file)?)
+}
+
+/// What `path info` reports.
+#[derive(Debug, Serialize)]
+pub(crate) struct Info {
+    pub(crate) file: String,
+    pub(crate) kind: &'static str,
+    pub(crate) dimension: usize,
+    pub(crate) closed: bool,
+    pub(crate) segments: usize,
+    pub(crate) degree: Option<usize>,
+    pub(crate) length: f64,
+    pub(crate) segment_lengths: Vec<f64>,
+    pub(crate) curvature_min: f64,
+    pub(crate) curvature_max: f64,
+    pub(crate) curvature_min_at: (usize, f64),
+    pub(crate) frame: String,
+    pub(crate) frame_reason: String,
+    pub(crate) window_thesis: PathWindow,
+    pub(crate) window_squared: PathWindow,
+    pub(crate) period: f64,
+    pub(crate) safe_speed: f64,
+}
+
+pub(crate) fn gather_info<const P: usize>(
+    file: &Path,
+    path: &FramedPath<P, AnyCurve<P>>,
+    period: f64,
+) -> Info {
+    let curve = path.curve();
+    let mut kmin = (f64::INFINITY, (0, 0.0));
+    let mut kmax = 0.0f64;
+    for k in 0..curve.segment_count() {
+        let (lo, hi) = curve.domain(k);
+        for j in 0..=INFO_SAMPLES {
+            let lambda = lo + (hi - lo) * j as f64 / INFO_SAMPLES as f64;
+            let mut d = [Vector::<P>::zeros(); 3];
+            curve.eval(k, lambda, &mut d);
+            // κ = ‖σ' ∧ σ''‖ / ‖σ'‖³ in any dimension.
+            let s = d[1].norm();
+            let perp = d[2] - d[1] * (d[1].dot(&d[2]) / (s * s));
+            let kappa = perp.norm() / (s * s);
+            if kappa < kmin.0 {
+                kmin = (kappa, (k, lambda));
+            }
+            kmax = kmax.max(kappa);
+        }
+    }
+    let window_thesis = path_window(curve, ConvexityTest::Distance, INFO_SAMPLES);
+    let window_squared = path_window(curve, ConvexityTest::SquaredDistance, INFO_SAMPLES);
+    let degree = match curve {
+        AnyCurve::Spline(s) => Some(s.degree()),
+        _ => None,
+    };
+    let report = path.frame_report();
+    Info {
+        file: file.display().to_string(),
+        kind: curve.kind_name(),
+        dimension: P,
+        closed: curve.is_closed(),
+        segments: curve.segment_count(),
+        degree,
+        length: path.length(),
+        segment_lengths: (0..curve.segment_count())
+            .map(|k| path.arclength().segment_length(k))
+            .collect(),
+        curvature_min: kmin.0,
+        curvature_max: kmax,
+        curvature_min_at: kmin.1,
+        frame: format!("{:?}", report.kind),
+        frame_reason: report.reason.clone(),
+        window_thesis,
+        window_squared,
+        period,
+        safe_speed: window_squared.safe_speed(period),
+    }
+}
+
+fn info_text(i: &Info) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "path {}: {} in R^{}, {}",
+        i.file,
+        i.kind,
+        i.dimension,
+        if i.closed { "closed" } else { "open" }
+    );
+    let _ = writeln!(
+        s,
+        "  segments        {}{}",
+        i.segments,
+        i.degree.map_or(String::new(), |d| format!(" (degree {d})"))
+    );
+    let _ = writeln!(s, "  length          {:.6} m", i.length);
+    let _ = writeln!(
+        s,
+        "  curvature       {:.6} … {:.6} 1/m (smallest at segment {}, λ = {:.4})",
+        i.curvature_min, i.curvature_max, i.curvature_min_at.0, i.curvature_min_at.1
+    );
+    let _ = writeln!(s, "  frame           {}: {}", i.frame, i.frame_reason);
+    let _ = writeln!(
+        s,
+        "  Δλ (4.7)        {:.6} (at segment {}, λ* = {:.4}; as printed, degenerate where ⟨σ',σ''⟩ ≠ 0, E4)",
+        i.window_thesis.delta_lambda, i.window_thesis.segment, i.window_thesis.lambda
+    );
+    let _ = writeln!(
+        s,
+        "  Δλ (squared)    {:.6} (at segment {}, λ* = {:.4}; conservative whole-path window, E4)",
+        i.window_squared.delta_lambda, i.window_squared.segment, i.window_squared.lambda
+    );
+    let _ = writeln!(
+        s,
+        "  safe speed      {:.4} m/s at a {} s period (Δλ · min‖σ'‖ / Δt, min‖σ'‖ = {:.6})",
+        i.safe_speed, i.period, i.window_squared.min_speed
+    );
+    s
+}
+
+/// `pathfollow path info FILE [--json] [--period T]`.
+pub fn info(file: &Path, json: bool, period: f64) -> Result<()> {
+    if !(period.is_finite() && period > 0.0) {
+        bail!("--period must be a positive number of seconds, got {period}");
+    }
+    let info = with_path!(load_path(file)?, file, |path| gather_info(file, &path, period));
+    let text = if json {
+        serde_json::to_string_pretty(&info)? + "\n"
+    } else {
+        info_text(&info)
+    };
+    std::io::stdout().write_all(text.as_bytes())?;
+    Ok(())
+}
+
+pub(crate) fn sample_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, n: usize) -> String {
+    let curve = path.curve();
+    let orders = curve.sample_orders().min(MAX_DERIVATIVE);
+    let needed = orders.max(path.frame().derivatives_needed()).min(MAX_DERIVATIVE);
+    let mut out = String::new();
+    let mut header = vec!["segment".to_string(), "lambda".into(), "s".into()];
+    header.extend((0..P).map(|i| format!("x{i}")));
+    for k in 1..=orders {
+        header.extend((0..P).map(|i| format!("d{k}_{i}")));
+    }
+    for j in 1..=P {
+        header.extend((0..P).map(|i| format!("e{j}_{i}")));
+    }
+    header.extend((1..P).map(|i| format!("chi{i}")));
+    out.push_str(&header.join(","));
+    out.push('\n');
+    let mut row = |k: usize, lambda: f64| {
+        let mut d = [Vector::<P>::zeros(); MAX_DERIVATIVE + 1];
+        curve.eval(k, lambda, &mut d[..=needed]);
+        let frame = path.frame().eval(curve, k, lambda, &d[..=needed]);
+        let mut cells: Vec<String> = vec![
+            k.to_string(),
+            format!("{lambda:.16e}"),
+            format!("{:.16e}", path.arclength().along(curve, k, lambda)),
+        ];
+        for o in d.iter().take(orders + 1) {
+            cells.extend(o.iter().map(|x| format!("{x:.16e}")));
+        }
+        for e in &frame.e {
+            cells.extend(e.iter().map(|x| format!("{x:.16e}")));
+        }
+        cells.extend(frame.curvature.iter().take(P - 1).map(|x| format!("{x:.16e}")));
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    };
+    for k in 0..curve.segment_count() {
+        let (lo, hi) = curve.domain(k);
+        for j in 0..n {
+            row(k, lo + (hi - lo) * j as f64 / n as f64);
+        }
+    }
+    if !curve.is_closed() {
+        let last = curve.segment_count() - 1;
+        row(last, curve.domain(last).1);
+    }
+    out
+}
+
+/// `pathfollow path sample FILE [--n N]`: `n` rows per segment at λ = l_k·j/n, plus the
+/// end point of an open path; 17 significant digits.
+pub fn sample(file: &Path, n: usize) -> Result<()> {
+    if n == 0 {
+        bail!("--n must be at least 1");
+    }
+    let csv = with_path!(load_path(file)?, file, |path| sample_csv(&path, n));
+    std::io::stdout().write_all(csv.as_bytes())?;
+    Ok(())
+}
+
+fn parse_points<const P: usize>(points: &Path) -> Result<Vec<Vector<P>>> {
+    let text =
+        std::fs::read_to_string(points).with_context(|| format!("{}: cannot read", points.display()))?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let values: Result<Vec<f64>, _> = cells.iter().map(|c| c.parse::<f64>()).collect();
+        let values = match values {
+            Ok(v) => v,
+            Err(_) if out.is_empty() && i == 0 => continue, // a header row
+            Err(e) => bail!("{}:{}: not a number ({e}): {line}", points.display(), i + 1),
+        };
+        if values.len() != P {
+            bail!(
+                "{}:{}: {} values but the path is in R^{P}",
+                points.display(),
+                i + 1,
+                values.len()
+            );
+        }
+        if let Some(x) = values.iter().find(|x| !x.is_finite()) {
+            bail!("{}:{}: not a finite number: {x}", points.display(), i + 1);
+        }
+        out.push(Vector::<P>::from_column_slice(&values));
+    }
+    Ok(out)
+}
+
+fn project_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, points: &Path) -> Result<String> {
+    let pts = parse_points::<P>(points)?;
+    let mut out = String::from("segment,lambda,s,distance\n");
+    for y in &pts {
+        let p = global_search(path.curve(), y, PROJECT_SAMPLES);
+        let s = path.arclength().along(path.curve(), p.segment, p.lambda);
+        let _ = writeln!(
+            out,
+            "{},{:.16e},{:.16e},{:.16e}",
+            p.segment, p.lambda, s, p.distance
+        );
+    }
+    Ok(out)
+}
+
+/// `pathfollow path project FILE --points CSV`.
+pub fn project(file: &Path, points: &Path) -> Result<()> {
+    let csv = with_path!(load_path(file)?, file, |path| project_csv(&path, points)?);
+    std::io::stdout().write_all(csv.as_bytes())?;
+    Ok(())
+}

@@ -1,0 +1,82 @@
+//! [`AnyCurve`]: one type for every curve kind a path file can hold, so that a path can
+//! be chosen at run time without dynamic dispatch in the control step.
+
+use super::analytic::{Ellipse, Line};
+use super::curve::{Curve, Vector};
+use super::spline::Spline;
+
+/// A spline, an ellipse (or circle) or a line in R^P.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnyCurve<const P: usize> {
+    /// Splines through waypoints (§4.1).
+    Spline(Spline<P>),
+    /// Circles (3.10) and ellipses (Example 2).
+    Ellipse(Ellipse<P>),
+    /// Straight lines (Remark 4.1.2).
+    Line(Line<P>),
+}
+
+impl<const P: usize> AnyCurve<P> {
+    /// The kind as a path file names it.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            AnyCurve::Spline(_) => "spline",
+            AnyCurve::Ellipse(_) => "ellipse",
+            AnyCurve::Line(_) => "line",
+        }
+    }
+
+    /// The highest derivative order worth printing: d − 1 for a spline of degree d (the
+    /// continuous ones), P + 2 for analytic curves (what the frame and the decoupling use).
+    pub fn sample_orders(&self) -> usize {
+        match self {
+            AnyCurve::Spline(s) => s.degree().saturating_sub(1).max(1),
+            _ => P + 2,
+        }
+    }
+}
+
+macro_rules! delegate {
+    ($self:ident, $c:ident => $e:expr) => {
+        match $self {
+            AnyCurve::Spline($c) => $e,
+            AnyCurve::Ellipse($c) => $e,
+            AnyCurve::Line($c) => $e,
+        }
+    };
+}
+
+impl<const P: usize> Curve<P> for AnyCurve<P> {
+    fn segment_count(&self) -> usize {
+        delegate!(self, c => c.segment_count())
+    }
+    fn domain(&self, k: usize) -> (f64, f64) {
+        delegate!(self, c => c.domain(k))
+    }
+    fn is_closed(&self) -> bool {
+        delegate!(self, c => c.is_closed())
+    }
+    fn continuity(&self) -> usize {
+        delegate!(self, c => c.continuity())
+    }
+    #[inline]
+    fn eval(&self, k: usize, lambda: f64, out: &mut [Vector<P>]) {
+        delegate!(self, c => c.eval(k, lambda, out))
+    }
+}
+
+impl<const P: usize> From<Spline<P>> for AnyCurve<P> {
+    fn from(s: Spline<P>) -> Self {
+        AnyCurve::Spline(s)
+    }
+}
+impl<const P: usize> From<Ellipse<P>> for AnyCurve<P> {
+    fn from(e: Ellipse<P>) -> Self {
+        AnyCurve::Ellipse(e)
+    }
+}
+impl<const P: usize> From<Line<P>> for AnyCurve<P> {
+    fn from(l: Line<P>) -> Self {
+        AnyCurve::Line(l)
+    }
+}

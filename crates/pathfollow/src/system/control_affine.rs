@@ -1,0 +1,105 @@
+//! The system-class-agnostic interface (1.1)–(1.2): a state x, an input u, dynamics
+//! ẋ = F(x, u), an output y with ẏ and the affine split ÿ = a(x) + b(x) u.
+//!
+//! The controller is written against [`ControlAffineSystem`] only (SPEC-NOTES E1: the
+//! decoupling needs y, ẏ, a, b from the system and the tube map from the path). Manipulators
+//! implement it through [`super::EulerLagrange`]; a mobile manipulator with dynamic
+//! extension (5.1) will implement it directly.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::SystemError;
+
+/// ẋ = F(x, u): what an integrator needs.
+pub trait DynamicalSystem: Send + Sync {
+    /// Scratch data, created once by [`DynamicalSystem::workspace`].
+    type Workspace: Send;
+
+    /// Dimension n of the state x.
+    fn state_dim(&self) -> usize;
+    /// Dimension m of the input u.
+    fn input_dim(&self) -> usize;
+    /// A workspace for this system. Evaluations with it do not allocate.
+    fn workspace(&self) -> Self::Workspace;
+
+    /// Writes ẋ = F(x, u) into `xdot` (length n).
+    fn dynamics(
+        &self,
+        ws: &mut Self::Workspace,
+        x: &[f64],
+        u: &[f64],
+        xdot: &mut [f64],
+    ) -> Result<(), SystemError>;
+}
+
+/// The output and its first two derivatives as the decoupling of §4.2.2 needs them:
+/// y, ẏ and ÿ = a + b u (SPEC-NOTES E1). Preallocated once, filled in place.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputSplit {
+    /// y = h(x), P.
+    pub y: DVector<f64>,
+    /// ẏ, P.
+    pub ydot: DVector<f64>,
+    /// a(x), P: the drift part of ÿ.
+    pub a: DVector<f64>,
+    /// b(x), P×m: the input part of ÿ.
+    pub b: DMatrix<f64>,
+}
+
+impl OutputSplit {
+    /// Zeroed buffers for output dimension `outputs` and `inputs` inputs.
+    pub fn zeros(outputs: usize, inputs: usize) -> Self {
+        OutputSplit {
+            y: DVector::zeros(outputs),
+            ydot: DVector::zeros(outputs),
+            a: DVector::zeros(outputs),
+            b: DMatrix::zeros(outputs, inputs),
+        }
+    }
+
+    /// ÿ = a + b u for a given input, written into `out` (length P).
+    pub fn ydd(&self, u: &[f64], out: &mut [f64]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            let mut s = self.a[i];
+            for (j, uj) in u.iter().enumerate() {
+                s += self.b[(i, j)] * uj;
+            }
+            *o = s;
+        }
+    }
+}
+
+/// A system with output y whose second derivative is affine in u: ÿ = a(x) + b(x) u.
+pub trait ControlAffineSystem: DynamicalSystem {
+    /// Output dimension P.
+    fn output_dim(&self) -> usize;
+
+    /// Fills y, ẏ, a and b at state x.
+    fn output_split(
+        &self,
+        ws: &mut Self::Workspace,
+        x: &[f64],
+        split: &mut OutputSplit,
+    ) -> Result<(), SystemError>;
+
+    /// Buffers of the right size for [`ControlAffineSystem::output_split`].
+    fn new_split(&self) -> OutputSplit {
+        OutputSplit::zeros(self.output_dim(), self.input_dim())
+    }
+}
+
+/// What the simulator needs of a plant beyond its dynamics: the configuration and
+/// velocity the sensors read (x\[..N\] and x\[N..2N\]), the true output for the log, input
+/// limits for saturation, and the mechanical energy for checks.
+pub trait PhysicalPlant: DynamicalSystem {
+    /// Number of joints N; x\[..N\] is q and x\[N..2N\] is q̇.
+    fn dof(&self) -> usize;
+    /// Output dimension P.
+    fn output_dim(&self) -> usize;
+    /// Lower and upper input bounds used by the simulator's saturation.
+    fn input_bounds(&self) -> (&[f64], &[f64]);
+    /// The true output y = h(q) at state x (length P).
+    fn output(&self, ws: &mut Self::Workspace, x: &[f64], y: &mut [f64]) -> Result<(), SystemError>;
+    /// Mechanical energy ½q̇ᵀM(q)q̇ + 𝒫(q) at state x.
+    fn mechanical_energy(&self, ws: &mut Self::Workspace, x: &[f64]) -> Result<f64, SystemError>;
+}

@@ -1,0 +1,215 @@
+//! Any [`MechanicalModel`] as a state-space system (2.3) with the output split of E1:
+//!
+//! q̈ = M⁻¹(A u − bias),   ẏ = J q̇,   ÿ = a + b u,
+//! a = J̇q̇ − J M⁻¹ bias,   b = J M⁻¹ A.
+//!
+//! M is factored by Cholesky in a buffer of the workspace; a non-positive-definite M is
+//! reported as [`SystemError::MassMatrixNotPositiveDefinite`], never as NaN.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::linalg::{cholesky_in_place, cholesky_solve, cholesky_solve_matrix};
+use super::{
+    ControlAffineSystem, DynamicalSystem, DynamicsTerms, KinematicsTerms, MechanicalModel, OutputSplit,
+    PhysicalPlant, SystemError,
+};
+
+/// The state-space form (2.3) of a mechanical model: x = (q, q̇) ∈ R^{2N}.
+#[derive(Debug, Clone)]
+pub struct EulerLagrange<M> {
+    model: M,
+}
+
+impl<M: MechanicalModel> EulerLagrange<M> {
+    /// Wraps a model.
+    pub fn new(model: M) -> Self {
+        EulerLagrange { model }
+    }
+
+    /// The wrapped model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// Unwraps the model.
+    pub fn into_model(self) -> M {
+        self.model
+    }
+}
+
+/// Workspace of [`EulerLagrange`]: the model's own data plus the buffers of (2.3).
+#[derive(Debug)]
+pub struct ElWorkspace<W> {
+    /// The model's workspace.
+    pub model: W,
+    /// M, bias, A at the last evaluation; `terms.mass` holds the Cholesky factor after a
+    /// solve.
+    pub terms: DynamicsTerms,
+    /// h, J, J̇q̇ at the last evaluation.
+    pub kin: KinematicsTerms,
+    rhs: DVector<f64>,
+    minv_a: DMatrix<f64>,
+}
+
+impl<W> ElWorkspace<W> {
+    /// Buffers for a model with the given dimensions around its workspace.
+    pub fn new(model: W, dof: usize, inputs: usize, outputs: usize) -> Self {
+        ElWorkspace {
+            model,
+            terms: DynamicsTerms::zeros(dof, inputs),
+            kin: KinematicsTerms::zeros(outputs, dof),
+            rhs: DVector::zeros(dof),
+            minv_a: DMatrix::zeros(dof, inputs),
+        }
+    }
+}
+
+/// Factors `terms.mass` in place, naming q on failure.
+pub(crate) fn factor_mass(terms: &mut DynamicsTerms, q: &[f64]) -> Result<(), SystemError> {
+    cholesky_in_place(&mut terms.mass).map_err(|(pivot, value)| SystemError::MassMatrixNotPositiveDefinite {
+        q: q.to_vec(),
+        pivot,
+        value,
+    })
+}
+
+/// Checks the length and finiteness of a state x = (q, q̇, …) and of an input.
+pub(crate) fn check_state_input(x: &[f64], n: usize, u: &[f64], m: usize) -> Result<(), SystemError> {
+    SystemError::check_dim("state x", n, x.len())?;
+    SystemError::check_dim("input u", m, u.len())?;
+    SystemError::check_finite("state x", x)?;
+    SystemError::check_finite("input u", u)
+}
+
+impl<M: MechanicalModel> DynamicalSystem for EulerLagrange<M> {
+    type Workspace = ElWorkspace<M::Workspace>;
+
+    fn state_dim(&self) -> usize {
+        2 * self.model.dof()
+    }
+
+    fn input_dim(&self) -> usize {
+        self.model.input_dim()
+    }
+
+    fn workspace(&self) -> Self::Workspace {
+        ElWorkspace::new(
+            self.model.workspace(),
+            self.model.dof(),
+            self.model.input_dim(),
+            self.model.output_dim(),
+        )
+    }
+
+    fn dynamics(
+        &self,
+        ws: &mut Self::Workspace,
+        x: &[f64],
+        u: &[f64],
+        xdot: &mut [f64],
+    ) -> Result<(), SystemError> {
+        let n = self.model.dof();
+        check_state_input(x, 2 * n, u, self.model.input_dim())?;
+        SystemError::check_dim("state derivative ẋ", 2 * n, xdot.len())?;
+        let (q, qd) = x.split_at(n);
+        self.model.dynamics_terms(&mut ws.model, q, qd, &mut ws.terms)?;
+        // rhs = A u − bias
+        for i in 0..n {
+            let mut s = -ws.terms.bias[i];
+            for (j, uj) in u.iter().enumerate() {
+                s += ws.terms.input[(i, j)] * uj;
+            }
+            ws.rhs[i] = s;
+        }
+        factor_mass(&mut ws.terms, q)?;
+        cholesky_solve(&ws.terms.mass, &mut ws.rhs);
+        xdot[..n].copy_from_slice(qd);
+        xdot[n..].copy_from_slice(ws.rhs.as_slice());
+        Ok(())
+    }
+}
+
+impl<M: MechanicalModel> ControlAffineSystem for EulerLagrange<M> {
+    fn output_dim(&self) -> usize {
+        self.model.output_dim()
+    }
+
+    fn output_split(
+        &self,
+        ws: &mut Self::Workspace,
+        x: &[f64],
+        split: &mut OutputSplit,
+    ) -> Result<(), SystemError> {
+        let n = self.model.dof();
+        let m = self.model.input_dim();
+        let p = self.model.output_dim();
+        SystemError::check_dim("state x", 2 * n, x.len())?;
+        SystemError::check_finite("state x", x)?;
+        SystemError::check_dim("split.y", p, split.y.len())?;
+        SystemError::check_dim("split.ydot", p, split.ydot.len())?;
+        SystemError::check_dim("split.a", p, split.a.len())?;
+        SystemError::check_dim("split.b rows", p, split.b.nrows())?;
+        SystemError::check_dim("split.b columns", m, split.b.ncols())?;
+        let (q, qd) = x.split_at(n);
+        self.model.dynamics_terms(&mut ws.model, q, qd, &mut ws.terms)?;
+        self.model.kinematics_terms(&mut ws.model, q, qd, &mut ws.kin)?;
+        factor_mass(&mut ws.terms, q)?;
+        ws.rhs.copy_from(&ws.terms.bias);
+        cholesky_solve(&ws.terms.mass, &mut ws.rhs);
+        ws.minv_a.copy_from(&ws.terms.input);
+        cholesky_solve_matrix(&ws.terms.mass, &mut ws.minv_a);
+        let jac = &ws.kin.jacobian;
+        for r in 0..p {
+            split.y[r] = ws.kin.y[r];
+            let mut yd = 0.0;
+            let mut a = ws.kin.jdot_qdot[r];
+            for k in 0..n {
+                yd += jac[(r, k)] * qd[k];
+                a -= jac[(r, k)] * ws.rhs[k];
+            }
+            split.ydot[r] = yd;
+            split.a[r] = a;
+            for c in 0..m {
+                let mut b = 0.0;
+                for k in 0..n {
+                    b += jac[(r, k)] * ws.minv_a[(k, c)];
+                }
+                split.b[(r, c)] = b;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl<M: MechanicalModel> PhysicalPlant for EulerLagrange<M> {
+    fn dof(&self) -> usize {
+        self.model.dof()
+    }
+
+    fn output_dim(&self) -> usize {
+        self.model.output_dim()
+    }
+
+    fn input_bounds(&self) -> (&[f64], &[f64]) {
+        let l = self.model.limits();
+        (&l.u_min, &l.u_max)
+    }
+
+    fn output(&self, ws: &mut Self::Workspace, x: &[f64], y: &mut [f64]) -> Result<(), SystemError> {
+        let n = self.model.dof();
+        SystemError::check_dim("state x", 2 * n, x.len())?;
+        SystemError::check_dim("output y", self.model.output_dim(), y.len())?;
+        let (q, qd) = x.split_at(n);
+        self.model.kinematics_terms(&mut ws.model, q, qd, &mut ws.kin)?;
+        y.copy_from_slice(ws.kin.y.as_slice());
+        Ok(())
+    }
+
+    fn mechanical_energy(&self, ws: &mut Self::Workspace, x: &[f64]) -> Result<f64, SystemError> {
+        let n = self.model.dof();
+        SystemError::check_dim("state x", 2 * n, x.len())?;
+        let (q, qd) = x.split_at(n);
+        let k = self.model.kinetic_energy(&mut ws.model, &mut ws.terms, q, qd)?;
+        Ok(k + self.model.potential_energy(&mut ws.model, q)?)
+    }
+}
