@@ -17,12 +17,12 @@
 pub mod analytic;
 pub mod any;
 pub mod arclength;
+pub mod bspline;
 pub mod convexity;
 pub mod curve;
 pub mod error;
 pub mod file;
 pub mod frame;
-pub mod hermite;
 pub mod level_set;
 pub mod projection;
 pub mod quadrature;

@@ -9,16 +9,16 @@
 //!
 //! # Which spline
 //!
-//! Among all C^m curves that are polynomials of degree d on every segment and pass
-//! through the waypoints, the spline minimizes the energy
+//! With m = (d − 1)/2, the spline is the interpolant that minimizes
 //!
 //! ```text
-//! E = Σ_k ∫_0^(l_k) ‖σ_k^(m+1)(λ)‖² dλ.
+//! E = Σ_k ∫_0^(l_k) ‖σ_k^(m+1)(λ)‖² dλ
 //! ```
 //!
-//! The minimizer is C^(2m) = C^(d−1) (integrate the first variation by parts: every
-//! interior knot contributes the jumps of σ^(m+1) … σ^(2m)), and it satisfies the natural
-//! end conditions of the variational problem:
+//! over all C^m piecewise polynomials of degree d through the waypoints. The minimizer is
+//! C^(2m) = C^(d−1) (integrating the first variation by parts, every interior knot
+//! contributes the jumps of σ^(m+1) … σ^(2m)), and it satisfies the natural end conditions
+//! of the variational problem:
 //!
 //! * **open, [`SplineEnds::Natural`]**: σ^(m+1) = … = σ^(2m) = 0 at both ends, i.e. the
 //!   derivatives (d+1)/2 … d−1 vanish (cubic: σ'' = 0; quintic: σ''' = σ'''' = 0);
@@ -27,42 +27,50 @@
 //!   (cubic: nothing more; quintic: σ''' = 0; septic: σ'''' = σ^(5) = 0);
 //! * **closed**: periodic, all derivatives 1 … d−1 continuous across the closure.
 //!
-//! These are exactly scipy's `make_interp_spline` with `bc_type` = `"natural"` (cubic),
+//! These are scipy's `make_interp_spline` with `bc_type` = `"natural"` (cubic),
 //! `([(3,0),(4,0)], [(3,0),(4,0)])` (natural quintic), `([(1,s),(3,0)], [(1,e),(3,0)])`
 //! (clamped quintic) and `"periodic"`, with breakpoints at the cumulative chord lengths;
 //! `scripts/reference_spline.py` and `tests/spline.rs` check this.
 //!
+//! The solution is unique when there are enough waypoints: 2 for any spline, 3 for a
+//! closed one (two would retrace one chord with zero speed at both ends), m + 1 for an
+//! open natural spline and m − 1 for a clamped one; with fewer, a polynomial of degree
+//! ≤ m that vanishes at the waypoints (with zero slope at clamped ends) could be added at
+//! no cost, and [`Spline::new`] refuses with [`PathError::TooFewWaypoints`].
+//!
 //! # How it is computed
 //!
-//! Every segment is the two-point Hermite interpolant of degree 2m + 1 of the waypoint
-//! values and the unknown knot derivatives σ^(1) … σ^(m) (see [`super::hermite`]), so C^m
-//! holds by construction and E is a quadratic form in the knot derivatives. Its normal
-//! equations are symmetric positive definite and block tridiagonal with m × m blocks
-//! (block-cyclic for closed paths); the matrix is shared by the P coordinates, so it is
-//! factored once by the sparse Cholesky factorization of `nalgebra_sparse` and solved for
-//! P right-hand sides. Cost and memory are linear in the number of waypoints.
+//! Through τ = σ^(m+1) (see [`super::bspline`]): τ is a spline of degree m whose B-spline
+//! coefficients solve the banded (cyclic when closed) symmetric positive definite
+//! B-spline Gram system with divided differences of the waypoints on the right; after
+//! diagonal scaling its condition number is bounded independently of the chord lengths.
+//! It is factored once by the sparse Cholesky factorization of `nalgebra_sparse` and
+//! solved for the P coordinates; cost and memory are linear in the number of waypoints.
+//! The Taylor coefficients of orders m + 1 … d of each segment come from τ, those of
+//! orders 1 … m from local Newton interpolation at each knot, and the constant term is
+//! the waypoint itself. Waypoints enter only through chord vectors w_(k+1) − w_k, so a
+//! large common offset of the coordinates costs no accuracy.
 //!
-//! Conditioning: lengths are measured in units of the mean chord, the knot derivatives
-//! are scaled so that the matrix has a unit diagonal (Jacobi scaling, which absorbs the
-//! l_k^(−(2m+1)) weights of very different chords), and the waypoint values enter only
-//! through chord vectors w_(k+1) − w_k, so a large common offset of the coordinates costs
-//! no accuracy.
+//! The Hermite form with the knot derivatives as unknowns also gives an SPD banded system
+//! (the energy's normal equations), but it loses the continuity of the high derivatives
+//! to cancellation; [`super::bspline`] has the numbers.
 
-use nalgebra::DMatrix;
-use nalgebra_sparse::factorization::CscCholesky;
-use nalgebra_sparse::{CooMatrix, CscMatrix};
-
+use super::bspline::{MAX_HALF_ORDER, Nodes, taylor_coefficients};
 use super::curve::{Curve, Vector};
 use super::error::PathError;
-use super::hermite::{HermiteBasis, MAX_DEGREE};
+
+/// The highest degree supported (the fit's work arrays are sized for it). The frame of
+/// §4.2.1 needs C^(P+1) with P ≤ 6, i.e. degree 9 at most, so this leaves room.
+pub const MAX_DEGREE: usize = 2 * MAX_HALF_ORDER + 1;
 
 /// Relative distance (to the waypoints' bounding-box diagonal) below which the last
 /// waypoint of a closed path counts as a repetition of the first and is dropped.
 pub const CLOSURE_TOLERANCE: f64 = 1e-12;
 
 /// Relative chord length (to the waypoints' bounding-box diagonal) at or below which two
-/// consecutive waypoints count as repeated. Shorter chords make the spline system
-/// numerically singular long before the chord is exactly zero.
+/// consecutive waypoints count as repeated. Such chords are input mistakes rather than
+/// geometry: the fit itself stays accurate far beyond (continuity to 10⁻¹⁰ at chord
+/// ratios of 10⁶, see [`super::bspline`]).
 pub const REPEAT_TOLERANCE: f64 = 1e-10;
 
 /// End conditions of an open spline (a closed spline is periodic and refuses
@@ -148,8 +156,10 @@ impl<const P: usize> Default for SplineOptions<P> {
     }
 }
 
-/// An interpolating spline of odd degree d through waypoints in R^P, chord-length
-/// parametrized per segment (§4.1, §4.3.2); see the module docs for the end conditions.
+/// An interpolating spline of odd degree d through waypoints in R^P: the path (4.2) made
+/// of the segments σ_k: [0, l_k] → R^P of (4.1), chord-length parametrized (§4.1, §4.3.2),
+/// C^(d−1) at every stitch (Assumption 4.1.1 when d ≥ P + 2); see the module docs for
+/// the end conditions.
 ///
 /// Built once, immutable, `Send + Sync`; [`Curve::eval`] allocates nothing.
 #[derive(Debug, Clone, PartialEq)]
@@ -179,7 +189,7 @@ impl<const P: usize> Spline<P> {
     ///
     /// The first problem found, naming the waypoint(s):
     /// [`PathError::EvenDegree`] (even or zero degree), [`PathError::DegreeTooHigh`]
-    /// (above [`MAX_DEGREE`](super::hermite::MAX_DEGREE)),
+    /// (above [`MAX_DEGREE`]),
     /// [`PathError::InvalidParameter`] (clamped ends on a closed or linear spline, or
     /// non-finite end derivatives; coordinates whose extent overflows),
     /// [`PathError::NonFiniteWaypoint`], [`PathError::TooFewWaypoints`] (see its docs
@@ -187,11 +197,15 @@ impl<const P: usize> Spline<P> {
     /// than [`REPEAT_TOLERANCE`] of the extent, including the closure pair
     /// (n − 1, 0) of a closed path), [`PathError::SplineSolve`] (numerical failure).
     pub fn new(waypoints: &[Vector<P>], options: SplineOptions<P>) -> Result<Self, PathError> {
-        let basis = validate_options(&options)?;
+        validate_options(&options)?;
         let points = distinct_waypoints(waypoints, &options)?;
         let chords = chord_lengths(&points, options.closed);
-        let derivatives = solve_knot_derivatives(&basis, &points, &chords, &options)?;
-        let coefficients = monomial_coefficients(&basis, &points, &chords, &derivatives);
+        let nodes = match (options.closed, options.ends) {
+            (true, _) => Nodes::Periodic,
+            (false, SplineEnds::Natural) => Nodes::Natural,
+            (false, SplineEnds::Clamped { start, end }) => Nodes::Clamped { start, end },
+        };
+        let coefficients = taylor_coefficients(&points, &chords, nodes, options.degree)?;
         if let Some(k) = coefficients
             .chunks(options.degree + 1)
             .position(|c| c.iter().any(|v| !v.iter().all(|x| x.is_finite())))
@@ -226,10 +240,7 @@ impl<const P: usize> Spline<P> {
     /// [`PathError::DimensionMismatch`] for a row without P coordinates (index, P, found),
     /// [`PathError::NonFiniteWaypoint`] (index, coordinate, value), then everything
     /// [`Spline::new`] reports.
-    pub fn from_rows<R: AsRef<[f64]>>(
-        rows: &[R],
-        options: SplineOptions<P>,
-    ) -> Result<Self, PathError> {
+    pub fn from_rows<R: AsRef<[f64]>>(rows: &[R], options: SplineOptions<P>) -> Result<Self, PathError> {
         let mut points = Vec::with_capacity(rows.len());
         for (index, row) in rows.iter().enumerate() {
             let row = row.as_ref();
@@ -360,16 +371,18 @@ fn check_finite(index: usize, coordinates: &[f64]) -> Result<(), PathError> {
     }
 }
 
-/// Checks degree and end conditions; returns the Hermite basis of the degree.
-fn validate_options<const P: usize>(options: &SplineOptions<P>) -> Result<HermiteBasis, PathError> {
+/// Checks degree and end conditions.
+fn validate_options<const P: usize>(options: &SplineOptions<P>) -> Result<(), PathError> {
     let degree = options.degree;
     if degree % 2 == 0 {
         return Err(PathError::EvenDegree { degree });
     }
-    let basis = HermiteBasis::new(degree).ok_or(PathError::DegreeTooHigh {
-        degree,
-        maximum: MAX_DEGREE,
-    })?;
+    if degree > MAX_DEGREE {
+        return Err(PathError::DegreeTooHigh {
+            degree,
+            maximum: MAX_DEGREE,
+        });
+    }
     if let SplineEnds::Clamped { start, end } = options.ends {
         let reason = if options.closed {
             Some("a closed spline is periodic and takes no end conditions".to_string())
@@ -383,13 +396,10 @@ fn validate_options<const P: usize>(options: &SplineOptions<P>) -> Result<Hermit
             None
         };
         if let Some(reason) = reason {
-            return Err(PathError::InvalidParameter {
-                name: "ends",
-                reason,
-            });
+            return Err(PathError::InvalidParameter { name: "ends", reason });
         }
     }
-    Ok(basis)
+    Ok(())
 }
 
 /// Validates the waypoints and returns the distinct ones (closure duplicate dropped).
@@ -397,13 +407,8 @@ fn distinct_waypoints<const P: usize>(
     waypoints: &[Vector<P>],
     options: &SplineOptions<P>,
 ) -> Result<Vec<Vector<P>>, PathError> {
-    let too_few = |count: usize, minimum: usize, what: String| {
-        Err(PathError::TooFewWaypoints {
-            count,
-            minimum,
-            what,
-        })
-    };
+    let too_few =
+        |count: usize, minimum: usize, what: String| Err(PathError::TooFewWaypoints { count, minimum, what });
     if waypoints.len() < 2 {
         return too_few(waypoints.len(), 2, "a spline".into());
     }
@@ -420,11 +425,7 @@ fn distinct_waypoints<const P: usize>(
     let repeated = |first: usize, second: usize| {
         let chord = (waypoints[second] - waypoints[first]).norm();
         if chord <= REPEAT_TOLERANCE * scale {
-            Err(PathError::RepeatedWaypoint {
-                first,
-                second,
-                chord,
-            })
+            Err(PathError::RepeatedWaypoint { first, second, chord })
         } else {
             Ok(())
         }
@@ -480,160 +481,4 @@ fn chord_lengths<const P: usize>(points: &[Vector<P>], closed: bool) -> Vec<f64>
     (0..segments)
         .map(|k| (points[(k + 1) % n] - points[k]).norm())
         .collect()
-}
-
-/// The knot derivatives σ^(j)(w_i), j = 1 … m, as `derivatives[i·m + j − 1]`, minimizing
-/// the energy of the module docs (all zero-length for the linear spline).
-fn solve_knot_derivatives<const P: usize>(
-    basis: &HermiteBasis,
-    points: &[Vector<P>],
-    chords: &[f64],
-    options: &SplineOptions<P>,
-) -> Result<Vec<Vector<P>>, PathError> {
-    let m = basis.half_order();
-    let knots = points.len();
-    // Lengths in units of the mean chord keep l^(−(2m+1)) in range.
-    let unit = chords.iter().sum::<f64>() / chords.len() as f64;
-    // Known derivatives (clamped ends), in the scaled form unit^j σ^(j).
-    let mut derivatives = vec![Vector::<P>::zeros(); knots * m];
-    let mut unknown = vec![true; knots * m];
-    if let SplineEnds::Clamped { start, end } = options.ends {
-        derivatives[0] = start * unit;
-        derivatives[(knots - 1) * m] = end * unit;
-        unknown[0] = false;
-        unknown[(knots - 1) * m] = false;
-    }
-    let mut index = vec![usize::MAX; knots * m];
-    let mut count = 0;
-    for (slot, free) in index.iter_mut().zip(&unknown) {
-        if *free {
-            *slot = count;
-            count += 1;
-        }
-    }
-    if count > 0 {
-        let mut coo = CooMatrix::new(count, count);
-        let mut rhs = DMatrix::<f64>::zeros(count, P);
-        for (k, &length) in chords.iter().enumerate() {
-            let ends = [k, (k + 1) % knots];
-            let ratio = length / unit;
-            // Energy of segment k: ratio^(−(2m+1)) cᵀ G c with c_(e,j) = ratio^j x_(e,j)
-            // (x the scaled knot derivatives; the values enter as 0 and the chord vector).
-            // Slot of basis function a = (e, j ≥ 1) in `derivatives`.
-            let local = |a: usize| ends[a / (m + 1)] * m + a % (m + 1) - 1;
-            let weight = |a: usize, b: usize| {
-                ratio.powi((a % (m + 1) + b % (m + 1)) as i32 - (2 * m + 1) as i32)
-                    * basis.gram(a, b)
-            };
-            let chord = points[ends[1]] - points[ends[0]];
-            for a in (0..basis.len()).filter(|a| a % (m + 1) != 0) {
-                let ia = local(a);
-                if !unknown[ia] {
-                    continue;
-                }
-                let row = index[ia];
-                let mut known = chord * weight(a, basis.index(1, 0));
-                for b in (0..basis.len()).filter(|b| b % (m + 1) != 0) {
-                    let ib = local(b);
-                    if unknown[ib] {
-                        coo.push(row, index[ib], weight(a, b));
-                    } else {
-                        known += derivatives[ib] * weight(a, b);
-                    }
-                }
-                for p in 0..P {
-                    rhs[(row, p)] -= known[p];
-                }
-            }
-        }
-        let solution = solve_scaled(&coo, rhs)?;
-        for (slot, &row) in derivatives.iter_mut().zip(&index) {
-            if row != usize::MAX {
-                for p in 0..P {
-                    slot[p] = solution[(row, p)];
-                }
-            }
-        }
-    }
-    // Back from unit^j σ^(j) to σ^(j).
-    for (i, v) in derivatives.iter_mut().enumerate() {
-        *v /= unit.powi((i % m + 1) as i32);
-    }
-    Ok(derivatives)
-}
-
-/// Solves A x = b by sparse Cholesky after scaling A to unit diagonal.
-fn solve_scaled(coo: &CooMatrix<f64>, mut rhs: DMatrix<f64>) -> Result<DMatrix<f64>, PathError> {
-    let mut matrix = CscMatrix::from(coo);
-    let size = matrix.nrows();
-    let mut diagonal = vec![0.0; size];
-    for (i, j, v) in matrix.triplet_iter() {
-        if i == j {
-            diagonal[i] = *v;
-        }
-    }
-    if let Some(i) = diagonal.iter().position(|d| !(d.is_finite() && *d > 0.0)) {
-        return Err(PathError::SplineSolve {
-            reason: format!(
-                "energy matrix has diagonal entry {:e} at unknown {i}",
-                diagonal[i]
-            ),
-        });
-    }
-    let scale: Vec<f64> = diagonal.iter().map(|d| d.sqrt().recip()).collect();
-    for (i, j, v) in matrix.triplet_iter_mut() {
-        *v *= scale[i] * scale[j];
-    }
-    for (i, mut row) in rhs.row_iter_mut().enumerate() {
-        row *= scale[i];
-    }
-    let cholesky = CscCholesky::factor(&matrix).map_err(|e| PathError::SplineSolve {
-        reason: format!("Cholesky factorization of the energy matrix failed: {e}"),
-    })?;
-    let mut solution = cholesky.solve(&rhs);
-    for (i, mut row) in solution.row_iter_mut().enumerate() {
-        row *= scale[i];
-    }
-    Ok(solution)
-}
-
-/// Monomial coefficients in λ of every segment from the waypoints and knot derivatives.
-fn monomial_coefficients<const P: usize>(
-    basis: &HermiteBasis,
-    points: &[Vector<P>],
-    chords: &[f64],
-    derivatives: &[Vector<P>],
-) -> Vec<Vector<P>> {
-    let m = basis.half_order();
-    let d = basis.degree();
-    let n = points.len();
-    let mut out = Vec::with_capacity(chords.len() * (d + 1));
-    for (k, &length) in chords.iter().enumerate() {
-        let ends = [k, (k + 1) % n];
-        // End data in t = λ/l: c_(e,0) (value relative to w_k), c_(e,j) = l^j σ^(j).
-        let data = |a: usize| -> Vector<P> {
-            let (e, j) = (a / (m + 1), a % (m + 1));
-            match j {
-                0 if e == 0 => Vector::zeros(),
-                0 => points[ends[1]] - points[ends[0]],
-                _ => derivatives[ends[e] * m + j - 1] * length.powi(j as i32),
-            }
-        };
-        for i in 0..=d {
-            let mut b = Vector::<P>::zeros();
-            for a in 0..basis.len() {
-                let c = basis.monomial(a)[i];
-                if c != 0.0 {
-                    b += data(a) * c;
-                }
-            }
-            // t^i = λ^i / l^i; the value w_k is added exactly to a_0.
-            let mut coefficient = b / length.powi(i as i32);
-            if i == 0 {
-                coefficient += points[k];
-            }
-            out.push(coefficient);
-        }
-    }
-    out
 }
