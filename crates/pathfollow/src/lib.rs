@@ -13,6 +13,7 @@
 //! Geometry is generic over the output dimension `P` (a const generic), so that every
 //! per-step computation lives on the stack and allocates nothing.
 
+pub mod control;
 pub mod path;
 pub mod sim;
 pub mod system;

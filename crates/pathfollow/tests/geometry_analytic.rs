@@ -54,11 +54,7 @@ fn analytic_derivatives_match_finite_differences() {
         check_derivatives(&example2(), 0, l, 7);
         check_derivatives(&tilted_circle(), 0, l, 7);
     }
-    let line = Line::new(
-        Vector::<3>::new(0.0, 1.0, 2.0),
-        Vector::<3>::new(1.0, -1.0, 0.5),
-    )
-    .expect("line");
+    let line = Line::new(Vector::<3>::new(0.0, 1.0, 2.0), Vector::<3>::new(1.0, -1.0, 0.5)).expect("line");
     check_derivatives(&line, 0, 0.7, 5);
 }
 

@@ -1,0 +1,402 @@
+//! The path-following controller of Figure 4.1, one `step` per control period:
+//!
+//! measurement → x̂ → y, ẏ, a, b (system) → Algorithm 1 and tube coordinates (path)
+//! → α, β (decoupling) → v (outer loops) → u (redundancy resolution) → saturation.
+//!
+//! Built once from (model, path, gains); everything a step computes lives in buffers
+//! allocated at construction, so [`PathFollower::compute`] allocates nothing.
+
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use super::decoupling::Decoupling;
+use super::error::ControlError;
+use super::outer::{TangentialLaw, TangentialState, TransversalGains, TransversalLaw};
+use super::redundancy::{Redundancy, RedundancySettings, Resolution};
+use crate::path::projection::{Projection, WarmStart};
+use crate::path::{TubeCoordinates, TubeMap, Vector};
+use crate::sim::{Controller, ControllerError, Measurement};
+use crate::system::{ControlAffineSystem, Limits, OutputSplit};
+
+/// Gains and options of the controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSettings {
+    /// v_η.
+    pub tangential: TangentialLaw,
+    /// v_ξ.
+    pub transversal: TransversalLaw,
+    /// u from v.
+    #[serde(default)]
+    pub redundancy: RedundancySettings,
+    /// Clamp the commanded input to the input limits (counted).
+    #[serde(default = "yes")]
+    pub saturate: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Everything one step computed, for the log (η, ξ, k*, λ*, iterations, margins).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport<const P: usize> {
+    /// Time of the step.
+    pub t: f64,
+    /// (η1, ξ1) and (η2, ξ2).
+    pub tube: TubeCoordinates<P>,
+    /// The outer loops' output v = (v_η, v_ξ).
+    pub v: Vector<P>,
+    /// σ_min(β) and whether the solve was damped.
+    pub resolution: Resolution,
+    /// Inputs clamped this step.
+    pub saturated: usize,
+}
+
+/// Running counts over a run.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Events {
+    /// Steps with a damped (near-singular) solve.
+    pub damped_steps: usize,
+    /// Time of the first damped step.
+    pub first_damped_at: Option<f64>,
+    /// Saturated input components, summed over steps.
+    pub saturated_inputs: usize,
+    /// Steps with at least one saturated input.
+    pub saturated_steps: usize,
+    /// Steps taken.
+    pub steps: usize,
+}
+
+/// The transverse-feedback-linearizing path-following controller (Chapters 3–5).
+///
+/// `S` is any system with the split ÿ = a + b u ([`ControlAffineSystem`]); `T` any path
+/// ([`TubeMap`]): a framed spline or a level-set circle.
+pub struct PathFollower<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> {
+    model: S,
+    path: T,
+    tangential: TangentialLaw,
+    transversal: TransversalGains,
+    redundancy: Redundancy,
+    saturate: bool,
+    u_min: Vec<f64>,
+    u_max: Vec<f64>,
+    dof: usize,
+    // Workspace, allocated once.
+    ws: S::Workspace,
+    split: OutputSplit,
+    decoupling: Decoupling<P>,
+    x: Vec<f64>,
+    xi: [f64; 2 * 8],
+    v_xi: [f64; 8],
+    // State the method has: Algorithm 1's memory and the PI integrator.
+    warm: Option<WarmStart>,
+    tangential_state: TangentialState,
+    last: Option<StepReport<P>>,
+    events: Events,
+}
+
+impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T> {
+    /// Builds the controller; checks dimensions and that every loop is Hurwitz.
+    ///
+    /// `limits` are the model's joint and input limits: inputs are saturated to them and
+    /// the bias (4.18) uses them (or the preferred ranges of the settings). `dof` is the
+    /// number of configuration variables, the first `dof` entries of the state.
+    pub fn new(
+        model: S,
+        path: T,
+        settings: &ControllerSettings,
+        limits: &Limits,
+        dof: usize,
+    ) -> Result<Self, ControlError> {
+        if model.output_dim() != P {
+            return Err(ControlError::DimensionMismatch {
+                what: "model output (P)",
+                expected: P,
+                found: model.output_dim(),
+            });
+        }
+        if P > 8 {
+            return Err(ControlError::InvalidSetting {
+                name: "P",
+                reason: format!("at most 8 outputs are supported, got {P}"),
+            });
+        }
+        let m = model.input_dim();
+        if limits.u_min.len() != m {
+            return Err(ControlError::DimensionMismatch {
+                what: "input limits",
+                expected: m,
+                found: limits.u_min.len(),
+            });
+        }
+        if m < P {
+            return Err(ControlError::InvalidSetting {
+                name: "inputs",
+                reason: format!("{m} inputs cannot follow a path in R^{P}: need m ≥ P (Remark 4.2.6)"),
+            });
+        }
+        settings.tangential.validate()?;
+        let transversal = settings.transversal.build(P - 1)?;
+        let mut redundancy = Redundancy::new(&settings.redundancy, dof, limits)?;
+        redundancy.prepare(P);
+        let ws = model.workspace();
+        let split = model.new_split();
+        let n = model.state_dim();
+        Ok(Self {
+            tangential: settings.tangential,
+            transversal,
+            redundancy,
+            saturate: settings.saturate,
+            u_min: limits.u_min.clone(),
+            u_max: limits.u_max.clone(),
+            dof,
+            ws,
+            split,
+            decoupling: Decoupling::zeros(m),
+            x: vec![0.0; n],
+            xi: [0.0; 16],
+            v_xi: [0.0; 8],
+            warm: None,
+            tangential_state: TangentialState::default(),
+            last: None,
+            events: Events::default(),
+            model,
+            path,
+        })
+    }
+
+    /// The model the controller uses.
+    pub fn model(&self) -> &S {
+        &self.model
+    }
+    /// The path.
+    pub fn path(&self) -> &T {
+        &self.path
+    }
+    /// The last step's report.
+    pub fn last(&self) -> Option<&StepReport<P>> {
+        self.last.as_ref()
+    }
+    /// Event counts so far.
+    pub fn events(&self) -> &Events {
+        &self.events
+    }
+    /// β of the last step (P × m).
+    pub fn beta(&self) -> &DMatrix<f64> {
+        &self.decoupling.beta
+    }
+    /// α of the last step.
+    pub fn alpha(&self) -> &Vector<P> {
+        &self.decoupling.alpha
+    }
+
+    /// Finds the first warm start by a global search (Assumption 4.2.1) at state `x0` and
+    /// checks that the output is inside the tube there.
+    pub fn initialize(&mut self, x0: &[f64]) -> Result<Projection, ControlError> {
+        self.model.output_split(&mut self.ws, x0, &mut self.split)?;
+        let y = Vector::<P>::from_fn(|i, _| self.split.y[i]);
+        let mut warm = self.path.start(&y);
+        let tube = self
+            .path
+            .evaluate(&mut warm, &y, &Vector::<P>::zeros())
+            .map_err(|source| ControlError::OutsideTube {
+                y: y.iter().copied().collect(),
+                source,
+            })?;
+        self.warm = Some(warm);
+        self.tangential_state = TangentialState::default();
+        self.events = Events::default();
+        Ok(tube.projection)
+    }
+
+    /// One control step at time `t` and state estimate `x`: writes u and returns the
+    /// report. The PI integral of (3.17) advances by the first-order rule. Allocates
+    /// nothing once initialized (the first call initializes).
+    pub fn compute(&mut self, t: f64, x: &[f64], u: &mut [f64]) -> Result<&StepReport<P>, ControlError> {
+        self.feedback(t, x, None, u)
+    }
+
+    /// The static feedback u(t, x, ∫) with the PI integral given instead of advanced:
+    /// for continuous-time closed loops, where the integral is an integrator state with
+    /// derivative [`TangentialLaw::integrand`]. Allocates nothing once initialized.
+    pub fn feedback_with_integral(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        integral: f64,
+        u: &mut [f64],
+    ) -> Result<&StepReport<P>, ControlError> {
+        self.feedback(t, x, Some(integral), u)
+    }
+
+    /// The tangential law (for [`TangentialLaw::integrand`]).
+    pub fn tangential(&self) -> &TangentialLaw {
+        &self.tangential
+    }
+
+    fn feedback(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        integral: Option<f64>,
+        u: &mut [f64],
+    ) -> Result<&StepReport<P>, ControlError> {
+        if self.warm.is_none() {
+            self.initialize(x)?;
+        }
+        // System: y, ẏ, a, b.
+        self.model.output_split(&mut self.ws, x, &mut self.split)?;
+        let y = Vector::<P>::from_fn(|i, _| self.split.y[i]);
+        let ydot = Vector::<P>::from_fn(|i, _| self.split.ydot[i]);
+        // Path: Algorithm 1 and the tube coordinates.
+        let warm = self.warm.as_mut().ok_or(ControlError::InvalidSetting {
+            name: "state",
+            reason: String::new(),
+        })?;
+        let tube = self.path.evaluate(warm, &y, &ydot)?;
+        // Decoupling: α, β.
+        self.decoupling.compute(&tube, &self.split);
+        // Outer loops: v = (v_η, v_ξ).
+        let length = self.path.is_closed().then(|| self.path.length());
+        let mut v = Vector::<P>::zeros();
+        v[0] = match integral {
+            None => self.tangential.control(
+                &mut self.tangential_state,
+                t,
+                tube.yhat[0],
+                tube.yhat_dot[0],
+                length,
+            ),
+            Some(i) => self
+                .tangential
+                .control_with(t, tube.yhat[0], tube.yhat_dot[0], i, length),
+        };
+        let axes = P - 1;
+        for j in 0..axes {
+            self.xi[j] = tube.yhat[j + 1];
+            self.xi[axes + j] = tube.yhat_dot[j + 1];
+        }
+        let (xi1, xi2) = self.xi[..2 * axes].split_at(axes);
+        self.transversal.control(xi1, xi2, &mut self.v_xi[..axes]);
+        for j in 0..axes {
+            v[j + 1] = self.v_xi[j];
+        }
+        // Redundancy resolution (4.19).
+        let resolution = self.redundancy.resolve(
+            &self.decoupling.beta,
+            &self.decoupling.alpha,
+            &v,
+            &x[..self.dof],
+            u,
+        );
+        // Saturation.
+        let mut saturated = 0;
+        if self.saturate {
+            for ((ui, lo), hi) in u.iter_mut().zip(&self.u_min).zip(&self.u_max) {
+                let c = ui.clamp(*lo, *hi);
+                if c != *ui {
+                    saturated += 1;
+                    *ui = c;
+                }
+            }
+        }
+        let e = &mut self.events;
+        e.steps += 1;
+        e.saturated_inputs += saturated;
+        e.saturated_steps += usize::from(saturated > 0);
+        if resolution.damped {
+            e.damped_steps += 1;
+            e.first_damped_at.get_or_insert(t);
+        }
+        self.last = Some(StepReport {
+            t,
+            tube,
+            v,
+            resolution,
+            saturated,
+        });
+        Ok(self.last.as_ref().expect("just set"))
+    }
+
+    /// The names of the logged channels (see [`Controller::channels`]).
+    pub fn channel_names() -> Vec<String> {
+        let mut c = vec!["eta1".to_string(), "eta2".to_string()];
+        c.extend((1..P).map(|j| format!("xi1_{j}")));
+        c.extend((1..P).map(|j| format!("xi2_{j}")));
+        c.extend(
+            [
+                "segment",
+                "lambda",
+                "iterations",
+                "newton_iterations",
+                "segment_switches",
+                "distance",
+                "margin",
+                "sigma_min",
+                "damped",
+                "saturated",
+            ]
+            .map(String::from),
+        );
+        c.extend((0..P).map(|i| format!("v{i}")));
+        c
+    }
+}
+
+impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> Controller for PathFollower<P, S, T> {
+    fn channels(&self) -> Vec<String> {
+        Self::channel_names()
+    }
+
+    fn step(&mut self, t: f64, meas: &Measurement, u: &mut [f64]) -> Result<(), ControllerError> {
+        let n = meas.q.len();
+        if self.x.len() < 2 * n {
+            return Err(format!(
+                "measurement has {n} joints but the model state has {}",
+                self.x.len()
+            )
+            .into());
+        }
+        let mut x = std::mem::take(&mut self.x);
+        meas.write_state(&mut x);
+        let result = self.compute(t, &x, u).map(|_| ());
+        self.x = x;
+        result.map_err(|e| format!("t = {t:.3} s, q = {:?}: {e}", meas.q.as_slice()).into())
+    }
+
+    fn report(&self, out: &mut [f64]) {
+        let Some(r) = &self.last else { return };
+        let mut i = 0;
+        let mut put = |x: f64| {
+            out[i] = x;
+            i += 1;
+        };
+        put(r.tube.yhat[0]);
+        put(r.tube.yhat_dot[0]);
+        for j in 1..P {
+            put(r.tube.yhat[j]);
+        }
+        for j in 1..P {
+            put(r.tube.yhat_dot[j]);
+        }
+        let p = &r.tube.projection;
+        for x in [
+            p.segment as f64,
+            p.lambda,
+            p.iterations as f64,
+            p.newton_iterations as f64,
+            p.segment_switches as f64,
+            p.distance,
+            r.tube.margin,
+            r.resolution.sigma_min,
+            f64::from(u8::from(r.resolution.damped)),
+            r.saturated as f64,
+        ] {
+            put(x);
+        }
+        for j in 0..P {
+            put(r.v[j]);
+        }
+    }
+}

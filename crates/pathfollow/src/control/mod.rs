@@ -1,0 +1,17 @@
+//! The path-following controller (Chapters 3–5), as the block diagram of Figure 4.1:
+//!
+//! * [`decoupling`] — α, β from the system's split and the tube map (E1).
+//! * [`outer`] — tangential PI/PD with feed-forward; transversal PD and the robust (3.20).
+//! * [`redundancy`] — (4.17)–(4.19) with the joint-limit bias (4.18).
+//! * [`controller`] — [`PathFollower`]: one allocation-free step.
+
+pub mod continuous;
+pub mod controller;
+pub mod decoupling;
+pub mod error;
+pub mod outer;
+pub mod redundancy;
+mod spectrum;
+
+pub use controller::{ControllerSettings, Events, PathFollower, StepReport};
+pub use error::ControlError;

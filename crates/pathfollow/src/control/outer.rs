@@ -1,0 +1,356 @@
+//! The outer loops of §3.2.2 and §4.2.2: the linear control of the feedback-linearized
+//! η- and ξ-subsystems, each a chain of double integrators (3.16).
+//!
+//! * Tangential: PI on η2 (3.17) with feed-forward of a time-varying η2_ref(t), or PD on
+//!   an η1 profile η1_ref(t) (Example 3, Example 4).
+//! * Transversal: PD v_ξ = Kξ, or the robust law (3.20) by Lyapunov redesign (E5).
+//!
+//! **Sign convention (E5).** ξ = (ξ1, ξ2) stacks the P − 1 positions and velocities;
+//! A = [[0, I], [0, 0]], B = [0; I]. Gains are given as positive numbers k_p, k_d per axis
+//! and K = −[diag k_p, diag k_d], so that A + BK is Hurwitz exactly when every k_p, k_d is
+//! positive (each axis closes to s² + k_d s + k_p). The robust term uses
+//! K1 = −ρ BᵀP/‖BᵀP‖ per axis, with P the Lyapunov matrix of A + BK for Q = I (the
+//! Lyapunov-redesign direction), K0 = 0 unless given, and K2 = K1/μ² for continuity at
+//! ‖ξ‖ = μ (E5).
+
+use serde::{Deserialize, Serialize};
+
+use super::error::ControlError;
+
+/// A speed reference η2_ref(t) with its derivative, for the feed-forward of (3.17).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "profile", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SpeedProfile {
+    /// η2_ref = speed (m/s).
+    Constant {
+        /// The speed.
+        speed: f64,
+    },
+    /// A smooth start: η2_ref rises from 0 to `speed` over `rise_time` as (1 − cos)/2,
+    /// then stays (continuous η̇2_ref, so the input stays continuous).
+    SmoothStart {
+        /// Final speed (m/s).
+        speed: f64,
+        /// Rise time (s).
+        rise_time: f64,
+    },
+}
+
+impl SpeedProfile {
+    /// (η2_ref(t), η̇2_ref(t)).
+    pub fn at(&self, t: f64) -> (f64, f64) {
+        match *self {
+            SpeedProfile::Constant { speed } => (speed, 0.0),
+            SpeedProfile::SmoothStart { speed, rise_time } => {
+                if t >= rise_time {
+                    (speed, 0.0)
+                } else {
+                    let w = std::f64::consts::PI / rise_time;
+                    let t = t.max(0.0);
+                    (
+                        0.5 * speed * (1.0 - (w * t).cos()),
+                        0.5 * speed * w * (w * t).sin(),
+                    )
+                }
+            }
+        }
+    }
+}
+
+/// A position reference η1_ref(t) (arclength along the path) with two derivatives.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "profile", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PositionProfile {
+    /// Regulate to the point η1 = position (Example 3, Example 4).
+    Hold {
+        /// The arclength to hold (m).
+        position: f64,
+    },
+    /// η1_ref = start + speed·t.
+    Cruise {
+        /// η1_ref(0) (m).
+        start: f64,
+        /// Speed (m/s).
+        speed: f64,
+    },
+}
+
+impl PositionProfile {
+    /// (η1_ref, η2_ref, η̇2_ref) at t.
+    pub fn at(&self, t: f64) -> (f64, f64, f64) {
+        match *self {
+            PositionProfile::Hold { position } => (position, 0.0, 0.0),
+            PositionProfile::Cruise { start, speed } => (start + speed * t, speed, 0.0),
+        }
+    }
+}
+
+/// The tangential law for v_η.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TangentialLaw {
+    /// (3.17): v_η = η̇2_ref + k_p (η2_ref − η2) + k_i ∫(η2_ref − η2), integrated by the
+    /// first-order rule at the control period, as in the thesis (§4.3.3).
+    SpeedPi {
+        /// Proportional gain (1/s).
+        kp: f64,
+        /// Integral gain (1/s²).
+        ki: f64,
+        /// η2_ref(t).
+        reference: SpeedProfile,
+    },
+    /// v_η = η̈1_ref + k_p (η1_ref − η1) + k_d (η2_ref − η2); on a closed path the
+    /// position error is taken modulo the length (the shorter way round).
+    PositionPd {
+        /// Proportional gain (1/s²).
+        kp: f64,
+        /// Derivative gain (1/s).
+        kd: f64,
+        /// η1_ref(t).
+        reference: PositionProfile,
+    },
+}
+
+impl TangentialLaw {
+    /// Checks that the η loop is Hurwitz: s² + k_p s + k_i (PI, k_i ≥ 0 with k_p > 0) or
+    /// s² + k_d s + k_p (PD).
+    pub fn validate(&self) -> Result<(), ControlError> {
+        let (ok, reason) = match *self {
+            TangentialLaw::SpeedPi { kp, ki, reference } => {
+                let speed_ok = match reference {
+                    SpeedProfile::Constant { speed } => speed.is_finite(),
+                    SpeedProfile::SmoothStart { speed, rise_time } => {
+                        speed.is_finite() && rise_time.is_finite() && rise_time > 0.0
+                    }
+                };
+                if !speed_ok {
+                    return Err(ControlError::InvalidSetting {
+                        name: "tangential.reference",
+                        reason: format!("{reference:?} is not a finite speed with a positive rise time"),
+                    });
+                }
+                (
+                    kp.is_finite() && ki.is_finite() && kp > 0.0 && ki >= 0.0,
+                    format!(
+                        "PI on η2 needs k_p > 0 and k_i ≥ 0 (s² + k_p s + k_i Hurwitz), got k_p = {kp}, k_i = {ki}"
+                    ),
+                )
+            }
+            TangentialLaw::PositionPd { kp, kd, .. } => (
+                kp.is_finite() && kd.is_finite() && kp > 0.0 && kd > 0.0,
+                format!(
+                    "PD on η1 needs k_p > 0 and k_d > 0 (s² + k_d s + k_p Hurwitz), got k_p = {kp}, k_d = {kd}"
+                ),
+            ),
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(ControlError::NotHurwitz {
+                law: "tangential",
+                reason,
+            })
+        }
+    }
+}
+
+/// The transversal law for v_ξ, with per-axis gains (P − 1 of each).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TransversalLaw {
+    /// v_ξ^j = −k_p^j ξ1^j − k_d^j ξ2^j (§4.2.2).
+    Pd {
+        /// k_p per axis (1/s²).
+        kp: Vec<f64>,
+        /// k_d per axis (1/s).
+        kd: Vec<f64>,
+    },
+    /// (3.20): v_ξ = (K + K0)ξ + K1 ξ/‖ξ‖ for ‖ξ‖ ≥ μ, K2‖ξ‖ξ inside, K2 = K1/μ².
+    Robust {
+        /// k_p per axis of K.
+        kp: Vec<f64>,
+        /// k_d per axis of K.
+        kd: Vec<f64>,
+        /// ρ: magnitude of the robust term (m/s², the perturbation bound it dominates).
+        rho: f64,
+        /// μ: boundary-layer radius in ‖ξ‖ (mixed units m and m/s, as in (3.20)).
+        mu: f64,
+        /// Extra linear gains K0 per axis as (k0_p, k0_d), added to K (default 0).
+        #[serde(default)]
+        k0: Vec<[f64; 2]>,
+    },
+}
+
+/// Transversal gains, validated and with the robust term's direction precomputed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TransversalGains {
+    /// k_p^j + k0_p^j per axis.
+    kp: Vec<f64>,
+    /// k_d^j + k0_d^j per axis.
+    kd: Vec<f64>,
+    /// Robust term: per axis the row of K1 (position, velocity), and μ; None for PD.
+    robust: Option<(Vec<[f64; 2]>, f64)>,
+}
+
+impl TransversalLaw {
+    /// Checks the gains for `axes` = P − 1 transversal axes and precomputes the law.
+    pub fn build(&self, axes: usize) -> Result<TransversalGains, ControlError> {
+        let (kp, kd) = match self {
+            TransversalLaw::Pd { kp, kd } | TransversalLaw::Robust { kp, kd, .. } => (kp, kd),
+        };
+        for (name, v) in [("transversal.kp", kp), ("transversal.kd", kd)] {
+            if v.len() != axes {
+                return Err(ControlError::DimensionMismatch {
+                    what: name,
+                    expected: axes,
+                    found: v.len(),
+                });
+            }
+        }
+        let hurwitz = |j: usize, p: f64, d: f64| {
+            if p.is_finite() && d.is_finite() && p > 0.0 && d > 0.0 {
+                Ok(())
+            } else {
+                Err(ControlError::NotHurwitz {
+                    law: "transversal",
+                    reason: format!(
+                        "axis ξ^{}: A + BK has the characteristic polynomial s² + {d} s + {p}, not Hurwitz \
+                         (gains are given positive: K = −[k_p, k_d])",
+                        j + 1
+                    ),
+                })
+            }
+        };
+        for j in 0..axes {
+            hurwitz(j, kp[j], kd[j])?;
+        }
+        match self {
+            TransversalLaw::Pd { .. } => Ok(TransversalGains {
+                kp: kp.clone(),
+                kd: kd.clone(),
+                robust: None,
+            }),
+            TransversalLaw::Robust { rho, mu, k0, .. } => {
+                if !(rho.is_finite() && *rho >= 0.0) {
+                    return Err(ControlError::InvalidSetting {
+                        name: "transversal.rho",
+                        reason: format!("must be ≥ 0, got {rho}"),
+                    });
+                }
+                if !(mu.is_finite() && *mu > 0.0) {
+                    return Err(ControlError::InvalidSetting {
+                        name: "transversal.mu",
+                        reason: format!("must be > 0, got {mu}"),
+                    });
+                }
+                if !k0.is_empty() && k0.len() != axes {
+                    return Err(ControlError::DimensionMismatch {
+                        what: "transversal.k0",
+                        expected: axes,
+                        found: k0.len(),
+                    });
+                }
+                let (mut p_all, mut d_all) = (kp.clone(), kd.clone());
+                for (j, g) in k0.iter().enumerate() {
+                    p_all[j] += g[0];
+                    d_all[j] += g[1];
+                    hurwitz(j, p_all[j], d_all[j])?;
+                }
+                let k1 = (0..axes).map(|j| robust_direction(kp[j], kd[j], *rho)).collect();
+                Ok(TransversalGains {
+                    kp: p_all,
+                    kd: d_all,
+                    robust: Some((k1, *mu)),
+                })
+            }
+        }
+    }
+}
+
+/// −ρ BᵀP/‖BᵀP‖ for one axis, P solving (A+BK)ᵀP + P(A+BK) = −I with
+/// A + BK = [[0, 1], [−k_p, −k_d]]: p12 = 1/(2k_p), p22 = (1/k_p + 1)/(2k_d).
+fn robust_direction(kp: f64, kd: f64, rho: f64) -> [f64; 2] {
+    let p12 = 0.5 / kp;
+    let p22 = (1.0 / kp + 1.0) / (2.0 * kd);
+    let n = (p12 * p12 + p22 * p22).sqrt();
+    [-rho * p12 / n, -rho * p22 / n]
+}
+
+impl TransversalGains {
+    /// Number of axes P − 1.
+    pub fn axes(&self) -> usize {
+        self.kp.len()
+    }
+
+    /// v_ξ for positions `xi1` and velocities `xi2` (slices of length P − 1) into `out`.
+    /// Allocates nothing.
+    pub fn control(&self, xi1: &[f64], xi2: &[f64], out: &mut [f64]) {
+        for j in 0..self.kp.len() {
+            out[j] = -self.kp[j] * xi1[j] - self.kd[j] * xi2[j];
+        }
+        if let Some((k1, mu)) = &self.robust {
+            let norm = xi1.iter().chain(xi2.iter()).map(|x| x * x).sum::<f64>().sqrt();
+            // ‖ξ‖ ≥ μ: K1 ξ/‖ξ‖; inside: K2‖ξ‖ξ = K1 ξ ‖ξ‖/μ² (continuous at μ, E5).
+            let scale = if norm >= *mu { 1.0 / norm } else { norm / (mu * mu) };
+            for j in 0..k1.len() {
+                out[j] += scale * (k1[j][0] * xi1[j] + k1[j][1] * xi2[j]);
+            }
+        }
+    }
+}
+
+/// State of the tangential loop: the PI integrator and the previous sample time.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TangentialState {
+    /// ∫(η2_ref − η2) dt by the first-order rule.
+    pub integral: f64,
+    /// Time of the previous step (None before the first).
+    pub previous_time: Option<f64>,
+}
+
+impl TangentialLaw {
+    /// v_η at time t for (η1, η2) with the PI integral given (a pure function, for
+    /// continuous-time evaluation where the integral is a state of the integrator).
+    /// `length` is the path length of a closed path (position errors modulo it).
+    pub fn control_with(&self, t: f64, eta1: f64, eta2: f64, integral: f64, length: Option<f64>) -> f64 {
+        match *self {
+            TangentialLaw::SpeedPi { kp, ki, reference } => {
+                let (reference, feed_forward) = reference.at(t);
+                feed_forward + kp * (reference - eta2) + ki * integral
+            }
+            TangentialLaw::PositionPd { kp, kd, reference } => {
+                let (r1, r2, r3) = reference.at(t);
+                let mut e1 = r1 - eta1;
+                if let Some(l) = length {
+                    e1 = (e1 + 0.5 * l).rem_euclid(l) - 0.5 * l;
+                }
+                r3 + kp * e1 + kd * (r2 - eta2)
+            }
+        }
+    }
+
+    /// The integrand of the PI integral at (t, η2): η2_ref(t) − η2 (zero for the PD).
+    pub fn integrand(&self, t: f64, eta2: f64) -> f64 {
+        match *self {
+            TangentialLaw::SpeedPi { reference, .. } => reference.at(t).0 - eta2,
+            TangentialLaw::PositionPd { .. } => 0.0,
+        }
+    }
+
+    /// v_η at time t, updating the integrator by the first-order (backward-rectangle)
+    /// rule over the elapsed period, as the thesis discretizes (3.17) (§4.3.3).
+    pub fn control(
+        &self,
+        state: &mut TangentialState,
+        t: f64,
+        eta1: f64,
+        eta2: f64,
+        length: Option<f64>,
+    ) -> f64 {
+        if let Some(t0) = state.previous_time {
+            state.integral += self.integrand(t, eta2) * (t - t0);
+        }
+        state.previous_time = Some(t);
+        self.control_with(t, eta1, eta2, state.integral, length)
+    }
+}

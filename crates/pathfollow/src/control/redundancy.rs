@@ -1,0 +1,259 @@
+//! Redundancy resolution (4.17)–(4.19): the input closest to a bias r(x) in the W-norm
+//! among those that give the commanded (η̈1, ξ̈1) = v:
+//!
+//! min (u − r)ᵀW(u − r)  s.t.  βu = v − α   ⇒   u = r + W⁻¹βᵀ(βW⁻¹βᵀ)⁻¹(v − α − βr),
+//!
+//! which is (4.19) rearranged to need one P×P solve. With N = P it is the plain inverse.
+//! The bias r of (4.18) pushes each joint away from the ends of its (preferred) range.
+//!
+//! Near a singularity of β (Remark 4.2.7) the solve is damped (βW⁻¹βᵀ + δ²I) and the
+//! step reports it; the smallest singular value of β is reported every step.
+
+use nalgebra::{DMatrix, SMatrix};
+use serde::{Deserialize, Serialize};
+
+use super::error::ControlError;
+use super::spectrum::min_eigenvalue;
+use crate::path::Vector;
+use crate::system::Limits;
+
+/// Settings of the redundancy resolution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RedundancySettings {
+    /// Diagonal of W (one positive weight per input); empty means W = I.
+    #[serde(default)]
+    pub weights: Vec<f64>,
+    /// The bias r(x).
+    #[serde(default)]
+    pub bias: BiasSettings,
+    /// Below this smallest singular value of β the solve is damped and an event raised.
+    #[serde(default = "default_singular_threshold")]
+    pub singular_threshold: f64,
+}
+
+fn default_singular_threshold() -> f64 {
+    1e-4
+}
+
+impl Default for RedundancySettings {
+    fn default() -> Self {
+        Self {
+            weights: Vec::new(),
+            bias: BiasSettings::default(),
+            singular_threshold: default_singular_threshold(),
+        }
+    }
+}
+
+/// Which bias r(x) to use in (4.17).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum BiasSettings {
+    /// r ≡ 0: minimum W-weighted effort.
+    Zero,
+    /// (4.18) on every joint with finite limits, input i acting on joint i. `preferred`
+    /// optionally replaces a joint's range [x_c,min, x_c,max] in (4.18) (e.g. the S3
+    /// wrist runs 0–45° and 45–90°); it must lie inside the joint limits.
+    #[default]
+    JointLimits,
+    /// (4.18) with preferred ranges for some joints: (joint index, min, max).
+    PreferredRanges {
+        /// (joint, min, max) triples.
+        ranges: Vec<(usize, f64, f64)>,
+    },
+}
+
+/// The built redundancy resolution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Redundancy {
+    w_inv: Vec<f64>,
+    /// Per input: (slope, offset) of r_i = slope·q_i + offset, or None for r_i = 0.
+    bias: Vec<Option<(f64, f64)>>,
+    singular_threshold: f64,
+    /// Scratch: W⁻¹βᵀ (m × P) and r.
+    wbt: DMatrix<f64>,
+    r: Vec<f64>,
+}
+
+/// What one resolution reports.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Resolution {
+    /// Smallest singular value of β (Remark 4.2.7).
+    pub sigma_min: f64,
+    /// True when the solve was damped because σ_min fell below the threshold.
+    pub damped: bool,
+}
+
+impl Redundancy {
+    /// Builds (4.17)–(4.19) for a system with `dof` joints, whose inputs obey `limits`.
+    pub fn new(settings: &RedundancySettings, dof: usize, limits: &Limits) -> Result<Self, ControlError> {
+        let m = limits.u_min.len();
+        let weights = if settings.weights.is_empty() {
+            vec![1.0; m]
+        } else {
+            settings.weights.clone()
+        };
+        if weights.len() != m {
+            return Err(ControlError::DimensionMismatch {
+                what: "redundancy.weights",
+                expected: m,
+                found: weights.len(),
+            });
+        }
+        if let Some((i, w)) = weights
+            .iter()
+            .enumerate()
+            .find(|(_, w)| !(w.is_finite() && **w > 0.0))
+        {
+            return Err(ControlError::InvalidSetting {
+                name: "redundancy.weights",
+                reason: format!("W must be positive definite: weight {i} is {w}"),
+            });
+        }
+        let t = settings.singular_threshold;
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(ControlError::InvalidSetting {
+                name: "redundancy.singular_threshold",
+                reason: format!("must be ≥ 0, got {t}"),
+            });
+        }
+        let mut ranges: Vec<Option<(f64, f64)>> = match settings.bias {
+            BiasSettings::Zero => vec![None; m],
+            _ => (0..m)
+                .map(|i| {
+                    if i < dof
+                        && i < limits.q_min.len()
+                        && limits.q_min[i].is_finite()
+                        && limits.q_max[i].is_finite()
+                    {
+                        Some((limits.q_min[i], limits.q_max[i]))
+                    } else {
+                        None
+                    }
+                })
+                .collect(),
+        };
+        if let BiasSettings::PreferredRanges { ranges: preferred } = &settings.bias {
+            for &(j, lo, hi) in preferred {
+                if j >= m.min(dof) {
+                    return Err(ControlError::InvalidSetting {
+                        name: "redundancy.bias.ranges",
+                        reason: format!(
+                            "joint {j} does not exist or has no input of its own (N = {dof}, m = {m})"
+                        ),
+                    });
+                }
+                let (qlo, qhi) = (limits.q_min[j], limits.q_max[j]);
+                if !(lo.is_finite() && hi.is_finite() && lo < hi) || lo < qlo || hi > qhi {
+                    return Err(ControlError::InvalidSetting {
+                        name: "redundancy.bias.ranges",
+                        reason: format!(
+                            "preferred range [{lo}, {hi}] of joint {j} must be non-empty and inside its limits [{qlo}, {qhi}]"
+                        ),
+                    });
+                }
+                ranges[j] = Some((lo, hi));
+            }
+        }
+        let bias = ranges
+            .iter()
+            .enumerate()
+            .map(|(i, range)| {
+                range.and_then(|(lo, hi)| {
+                    let (umin, umax) = (limits.u_min[i], limits.u_max[i]);
+                    // (4.18): r = −(u_max − u_min)/(x_max − x_min)·(x − x_min) + u_max.
+                    (umin.is_finite() && umax.is_finite()).then(|| {
+                        let slope = -(umax - umin) / (hi - lo);
+                        (slope, umax - slope * lo)
+                    })
+                })
+            })
+            .collect();
+        Ok(Self {
+            w_inv: weights.iter().map(|w| 1.0 / w).collect(),
+            bias,
+            singular_threshold: t,
+            wbt: DMatrix::zeros(m, 0),
+            r: vec![0.0; m],
+        })
+    }
+
+    /// Prepares the scratch for P outputs (called once by the controller).
+    pub fn prepare(&mut self, outputs: usize) {
+        self.wbt = DMatrix::zeros(self.w_inv.len(), outputs);
+    }
+
+    /// r(x) of (4.18) at configuration q, written into `out`.
+    pub fn bias(&self, q: &[f64], out: &mut [f64]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.bias[i].map_or(0.0, |(s, c)| s * q[i] + c);
+        }
+    }
+
+    /// u of (4.19) for β, α, v at configuration q. Allocates nothing (after `prepare`).
+    pub fn resolve<const P: usize>(
+        &mut self,
+        beta: &DMatrix<f64>,
+        alpha: &Vector<P>,
+        v: &Vector<P>,
+        q: &[f64],
+        u: &mut [f64],
+    ) -> Resolution {
+        let m = self.w_inv.len();
+        let mut r = std::mem::take(&mut self.r);
+        self.bias(q, &mut r);
+        // G = βW⁻¹βᵀ, ββᵀ (for σ_min) and the right side v − α − βr.
+        let mut g = SMatrix::<f64, P, P>::zeros();
+        let mut bbt = SMatrix::<f64, P, P>::zeros();
+        let mut rhs = v - alpha;
+        for i in 0..P {
+            for k in 0..m {
+                rhs[i] -= beta[(i, k)] * r[k];
+                self.wbt[(k, i)] = self.w_inv[k] * beta[(i, k)];
+            }
+            for j in 0..=i {
+                let (mut s, mut b) = (0.0, 0.0);
+                for k in 0..m {
+                    s += beta[(i, k)] * self.wbt[(k, j)];
+                    b += beta[(i, k)] * beta[(j, k)];
+                }
+                g[(i, j)] = s;
+                g[(j, i)] = s;
+                bbt[(i, j)] = b;
+                bbt[(j, i)] = b;
+            }
+        }
+        let sigma_min = min_eigenvalue(bbt).max(0.0).sqrt();
+        let mut damped = sigma_min.is_nan() || sigma_min < self.singular_threshold;
+        if damped {
+            // Damped least squares (Nakamura–Hanafusa): δ² grows to threshold² at σ = 0.
+            let ratio = if self.singular_threshold > 0.0 {
+                sigma_min / self.singular_threshold
+            } else {
+                0.0
+            };
+            let delta2 = (1.0 - ratio * ratio).max(0.0) * self.singular_threshold.max(1e-12).powi(2);
+            for i in 0..P {
+                g[(i, i)] += delta2;
+            }
+        }
+        let z = match g.cholesky() {
+            Some(c) => c.solve(&rhs),
+            None => {
+                // Only with a zero threshold at an exact singularity: command the bias.
+                damped = true;
+                Vector::<P>::zeros()
+            }
+        };
+        for k in 0..m {
+            let mut s = r[k];
+            for i in 0..P {
+                s += self.wbt[(k, i)] * z[i];
+            }
+            u[k] = s;
+        }
+        self.r = r;
+        Resolution { sigma_min, damped }
+    }
+}

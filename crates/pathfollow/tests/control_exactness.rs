@@ -1,0 +1,198 @@
+//! The witnesses of the decoupling (issue 4): on a perfect model the closed loop is the
+//! designed linear system — exactness off the path, invariance on it.
+
+mod common;
+
+use pathfollow::control::continuous::simulate_continuous;
+use pathfollow::control::outer::{SpeedProfile, TangentialLaw, TransversalLaw};
+use pathfollow::control::{ControllerSettings, PathFollower};
+use pathfollow::path::frame::FrameChoice;
+use pathfollow::path::projection::ProjectionSettings;
+use pathfollow::path::spline::Spline;
+use pathfollow::path::{Curve, FramedPath, Vector};
+use pathfollow::sim::{IntegratorConfig, Log, SensorConfig, SimConfig, Simulator};
+use pathfollow::system::params::DEG;
+use pathfollow::system::uncertainty::Plant;
+use pathfollow::system::{CpmArm, CpmOutput, EulerLagrange, MechanicalModel};
+
+const KP: f64 = 16.0;
+const KD: f64 = 8.0;
+const PI_KP: f64 = 4.0;
+const PI_KI: f64 = 4.0;
+const SPEED: f64 = 0.1;
+
+fn settings() -> ControllerSettings {
+    ControllerSettings {
+        tangential: TangentialLaw::SpeedPi {
+            kp: PI_KP,
+            ki: PI_KI,
+            reference: SpeedProfile::Constant { speed: SPEED },
+        },
+        transversal: TransversalLaw::Pd {
+            kp: vec![KP; 2],
+            kd: vec![KD; 2],
+        },
+        redundancy: Default::default(),
+        saturate: false,
+    }
+}
+
+fn s3() -> FramedPath<3, Spline<3>> {
+    FramedPath::new(
+        common::s3_spline(),
+        FrameChoice::Auto,
+        ProjectionSettings::default(),
+    )
+    .expect("S3")
+}
+
+struct Start {
+    controller: PathFollower<3, EulerLagrange<CpmArm>, FramedPath<3, Spline<3>>>,
+    plant: Plant<CpmArm>,
+    x0: Vec<f64>,
+}
+
+/// The CPM-like arm (P = 3, tool point) on S3 with a perfect plant, started `offset` off
+/// the path point at arclength `s0`, moving along the tangent at `tangent_speed`.
+fn start(s0: f64, offset: Vector<3>, tangent_speed: f64) -> Start {
+    let arm = CpmArm::representative(CpmOutput::ToolPoint);
+    let path = s3();
+    let (k, l) = path.arclength().locate(path.curve(), s0);
+    let mut d = [Vector::<3>::zeros(); 2];
+    path.curve().eval(k, l, &mut d);
+    let y0 = d[0] + offset;
+    let q0 = arm
+        .tool_ik_wrist_joint(&[y0[0], y0[1], y0[2]], 30.0 * DEG, true)
+        .expect("IK of the start");
+    // Least-norm joint velocity giving the output velocity speed·e1.
+    let mut ws = arm.workspace();
+    let mut kin = pathfollow::system::KinematicsTerms::zeros(3, 4);
+    arm.kinematics_terms(&mut ws, &q0, &[0.0; 4], &mut kin)
+        .expect("kinematics");
+    let j = &kin.jacobian;
+    let e1 = d[1].normalize() * tangent_speed;
+    let qd0 = j.transpose()
+        * (j * j.transpose()).try_inverse().expect("regular J")
+        * nalgebra::DVector::from_column_slice(e1.as_slice());
+    let limits = arm.limits().clone();
+    let controller = PathFollower::new(EulerLagrange::new(arm.clone()), path, &settings(), &limits, 4)
+        .expect("controller");
+    let plant = Plant::perfect(arm);
+    let x0 = plant
+        .initial_state(&q0, qd0.as_slice())
+        .expect("x0")
+        .as_slice()
+        .to_vec();
+    Start {
+        controller,
+        plant,
+        x0,
+    }
+}
+
+/// The same start run through the sampled-data simulator (zero-order hold at `period`).
+fn sampled(start: Start, period: f64, duration: f64) -> Log {
+    let Start {
+        mut controller,
+        plant,
+        x0,
+    } = start;
+    let config = SimConfig {
+        control_period: period,
+        integrator: IntegratorConfig::Rk4 {
+            max_step: period / 10.0,
+        },
+        saturate: false,
+    };
+    let mut sim = Simulator::new(plant, SensorConfig::exact(4), config).expect("simulator");
+    sim.run(&mut controller, &x0, duration).expect("simulation")
+}
+
+/// ξ(t) of s² + k_d s + k_p = 0 (critically damped here: ω = 4) from (ξ0, ξ̇0).
+fn designed_xi(x0: f64, v0: f64, t: f64) -> f64 {
+    let w = KD / 2.0;
+    assert!((w * w - KP).abs() < 1e-12);
+    (x0 + (v0 + w * x0) * t) * (-w * t).exp()
+}
+
+#[test]
+fn xi_follows_the_designed_linear_response_off_the_path() {
+    let mut s = start(0.3, Vector::<3>::new(0.004, -0.006, 0.008), 0.05);
+    let samples =
+        simulate_continuous(&mut s.controller, &s.plant, &s.x0, 2.0, 5e-5, 20).expect("closed loop");
+    let first = &samples[0].report.tube;
+    for axis in 1..=2 {
+        let (x0, v0) = (first.yhat[axis], first.yhat_dot[axis]);
+        assert!(
+            x0.abs() > 1e-4,
+            "the start must be off the path on axis {axis}: ξ1 = {x0}"
+        );
+        let scale = samples
+            .iter()
+            .fold(0.0f64, |m, s| m.max(designed_xi(x0, v0, s.t).abs()));
+        let worst = samples.iter().fold(0.0f64, |m, s| {
+            m.max((s.report.tube.yhat[axis] - designed_xi(x0, v0, s.t)).abs())
+        });
+        println!(
+            "axis {axis}: max |ξ1 − designed| / max|ξ1| = {:.3e} over {} samples (1 ms)",
+            worst / scale,
+            samples.len()
+        );
+        assert!(
+            worst / scale < 1e-6,
+            "axis {axis}: ξ1 departs from the designed response by {:e} relative",
+            worst / scale
+        );
+    }
+    // η2: e = η2_ref − η2 obeys ë + k_p ė + k_i e = 0 with ė(0) = −k_p e(0) (∫ starts at 0);
+    // k_p = k_i = 4 is critically damped at ω = 2: e(t) = e0 (1 − 2t) e^{−2t}.
+    let e0 = SPEED - first.yhat_dot[0];
+    assert!(e0.abs() > 0.01);
+    let worst = samples.iter().fold(0.0f64, |m, s| {
+        let designed = SPEED - e0 * (1.0 - 2.0 * s.t) * (-2.0 * s.t).exp();
+        m.max((s.report.tube.yhat_dot[0] - designed).abs())
+    });
+    println!("η2: max |η2 − PI design| = {worst:.3e} m/s (initial error {e0:.3} m/s)");
+    assert!(
+        worst < 1e-6 * e0.abs(),
+        "η2 departs from the PI design by {worst:e}"
+    );
+}
+
+#[test]
+fn a_motion_started_on_the_path_stays_on_it() {
+    let mut s = start(0.1, Vector::<3>::zeros(), SPEED);
+    let samples =
+        simulate_continuous(&mut s.controller, &s.plant, &s.x0, 20.0, 1e-4, 10).expect("closed loop");
+    let worst = samples
+        .iter()
+        .fold(0.0f64, |m, s| m.max(s.report.tube.projection.distance));
+    println!("invariance: max cross-track error over 20 s = {worst:.3e} m");
+    assert!(worst < 1e-9, "left the path by {worst:e} m");
+    let last = samples.last().expect("samples").report.tube;
+    assert!(
+        last.yhat[0] > 0.1 + 1.5 || last.yhat[0] < 1.0,
+        "it must move along the path (η1 = {})",
+        last.yhat[0]
+    );
+}
+
+#[test]
+fn the_sampled_loop_departs_from_the_design_by_the_hold() {
+    // Not exactness: the figure of how far a 1 ms zero-order hold is from the ideal loop
+    // on this plant (its actuators have 3 ms time constants); it must still converge.
+    let log = sampled(
+        start(0.3, Vector::<3>::new(0.004, -0.006, 0.008), 0.05),
+        1e-3,
+        3.0,
+    );
+    let d = log.channel("distance").expect("distance");
+    let (first, last) = (d[0], d[d.len() - 1]);
+    println!("sampled 1 ms: distance {first:.3e} m → {last:.3e} m after 3 s");
+    // The ideal loop would be at e^{−12} of the start; the hold leaves a residue that the
+    // PD alone does not remove (what the robust law of (3.20) is for).
+    assert!(
+        last < 0.2 * first,
+        "no convergence under a 1 ms hold: {first} → {last}"
+    );
+}
