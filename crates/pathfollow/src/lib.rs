@@ -15,5 +15,6 @@
 
 pub mod control;
 pub mod path;
+pub mod scenario;
 pub mod sim;
 pub mod system;

@@ -87,3 +87,38 @@ impl Controller for JointPd {
         out.copy_from_slice(&self.error);
     }
 }
+
+/// Wraps a controller and records the wall-clock time of every `step` (for the compute
+/// time measure of SPEC-NOTES §5). Reserve room for the run's steps up front so that
+/// recording allocates nothing.
+#[derive(Debug, Clone)]
+pub struct Timed<C> {
+    /// The controller.
+    pub inner: C,
+    /// Seconds per step, in order.
+    pub times: Vec<f64>,
+}
+
+impl<C> Timed<C> {
+    /// Wraps `inner` with room for `steps` timings.
+    pub fn new(inner: C, steps: usize) -> Self {
+        Timed { inner, times: Vec::with_capacity(steps) }
+    }
+}
+
+impl<C: Controller> Controller for Timed<C> {
+    fn channels(&self) -> Vec<String> {
+        self.inner.channels()
+    }
+
+    fn step(&mut self, t: f64, meas: &Measurement, u: &mut [f64]) -> Result<(), ControllerError> {
+        let start = std::time::Instant::now();
+        let r = self.inner.step(t, meas, u);
+        self.times.push(start.elapsed().as_secs_f64());
+        r
+    }
+
+    fn report(&self, out: &mut [f64]) {
+        self.inner.report(out)
+    }
+}

@@ -13,10 +13,11 @@ mod controller;
 mod error;
 mod integrator;
 mod log;
+pub mod metrics;
 mod runner;
 mod sensors;
 
-pub use controller::{ConstantInput, Controller, JointPd};
+pub use controller::{ConstantInput, Controller, JointPd, Timed};
 pub use error::{ControllerError, SimError};
 pub use integrator::{Integrator, IntegratorConfig, IntegratorStats};
 pub use log::Log;

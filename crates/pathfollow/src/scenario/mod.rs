@@ -1,0 +1,4 @@
+//! The reference scenarios of SPEC-NOTES §4, built in: each builds its model, plant,
+//! path and controller, runs, and reports the §5 measures.
+//!
+//! * [`s3`] — CPM-like arm, P = 3, the closed self-intersecting quintic (§4.3).

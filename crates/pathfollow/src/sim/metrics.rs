@@ -1,0 +1,196 @@
+//! The measures every run reports (SPEC-NOTES §5), computed from a [`Log`] after the run.
+//!
+//! * Cross-track error: the true distance from the plant's output y to the path, by a
+//!   dense global search ([`global_search`], 512 samples per segment refined by Newton)
+//!   that shares nothing with the controller's warm-started projection.
+//! * "After convergence" means t ≥ `settle_time`, a setting of the scenario (the rule is
+//!   stated in the summary it writes), so that every measure has the same window.
+//! * ξ1 as the controller saw it, the tangential speed error against η2_ref, laps,
+//!   joint-limit violations, saturation, Algorithm 1's iterations and segment switches,
+//!   and the compute time of the control step when the caller timed it.
+
+use serde::Serialize;
+
+use super::Log;
+use crate::path::projection::global_search;
+use crate::path::{Curve, Vector};
+
+/// Samples per segment of the independent global search.
+pub const MEASURE_SAMPLES: usize = 512;
+
+/// Maximum and RMS of a signal over the run and after convergence.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct Stats {
+    /// max |x| over the run.
+    pub max: f64,
+    /// RMS over the run.
+    pub rms: f64,
+    /// max |x| for t ≥ settle time.
+    pub max_after: f64,
+    /// RMS for t ≥ settle time.
+    pub rms_after: f64,
+}
+
+impl Stats {
+    fn of(t: &[f64], x: &[f64], settle: f64) -> Self {
+        let (mut s, mut sa, mut n, mut na) = (Stats::default(), 0.0, 0usize, 0usize);
+        let mut sum = 0.0;
+        for (ti, xi) in t.iter().zip(x) {
+            s.max = s.max.max(xi.abs());
+            sum += xi * xi;
+            n += 1;
+            if *ti >= settle {
+                s.max_after = s.max_after.max(xi.abs());
+                sa += xi * xi;
+                na += 1;
+            }
+        }
+        s.rms = if n > 0 { (sum / n as f64).sqrt() } else { 0.0 };
+        s.rms_after = if na > 0 { (sa / na as f64).sqrt() } else { f64::NAN };
+        s
+    }
+}
+
+/// Median, 99th percentile and maximum of step compute times (s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TimeStats {
+    /// Median.
+    pub median: f64,
+    /// 99th percentile.
+    pub p99: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+impl TimeStats {
+    /// From raw durations (s).
+    pub fn of(times: &[f64]) -> Option<Self> {
+        if times.is_empty() {
+            return None;
+        }
+        let mut v = times.to_vec();
+        v.sort_by(f64::total_cmp);
+        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+        Some(Self { median: at(0.5), p99: at(0.99), max: v[v.len() - 1] })
+    }
+}
+
+/// The §5 measures of one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Measures {
+    /// The convergence rule's time.
+    pub settle_time: f64,
+    /// True distance from y to the path.
+    pub cross_track: Stats,
+    /// ξ1^j as the controller saw it, one entry per axis.
+    pub xi: Vec<Stats>,
+    /// η2 − η2_ref (when a speed reference is given).
+    pub speed_error: Option<Stats>,
+    /// Laps (closed paths) or fraction of the path (open) travelled, from η1.
+    pub laps: f64,
+    /// Steps with some joint outside its limits.
+    pub joint_limit_violations: usize,
+    /// Worst excess over a joint limit (rad or m), 0 if none.
+    pub worst_joint_excess: f64,
+    /// Steps with some joint outside its limits after convergence.
+    pub joint_limit_violations_after: usize,
+    /// Fraction of steps with a saturated input.
+    pub saturated_fraction: f64,
+    /// Mean Algorithm 1 iterations per step.
+    pub iterations_mean: f64,
+    /// Most Algorithm 1 iterations in a step.
+    pub iterations_max: f64,
+    /// Segment switches over the run.
+    pub segment_switches: f64,
+    /// Steps the controller solved with damping (near-singular β).
+    pub damped_steps: usize,
+    /// Compute time of the control step, when measured.
+    pub step_time: Option<TimeStats>,
+}
+
+/// Inputs of [`measure`] besides the log.
+#[derive(Debug, Clone, Copy)]
+pub struct MeasureSettings<'a> {
+    /// Start of the "after convergence" window (s).
+    pub settle_time: f64,
+    /// η2_ref, if the tangential law tracks a constant speed.
+    pub speed_reference: Option<f64>,
+    /// Joint limits (q_min, q_max) the run must respect.
+    pub joint_limits: (&'a [f64], &'a [f64]),
+    /// Path length, for laps.
+    pub length: f64,
+    /// Step compute times (s), if measured.
+    pub step_times: Option<&'a [f64]>,
+}
+
+fn channel(log: &Log, name: &str) -> Option<Vec<f64>> {
+    log.channel(name)
+}
+
+/// Computes the §5 measures of `log` against `curve` (the path in R^P).
+pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &MeasureSettings) -> Measures {
+    let n = log.len();
+    let t = &log.time;
+    let distance: Vec<f64> = (0..n)
+        .map(|k| {
+            let y = Vector::<P>::from_column_slice(&log.output(k)[..P]);
+            global_search(curve, &y, MEASURE_SAMPLES).distance
+        })
+        .collect();
+    let xi = (1..P)
+        .filter_map(|j| channel(log, &format!("xi1_{j}")).map(|x| Stats::of(t, &x, s.settle_time)))
+        .collect();
+    let speed_error = s.speed_reference.and_then(|r| {
+        channel(log, "eta2").map(|e| Stats::of(t, &e.iter().map(|v| v - r).collect::<Vec<_>>(), s.settle_time))
+    });
+    // Laps: unwrap η1 across the closure jumps.
+    let laps = channel(log, "eta1").map_or(0.0, |e| {
+        let mut travelled = 0.0;
+        for w in e.windows(2) {
+            let mut d = w[1] - w[0];
+            if d > 0.5 * s.length {
+                d -= s.length;
+            } else if d < -0.5 * s.length {
+                d += s.length;
+            }
+            travelled += d;
+        }
+        travelled / s.length
+    });
+    let (qmin, qmax) = s.joint_limits;
+    let (mut violations, mut violations_after, mut worst) = (0, 0, 0.0f64);
+    for k in 0..n {
+        let q = &log.state(k)[..log.dof];
+        let excess = q
+            .iter()
+            .enumerate()
+            .map(|(i, &qi)| (qmin[i] - qi).max(qi - qmax[i]).max(0.0))
+            .fold(0.0f64, f64::max);
+        if excess > 0.0 {
+            violations += 1;
+            if t[k] >= s.settle_time {
+                violations_after += 1;
+            }
+            worst = worst.max(excess);
+        }
+    }
+    let iterations = channel(log, "iterations").unwrap_or_default();
+    let switches = channel(log, "segment_switches").unwrap_or_default();
+    let damped = channel(log, "damped").unwrap_or_default();
+    Measures {
+        settle_time: s.settle_time,
+        cross_track: Stats::of(t, &distance, s.settle_time),
+        xi,
+        speed_error,
+        laps,
+        joint_limit_violations: violations,
+        worst_joint_excess: worst,
+        joint_limit_violations_after: violations_after,
+        saturated_fraction: log.saturated_fraction(),
+        iterations_mean: if iterations.is_empty() { 0.0 } else { iterations.iter().sum::<f64>() / iterations.len() as f64 },
+        iterations_max: iterations.iter().copied().fold(0.0, f64::max),
+        segment_switches: switches.iter().sum(),
+        damped_steps: damped.iter().filter(|d| **d > 0.5).count(),
+        step_time: s.step_times.and_then(TimeStats::of),
+    }
+}
