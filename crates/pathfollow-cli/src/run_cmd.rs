@@ -1,144 +1,104 @@
 //! `pathfollow run [SCENARIO] [--out DIR]`: the main job.
 //!
-//! Until the controller lands (issue 4) the built-in S3 runs its geometry stage only: the
-//! path, its frame and convexity window, and Algorithm 1 following the output moved
-//! along the path at η2_ref = 0.1 m/s with a 20 ms period through the self-crossing (the
-//! data of the thesis's Figure 4.10 on a perfect tracker). `summary.json` says so.
+//! Built in so far: S3 (the default; wrist range 0–45°) and S3-high (45–90°). Writes
+//! `timeseries.csv` (every control step), `path.csv` (the path sampled) and last
+//! `summary.json` (SPEC-NOTES §5 measures, the options, the version); every file is
+//! written under a temporary name and renamed, so a present `summary.json` means a
+//! complete run.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, bail};
-use pathfollow::path::file::{CurveByDimension, parse};
-use pathfollow::path::projection::project;
-use pathfollow::path::{Curve, FramedPath, TubeMap};
+use anyhow::{Context, Result, bail};
+use pathfollow::path::any::AnyCurve;
+use pathfollow::path::frame::FrameChoice;
+use pathfollow::path::{FramedPath, TubeMap};
+use pathfollow::scenario::s3::{self, S3Options, WristRange};
+use pathfollow::sim::Log;
 use serde::Serialize;
 
 use crate::output::write_atomic;
-use crate::path_cmd::{frame_choice, gather_info, sample_csv};
-
-/// The S3 path (SPEC-NOTES §4), built into the binary.
-const S3_PATH: &str = include_str!("../../../examples/paths/s3.toml");
-/// η2_ref of S3, m/s.
-const S3_SPEED: f64 = 0.1;
-/// The thesis's control period, s.
-const S3_PERIOD: f64 = 0.02;
+use crate::path_cmd::sample_csv;
 
 #[derive(Serialize)]
-struct Algorithm1Stats {
-    steps: usize,
-    laps: f64,
-    iterations_mean: f64,
-    iterations_max: usize,
-    newton_iterations_max: usize,
-    segment_switches: usize,
-    branch_changes: usize,
-    max_distance_to_true_point: f64,
+struct Summary<'a> {
+    scenario: &'a str,
+    description: &'static str,
+    version: &'static str,
+    options: &'a S3Options,
+    convergence_rule: String,
+    measures: &'a pathfollow::sim::metrics::Measures,
+    path_length: f64,
+    control_steps: usize,
 }
 
-#[derive(Serialize)]
-struct Summary {
-    scenario: &'static str,
-    version: &'static str,
-    stage: &'static str,
-    path: crate::path_cmd::Info,
-    algorithm1: Algorithm1Stats,
-    complete: bool,
+fn timeseries_csv(log: &Log) -> String {
+    let mut out = String::new();
+    let mut header = vec!["t".to_string()];
+    header.extend((0..log.dof).map(|i| format!("q{i}")));
+    header.extend((0..log.dof).map(|i| format!("qd{i}")));
+    header.extend((0..log.output_dim).map(|i| format!("y{i}")));
+    header.extend((0..log.input_dim).map(|i| format!("u_cmd{i}")));
+    header.extend((0..log.input_dim).map(|i| format!("u{i}")));
+    header.extend(log.channels.iter().cloned());
+    out.push_str(&header.join(","));
+    out.push('\n');
+    for k in 0..log.len() {
+        let mut cells = vec![format!("{:.4}", log.time[k])];
+        let x = log.state(k);
+        cells.extend(x[..2 * log.dof].iter().map(|v| format!("{v:.9e}")));
+        cells.extend(log.output(k).iter().map(|v| format!("{v:.9e}")));
+        cells.extend(log.command(k).iter().map(|v| format!("{v:.6e}")));
+        cells.extend(log.input(k).iter().map(|v| format!("{v:.6e}")));
+        cells.extend(log.report(k).iter().map(|v| format!("{v:.9e}")));
+        let _ = writeln!(out, "{}", cells.join(","));
+    }
+    out
 }
 
 /// Runs a scenario and writes its outputs.
 pub fn run(scenario: Option<&str>, out: Option<&Path>) -> Result<()> {
     let name = scenario.unwrap_or("S3");
-    if name != "S3" {
-        bail!(
-            "unknown scenario `{name}`: built in so far is S3 (its geometry stage; the controller is issue 4)"
-        );
-    }
+    let wrist = match name {
+        "S3" => WristRange::Low,
+        "S3-high" => WristRange::High,
+        other => bail!("unknown scenario `{other}`: built in so far are S3 (wrist 0–45°) and S3-high (45–90°)"),
+    };
     let dir = out.map_or_else(|| PathBuf::from("out").join(name), Path::to_path_buf);
-    let loaded = parse("built-in S3 path", S3_PATH)?;
-    let CurveByDimension::P3(curve) = loaded.curve else {
-        bail!("the built-in S3 path is not in R^3")
-    };
-    let path = FramedPath::new(curve, frame_choice(loaded.frame), Default::default())?;
-    let info = gather_info(Path::new("built-in S3"), &path, S3_PERIOD);
-
-    // Algorithm 1 on the output moved along two laps of the path.
-    let curve = path.curve();
-    let mut warm = path.start(&curve.point(0, 0.0));
-    let ds = S3_SPEED * S3_PERIOD;
-    let steps = (2.0 * path.length() / ds).ceil() as usize;
-    let mut trace =
-        String::from("t,s,segment,lambda,iterations,newton_iterations,segment_switches,distance\n");
-    let (mut sum, mut max, mut newton_max, mut switches, mut branch, mut worst) =
-        (0usize, 0, 0, 0, 0, 0.0f64);
-    for i in 0..steps {
-        let s = i as f64 * ds;
-        let (k, lambda) = path.arclength().locate(curve, s);
-        let y = curve.point(k, lambda);
-        let p = project(curve, &y, &mut warm, path.settings());
-        let found = curve.point(p.segment, p.lambda);
-        let off = (found - y).norm();
-        worst = worst.max(off);
-        if off > 1e-6 {
-            branch += 1;
-        }
-        sum += p.iterations;
-        max = max.max(p.iterations);
-        newton_max = newton_max.max(p.newton_iterations);
-        switches += p.segment_switches;
-        let _ = writeln!(
-            trace,
-            "{:.6},{:.16e},{},{:.16e},{},{},{},{:.3e}",
-            i as f64 * S3_PERIOD,
-            s,
-            p.segment,
-            p.lambda,
-            p.iterations,
-            p.newton_iterations,
-            p.segment_switches,
-            off
-        );
-    }
+    let options = S3Options { wrist, ..Default::default() };
+    eprintln!("running {name}: {} s of simulated time at a 20 ms control period …", options.duration);
+    let result = s3::run(options).with_context(|| format!("running {name}"))?;
+    let path = s3::path()?;
+    let framed = FramedPath::new(AnyCurve::Spline(path.curve().clone()), FrameChoice::Auto, *path.settings())?;
+    let m = &result.measures;
     let summary = Summary {
-        scenario: "S3",
+        scenario: name,
+        description: "CPM-like arm, P = 3, closed self-intersecting quintic through 15 waypoints, η2_ref = 0.1 m/s, \
+                      20 ms loop, encoders and first-order-difference velocities, plant with model error (thesis §4.3)",
         version: env!("CARGO_PKG_VERSION"),
-        stage: "geometry only: path, frame, convexity window and Algorithm 1 along the path \
-                (the controller, plants and simulation of S3 come with issues 3 and 4)",
-        path: info,
-        algorithm1: Algorithm1Stats {
-            steps,
-            laps: steps as f64 * ds / path.length(),
-            iterations_mean: sum as f64 / steps as f64,
-            iterations_max: max,
-            newton_iterations_max: newton_max,
-            segment_switches: switches,
-            branch_changes: branch,
-            max_distance_to_true_point: worst,
-        },
-        complete: true,
+        options: &result.options,
+        convergence_rule: format!("after convergence = t ≥ {} s (the settle time of the scenario)", m.settle_time),
+        measures: m,
+        path_length: path.length(),
+        control_steps: result.log.len(),
     };
-    // The summary is written last: its presence means the run completed.
-    write_atomic(&dir.join("path.csv"), sample_csv(&path, 20).as_bytes())?;
-    write_atomic(&dir.join("algorithm1.csv"), trace.as_bytes())?;
-    write_atomic(
-        &dir.join("summary.json"),
-        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
-    )?;
-    let a = &summary.algorithm1;
+    write_atomic(&dir.join("timeseries.csv"), timeseries_csv(&result.log).as_bytes())?;
+    write_atomic(&dir.join("path.csv"), sample_csv(&framed, 20).as_bytes())?;
+    // The summary last: its presence means the run completed.
+    write_atomic(&dir.join("summary.json"), (serde_json::to_string_pretty(&summary)? + "\n").as_bytes())?;
     println!(
-        "S3 (geometry stage): {} segments, length {:.4} m, frame {}; Algorithm 1 over {:.1} laps at {} m/s, {} ms: \
-         iterations mean {:.2}, max {}; {} segment switches; {} branch changes",
-        summary.path.segments,
-        summary.path.length,
-        summary.path.frame,
-        a.laps,
-        S3_SPEED,
-        S3_PERIOD * 1e3,
-        a.iterations_mean,
-        a.iterations_max,
-        a.segment_switches,
-        a.branch_changes
+        "{name}: cross-track max {:.2} mm, steady RMS {:.2} mm (t ≥ {} s); speed error RMS {:.4} m/s; laps {:.2}; \
+         saturated {:.1} % of steps; Algorithm 1 iterations mean {:.1}, max {}; control step median {:.1} µs",
+        m.cross_track.max * 1e3,
+        m.cross_track.rms_after * 1e3,
+        m.settle_time,
+        m.speed_error.map_or(f64::NAN, |s| s.rms_after),
+        m.laps,
+        m.saturated_fraction * 100.0,
+        m.iterations_mean,
+        m.iterations_max,
+        m.step_time.map_or(f64::NAN, |t| t.median * 1e6)
     );
-    println!("wrote {}", dir.display());
+    println!("wrote {}/{{timeseries.csv, path.csv, summary.json}}", dir.display());
     Ok(())
 }

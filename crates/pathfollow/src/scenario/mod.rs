@@ -2,3 +2,8 @@
 //! path and controller, runs, and reports the §5 measures.
 //!
 //! * [`s3`] — CPM-like arm, P = 3, the closed self-intersecting quintic (§4.3).
+
+mod error;
+pub mod s3;
+
+pub use error::ScenarioError;

@@ -124,11 +124,16 @@ impl Default for CpmParams {
     ///   (0.22, 0.05), (0.12, 0.03) m give extended/retracted length ratios ≈ 1.6, as
     ///   real actuators have; housings and strokes are rounded to the millimetre.
     /// * Motors (lumped, E7): rod stall force at 50 % of 1500 N, 1000 N, 400 N; no-load
-    ///   rod speed at 50 % of 50, 62, 67 mm/s; reflected rotor masses 100, 60, 20 kg
-    ///   (lead-screw actuators reflect large inertias). The shoulder then holds the
-    ///   outstretched arm (≈ 20 N·m) with about 12 % duty and moves the tool at the
-    ///   scenarios' 0.1 m/s well inside ±50 %. Mechanical time constants
-    ///   rρJ_m/(rρB) ≈ 3.3 ms, stable for RK4 at 1 ms. The waist gives 25 N·m at 50 %
+    ///   rod speed at 50 % of 50, 62, 67 mm/s; reflected rotor masses 1000, 600, 200 kg
+    ///   (a lead screw reflects the rotor inertia by (rρ)², easily 10⁴ kg for a small
+    ///   geared motor). The shoulder then holds the outstretched arm (≈ 20 N·m) with
+    ///   about 12 % duty and moves the tool at the scenarios' 0.1 m/s well inside ±50 %.
+    ///   Mechanical time constants rρJ_m/(rρB) = J_m R/(K_t K_e) ≈ 33 ms, the bare
+    ///   motor's, typical of small brushed DC motors. Why not faster: with a 3 ms
+    ///   constant the 20 ms hold of S3 lets each actuator settle to the velocity K u/B
+    ///   long before the next sample, so only ≈ τ/T of every commanded acceleration is
+    ///   realized and the sampled loop is far from the design (measured: S3 with model
+    ///   error at 70–190 mm instead of 6–8 mm). The waist gives 25 N·m at 50 %
     ///   stall with a no-load speed of 1.7 rad/s.
     fn default() -> Self {
         CpmParams {
@@ -160,7 +165,7 @@ impl Default for CpmParams {
                 },
             ],
             waist: WaistDriveParams {
-                reflected_inertia: 0.05,
+                reflected_inertia: 0.5,
                 damping: 15.0,
                 gain: 0.5,
             },
@@ -173,7 +178,7 @@ impl Default for CpmParams {
                         housing: 0.195,
                         stroke: 0.112,
                     },
-                    reflected_inertia: 100.0,
+                    reflected_inertia: 1000.0,
                     damping: 30_000.0,
                     gain: 30.0,
                 },
@@ -185,7 +190,7 @@ impl Default for CpmParams {
                         housing: 0.174,
                         stroke: 0.093,
                     },
-                    reflected_inertia: 60.0,
+                    reflected_inertia: 600.0,
                     damping: 16_000.0,
                     gain: 20.0,
                 },
@@ -197,7 +202,7 @@ impl Default for CpmParams {
                         housing: 0.092,
                         stroke: 0.056,
                     },
-                    reflected_inertia: 20.0,
+                    reflected_inertia: 200.0,
                     damping: 6_000.0,
                     gain: 8.0,
                 },

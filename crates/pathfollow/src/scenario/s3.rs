@@ -1,0 +1,160 @@
+//! S3 (SPEC-NOTES §4; thesis §4.3, Figures 4.9–4.13): the CPM-like arm with P = 3 (tool
+//! point) follows the closed, self-intersecting quintic spline through 15 waypoints at
+//! η2_ref = 0.1 m/s, with a 20 ms loop, the CPM's encoders (1.3e-5 rad waist, 4.2e-5 inch
+//! actuators) and velocities by first-order differences, on a plant with model error.
+//! Two runs differ only in the wrist's preferred range in the bias (4.18): 0–45° and
+//! 45–90° (§4.3.3).
+
+use serde::Serialize;
+
+use crate::control::outer::{SpeedProfile, TangentialLaw, TransversalLaw};
+use crate::control::redundancy::{BiasSettings, RedundancySettings};
+use crate::control::{ControllerSettings, PathFollower};
+use crate::path::frame::FrameChoice;
+use crate::path::projection::ProjectionSettings;
+use crate::path::spline::{Spline, SplineOptions};
+use crate::path::{Curve, FramedPath, Vector};
+use crate::sim::metrics::{MeasureSettings, Measures, measure};
+use crate::sim::{IntegratorConfig, Log, SensorConfig, SimConfig, Simulator, Timed};
+use crate::system::params::DEG;
+use crate::system::uncertainty::{Plant, PlantEffects, Scaling};
+use crate::system::{CpmArm, CpmOutput, EulerLagrange, MechanicalModel};
+
+use super::ScenarioError;
+
+/// η2_ref of S3 (m/s).
+pub const SPEED: f64 = 0.1;
+/// The control period (s).
+pub const PERIOD: f64 = 0.02;
+
+/// The wrist's preferred range in (4.18).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum WristRange {
+    /// 0–45°.
+    Low,
+    /// 45–90°.
+    High,
+}
+
+impl WristRange {
+    /// (min, max) in radians.
+    pub fn bounds(self) -> (f64, f64) {
+        match self {
+            WristRange::Low => (0.0, 45.0 * DEG),
+            WristRange::High => (45.0 * DEG, 90.0 * DEG),
+        }
+    }
+}
+
+/// Options of an S3 run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct S3Options {
+    /// The wrist's preferred range.
+    pub wrist: WristRange,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Plant with model error (true) or equal to the model.
+    pub model_error: bool,
+    /// The thesis's measurement chain (true) or exact sensing.
+    pub encoders: bool,
+    /// Start of the "after convergence" window (s).
+    pub settle_time: f64,
+}
+
+impl Default for S3Options {
+    fn default() -> Self {
+        Self { wrist: WristRange::Low, duration: 30.0, model_error: true, encoders: true, settle_time: 8.0 }
+    }
+}
+
+/// The S3 waypoints: t_k = 2πk/14, (0.45 + 0.12 sin 2t_k, 0.15 sin t_k, 0.30 + 0.05 cos 2t_k).
+pub fn waypoints() -> Vec<Vector<3>> {
+    (0..=14)
+        .map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / 14.0;
+            let p = Vector::<3>::new(0.45 + 0.12 * (2.0 * t).sin(), 0.15 * t.sin(), 0.30 + 0.05 * (2.0 * t).cos());
+            if k == 14 { Vector::<3>::new(0.45, 0.0, 0.35) } else { p }
+        })
+        .collect()
+}
+
+/// The S3 path: the closed quintic through [`waypoints`], frame chosen automatically.
+pub fn path() -> Result<FramedPath<3, Spline<3>>, ScenarioError> {
+    let spline = Spline::new(&waypoints(), SplineOptions::closed())?;
+    Ok(FramedPath::new(spline, FrameChoice::Auto, ProjectionSettings::default())?)
+}
+
+/// The controller settings of S3: PI on η2 (3.17), robust (3.20) transversal law,
+/// (4.19) with the joint-limit bias and the wrist's preferred range.
+pub fn settings(wrist: WristRange) -> ControllerSettings {
+    let (lo, hi) = wrist.bounds();
+    ControllerSettings {
+        tangential: TangentialLaw::SpeedPi { kp: 4.0, ki: 4.0, reference: SpeedProfile::SmoothStart { speed: SPEED, rise_time: 1.0 } },
+        // ρ = 10 m/s², μ = 2 mm: the best of a sweep on this plant (ρ ∈ {1, 3, 10, 20},
+        // μ ∈ {1, 2, 3, 5} mm, k_p ∈ {25, 36, 64}); larger ρ chatters at 20 ms.
+        transversal: TransversalLaw::Robust { kp: vec![25.0; 2], kd: vec![10.0; 2], rho: 10.0, mu: 0.002, k0: Vec::new() },
+        redundancy: RedundancySettings { bias: BiasSettings::PreferredRanges { ranges: vec![(3, lo, hi)] }, ..Default::default() },
+        saturate: true,
+    }
+}
+
+/// The S3 plant's model error: masses and inertias +25 %, motor constants −15 %, motor
+/// damping +20 %, plus viscous and Coulomb joint friction and a 1 % duty-cycle deadband
+/// that the model lacks. Representative, not identified (SPEC-NOTES §3).
+pub fn plant(arm: &CpmArm) -> Result<Plant<CpmArm>, ScenarioError> {
+    let bodies = arm.model().chain().bodies().len();
+    let mut scaling = Scaling::uniform(bodies, 4, 1.25, 1.0);
+    scaling.motor_gain = vec![0.85; 4];
+    scaling.damping = vec![1.2; 4];
+    let mut effects = PlantEffects::none(4, 4);
+    effects.viscous = vec![0.5, 0.5, 0.5, 0.2];
+    effects.coulomb = vec![0.5, 1.0, 0.8, 0.3];
+    effects.deadband = vec![1.0; 4];
+    Ok(Plant::from_nominal(arm, &scaling, effects)?)
+}
+
+/// What an S3 run returns.
+#[derive(Debug, Clone)]
+pub struct S3Run {
+    /// Every control step.
+    pub log: Log,
+    /// The §5 measures.
+    pub measures: Measures,
+    /// The options.
+    pub options: S3Options,
+}
+
+/// Runs S3.
+pub fn run(options: S3Options) -> Result<S3Run, ScenarioError> {
+    let arm = CpmArm::representative(CpmOutput::ToolPoint);
+    let path = path()?;
+    // Start 2 cm off the path near its first waypoint, wrist in its preferred range.
+    let (lo, hi) = options.wrist.bounds();
+    let y0 = path.curve().point(0, 0.0) + Vector::<3>::new(-0.01, 0.01, -0.015);
+    let q0 = arm
+        .tool_ik_wrist_joint(&[y0[0], y0[1], y0[2]], 0.5 * (lo + hi), true)
+        .ok_or_else(|| ScenarioError::Setup("S3 start: no inverse kinematics for the initial point".into()))?;
+    let limits = arm.limits().clone();
+    let plant = if options.model_error { plant(&arm)? } else { Plant::perfect(arm.clone()) };
+    let sensors = if options.encoders { SensorConfig::cpm_encoders(arm.model()) } else { SensorConfig::exact(4) };
+    let x0 = plant.initial_state(&q0, &[0.0; 4])?;
+    let controller = PathFollower::new(EulerLagrange::new(arm.clone()), path.clone(), &settings(options.wrist), &limits, 4)?;
+    let config = SimConfig { control_period: PERIOD, integrator: IntegratorConfig::Rk4 { max_step: 1e-3 }, saturate: true };
+    let mut sim = Simulator::new(plant, sensors, config)?;
+    let steps = sim.steps_for(options.duration);
+    let mut timed = Timed::new(controller, steps);
+    let log = sim.run(&mut timed, x0.as_slice(), options.duration)?;
+    let settle = options.settle_time;
+    let measures = measure(
+        &log,
+        path.curve(),
+        &MeasureSettings {
+            settle_time: settle,
+            speed_reference: Some(SPEED),
+            joint_limits: (&limits.q_min, &limits.q_max),
+            length: crate::path::TubeMap::length(&path),
+            step_times: Some(&timed.times),
+        },
+    );
+    Ok(S3Run { log, measures, options })
+}
