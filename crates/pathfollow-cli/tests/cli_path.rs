@@ -1,0 +1,212 @@
+//! `pathfollow path …` end to end: good files give their reports; bad input gives a
+//! clear error naming the waypoint, key or file, a non-zero exit code and no output.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_pathfollow"))
+}
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/paths")
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("run pathfollow")
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("write");
+    p
+}
+
+/// Runs `path info` on a bad file: must fail with a message containing every needle,
+/// and print nothing on stdout.
+fn refuses(text: &str, needles: &[&str]) {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = write(dir.path(), "bad.toml", text);
+    for cmd in ["info", "sample"] {
+        let out = run(&["path", cmd, file.to_str().expect("utf-8")]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "`path {cmd}` accepted:\n{text}");
+        assert!(
+            out.stdout.is_empty(),
+            "`path {cmd}` wrote output on error: {}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+        for n in needles {
+            assert!(err.contains(n), "`path {cmd}` error lacks `{n}`: {err}");
+        }
+        assert!(err.contains("bad.toml"), "error must name the file: {err}");
+    }
+}
+
+#[test]
+fn fewer_than_two_waypoints() {
+    refuses(
+        "[path]\nkind = \"spline\"\nwaypoints = [[0.0, 0.0, 0.0]]\n",
+        &["waypoints", "at least 2", "got 1"],
+    );
+}
+
+#[test]
+fn repeated_consecutive_waypoints() {
+    refuses(
+        "[path]\nkind = \"spline\"\ndegree = 3\nwaypoints = [[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [2.0, 1.0]]\n",
+        &["waypoints 1 and 2 coincide", "4:"],
+    );
+}
+
+#[test]
+fn non_finite_numbers() {
+    refuses(
+        "[path]\nkind = \"spline\"\ndegree = 3\nwaypoints = [[0.0, 0.0], [1.0, nan], [2.0, 1.0], [3.0, 0.0]]\n",
+        &["waypoint 1, coordinate 1", "not a finite number"],
+    );
+    refuses(
+        "[path]\nkind = \"line\"\nstart = [0.0, inf]\nend = [1.0, 1.0]\n",
+        &["path.start", "coordinate 1"],
+    );
+}
+
+#[test]
+fn mixed_dimensions() {
+    refuses(
+        "[path]\nkind = \"spline\"\ndegree = 3\nwaypoints = [[0.0, 0.0, 0.0], [1.0, 0.0], [2.0, 1.0, 0.0], [3.0, 0.0, 1.0]]\n",
+        &["waypoint 1 has 2 coordinates", "R^3"],
+    );
+}
+
+#[test]
+fn even_degree() {
+    refuses(
+        "[path]\nkind = \"spline\"\ndegree = 4\nwaypoints = [[0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [3.0, 0.0], [4.0, 1.0]]\n",
+        &["path.degree", "odd", "4"],
+    );
+}
+
+#[test]
+fn unknown_and_misplaced_keys() {
+    refuses(
+        "[path]\nkind = \"spline\"\nwaypionts = [[0.0, 0.0], [1.0, 1.0]]\n",
+        &["unknown field `waypionts`", "3:1"],
+    );
+    refuses(
+        "[path]\nkind = \"spline\"\nradius = 1.0\nwaypoints = [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]]\n",
+        &["path.radius", "does not apply to kind Spline"],
+    );
+    refuses("[path]\nkind = \"spiral\"\n", &["unknown variant `spiral`"]);
+}
+
+#[test]
+fn missing_file() {
+    let out = run(&["path", "info", "/nonexistent/dir/path.toml"]);
+    assert!(!out.status.success());
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("/nonexistent/dir/path.toml") && err.contains("cannot read"),
+        "{err}"
+    );
+}
+
+#[test]
+fn info_reports_the_reference_paths() {
+    let s3 = examples().join("s3.toml");
+    let out = run(&["path", "info", s3.to_str().expect("utf-8"), "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(v["segments"], 14);
+    assert_eq!(v["degree"], 5);
+    assert_eq!(v["frame"], "Frenet");
+    assert!(v["window_squared"]["delta_lambda"].as_f64().expect("Δλ") > 0.0);
+    assert!(
+        v["safe_speed"].as_f64().expect("speed") > 0.1,
+        "S3's 0.1 m/s must be safe at 20 ms"
+    );
+    let s7 = examples().join("s7.toml");
+    let out = run(&["path", "info", s7.to_str().expect("utf-8")]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("Planar") && text.contains("12"), "{text}");
+    let ellipse = examples().join("ellipse.toml");
+    let out = run(&[
+        "path",
+        "info",
+        ellipse.to_str().expect("utf-8"),
+        "--json",
+        "--period",
+        "0.01",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(v["period"], 0.01);
+}
+
+#[test]
+fn sample_prints_full_precision_csv() {
+    let s3 = examples().join("s3.toml");
+    let out = run(&["path", "sample", s3.to_str().expect("utf-8"), "--n", "5"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    // segment, lambda, s, 3 coordinates, 4 derivative orders × 3, 3 frame vectors × 3, 2 curvatures.
+    assert_eq!(header.len(), 3 + 3 + 12 + 9 + 2);
+    assert_eq!(&header[..6], &["segment", "lambda", "s", "x0", "x1", "x2"]);
+    assert!(
+        header.contains(&"d4_2")
+            && !header.contains(&"d5_0")
+            && header.contains(&"e3_2")
+            && header.contains(&"chi2")
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 14 * 5, "closed path: n rows per segment");
+    let first: Vec<&str> = rows[0].split(',').collect();
+    // 17 significant digits: d.dddddddddddddddde±x.
+    let mantissa = first[3].split('e').next().expect("number");
+    assert_eq!(
+        mantissa.trim_start_matches('-').replace('.', "").len(),
+        17,
+        "{}",
+        first[3]
+    );
+    let x0: f64 = first[3].parse().expect("float");
+    assert!((x0 - 0.45).abs() < 1e-15);
+}
+
+#[test]
+fn project_finds_the_global_nearest_point() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let pts = write(dir.path(), "pts.csv", "x,y,z\n0.45,0.0,0.36\n0.57,0.1,0.3\n");
+    let s3 = examples().join("s3.toml");
+    let out = run(&[
+        "path",
+        "project",
+        s3.to_str().expect("utf-8"),
+        "--points",
+        pts.to_str().expect("utf-8"),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(rows[0], "segment,lambda,s,distance");
+    assert_eq!(rows.len(), 3);
+    let d: f64 = rows[1]
+        .split(',')
+        .nth(3)
+        .expect("distance")
+        .parse()
+        .expect("float");
+    assert!((d - 0.01).abs() < 2e-3, "1 cm above the crossing: {d}");
+    let bad = write(dir.path(), "bad.csv", "0.1,0.2\n");
+    let out = run(&[
+        "path",
+        "project",
+        s3.to_str().expect("utf-8"),
+        "--points",
+        bad.to_str().expect("utf-8"),
+    ]);
+    assert!(!out.status.success() && out.stdout.is_empty());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("bad.csv:1: 2 values but the path is in R^3"));
+}
