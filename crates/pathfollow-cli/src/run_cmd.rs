@@ -62,14 +62,26 @@ pub fn run(scenario: Option<&str>, out: Option<&Path>) -> Result<()> {
     let wrist = match name {
         "S3" => WristRange::Low,
         "S3-high" => WristRange::High,
-        other => bail!("unknown scenario `{other}`: built in so far are S3 (wrist 0–45°) and S3-high (45–90°)"),
+        other => {
+            bail!("unknown scenario `{other}`: built in so far are S3 (wrist 0–45°) and S3-high (45–90°)")
+        }
     };
     let dir = out.map_or_else(|| PathBuf::from("out").join(name), Path::to_path_buf);
-    let options = S3Options { wrist, ..Default::default() };
-    eprintln!("running {name}: {} s of simulated time at a 20 ms control period …", options.duration);
+    let options = S3Options {
+        wrist,
+        ..Default::default()
+    };
+    eprintln!(
+        "running {name}: {} s of simulated time at a 20 ms control period …",
+        options.duration
+    );
     let result = s3::run(options).with_context(|| format!("running {name}"))?;
     let path = s3::path()?;
-    let framed = FramedPath::new(AnyCurve::Spline(path.curve().clone()), FrameChoice::Auto, *path.settings())?;
+    let framed = FramedPath::new(
+        AnyCurve::Spline(path.curve().clone()),
+        FrameChoice::Auto,
+        *path.settings(),
+    )?;
     let m = &result.measures;
     let summary = Summary {
         scenario: name,
@@ -77,15 +89,24 @@ pub fn run(scenario: Option<&str>, out: Option<&Path>) -> Result<()> {
                       20 ms loop, encoders and first-order-difference velocities, plant with model error (thesis §4.3)",
         version: env!("CARGO_PKG_VERSION"),
         options: &result.options,
-        convergence_rule: format!("after convergence = t ≥ {} s (the settle time of the scenario)", m.settle_time),
+        convergence_rule: format!(
+            "after convergence = t ≥ {} s (the settle time of the scenario)",
+            m.settle_time
+        ),
         measures: m,
         path_length: path.length(),
         control_steps: result.log.len(),
     };
-    write_atomic(&dir.join("timeseries.csv"), timeseries_csv(&result.log).as_bytes())?;
+    write_atomic(
+        &dir.join("timeseries.csv"),
+        timeseries_csv(&result.log).as_bytes(),
+    )?;
     write_atomic(&dir.join("path.csv"), sample_csv(&framed, 20).as_bytes())?;
     // The summary last: its presence means the run completed.
-    write_atomic(&dir.join("summary.json"), (serde_json::to_string_pretty(&summary)? + "\n").as_bytes())?;
+    write_atomic(
+        &dir.join("summary.json"),
+        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+    )?;
     println!(
         "{name}: cross-track max {:.2} mm, steady RMS {:.2} mm (t ≥ {} s); speed error RMS {:.4} m/s; laps {:.2}; \
          saturated {:.1} % of steps; Algorithm 1 iterations mean {:.1}, max {}; control step median {:.1} µs",
@@ -99,6 +120,9 @@ pub fn run(scenario: Option<&str>, out: Option<&Path>) -> Result<()> {
         m.iterations_max,
         m.step_time.map_or(f64::NAN, |t| t.median * 1e6)
     );
-    println!("wrote {}/{{timeseries.csv, path.csv, summary.json}}", dir.display());
+    println!(
+        "wrote {}/{{timeseries.csv, path.csv, summary.json}}",
+        dir.display()
+    );
     Ok(())
 }

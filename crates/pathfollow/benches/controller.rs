@@ -17,10 +17,18 @@ fn bench(c: &mut Criterion) {
     let arm = CpmArm::representative(CpmOutput::ToolPoint);
     let path = path().expect("S3 path");
     let y = path.curve().point(2, 0.03) + Vector::<3>::new(0.001, -0.002, 0.001);
-    let q = arm.tool_ik_wrist_joint(&[y[0], y[1], y[2]], 20.0 * DEG, true).expect("IK");
+    let q = arm
+        .tool_ik_wrist_joint(&[y[0], y[1], y[2]], 20.0 * DEG, true)
+        .expect("IK");
     let limits = arm.limits().clone();
-    let mut controller =
-        PathFollower::new(EulerLagrange::new(arm), path, &settings(WristRange::Low), &limits, 4).expect("controller");
+    let mut controller = PathFollower::new(
+        EulerLagrange::new(arm),
+        path,
+        &settings(WristRange::Low),
+        &limits,
+        4,
+    )
+    .expect("controller");
     let mut x = [0.0; 8];
     x[..4].copy_from_slice(&q);
     x[4..].copy_from_slice(&[0.05, 0.02, -0.03, 0.01]);
@@ -30,7 +38,9 @@ fn bench(c: &mut Criterion) {
     c.bench_function("controller/s3_step", |b| {
         b.iter(|| {
             t += 0.02;
-            controller.compute(black_box(t), black_box(&x), &mut u).expect("step");
+            controller
+                .compute(black_box(t), black_box(&x), &mut u)
+                .expect("step");
             black_box(u[0])
         })
     });

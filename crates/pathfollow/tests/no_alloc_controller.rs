@@ -35,19 +35,31 @@ fn the_control_step_does_not_allocate() {
     for i in 0..2000 {
         let (k, l) = path.arclength().locate(path.curve(), i as f64 * 0.0007);
         let y = path.curve().point(k, l) + Vector::<3>::new(0.002, 0.0, -0.001);
-        let q = arm.tool_ik_wrist_joint(&[y[0], y[1], y[2]], 20.0 * DEG, true).expect("IK");
+        let q = arm
+            .tool_ik_wrist_joint(&[y[0], y[1], y[2]], 20.0 * DEG, true)
+            .expect("IK");
         states.push([q[0], q[1], q[2], q[3], 0.01, 0.02, -0.01, 0.0]);
     }
     assert!(path.length() > 1.0);
     let limits = arm.limits().clone();
-    let mut controller =
-        PathFollower::new(EulerLagrange::new(arm), path, &settings(WristRange::Low), &limits, 4).expect("controller");
+    let mut controller = PathFollower::new(
+        EulerLagrange::new(arm),
+        path,
+        &settings(WristRange::Low),
+        &limits,
+        4,
+    )
+    .expect("controller");
     let mut u = [0.0; 4];
     controller.compute(0.0, &states[0], &mut u).expect("first step");
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     let mut acc = 0.0;
     for (i, x) in states.iter().enumerate() {
-        acc += controller.compute(0.02 * i as f64, x, &mut u).expect("step").tube.yhat[0];
+        acc += controller
+            .compute(0.02 * i as f64, x, &mut u)
+            .expect("step")
+            .tube
+            .yhat[0];
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(acc.is_finite());

@@ -41,7 +41,12 @@ fn wrist_after(r: &S3Run) -> (f64, f64) {
 fn check(low: &S3Run, high: &S3Run, steady_rms_bound: f64) {
     for (r, range) in [(low, WristRange::Low), (high, WristRange::High)] {
         let rms = r.measures.cross_track.rms_after;
-        assert!(rms < steady_rms_bound, "{range:?}: steady RMS {:.2} mm ≥ {:.1} mm", rms * 1e3, steady_rms_bound * 1e3);
+        assert!(
+            rms < steady_rms_bound,
+            "{range:?}: steady RMS {:.2} mm ≥ {:.1} mm",
+            rms * 1e3,
+            steady_rms_bound * 1e3
+        );
         let (lo, hi) = wrist_after(r);
         let (a, b) = range.bounds();
         println!(
@@ -51,15 +56,26 @@ fn check(low: &S3Run, high: &S3Run, steady_rms_bound: f64) {
             a.to_degrees(),
             b.to_degrees()
         );
-        assert!(lo >= a && hi <= b, "{range:?}: wrist left its range after convergence");
+        assert!(
+            lo >= a && hi <= b,
+            "{range:?}: wrist left its range after convergence"
+        );
         assert!(r.measures.laps > 1.0, "{range:?}: {} laps", r.measures.laps);
         assert_eq!(r.measures.joint_limit_violations_after, 0);
     }
 }
 
 fn both() -> (S3Run, S3Run) {
-    let low = run(S3Options { wrist: WristRange::Low, ..Default::default() }).expect("S3 low");
-    let high = run(S3Options { wrist: WristRange::High, ..Default::default() }).expect("S3 high");
+    let low = run(S3Options {
+        wrist: WristRange::Low,
+        ..Default::default()
+    })
+    .expect("S3 low");
+    let high = run(S3Options {
+        wrist: WristRange::High,
+        ..Default::default()
+    })
+    .expect("S3 high");
     report("S3 wrist 0–45°", &low);
     report("S3 wrist 45–90°", &high);
     (low, high)

@@ -63,7 +63,13 @@ pub struct S3Options {
 
 impl Default for S3Options {
     fn default() -> Self {
-        Self { wrist: WristRange::Low, duration: 30.0, model_error: true, encoders: true, settle_time: 8.0 }
+        Self {
+            wrist: WristRange::Low,
+            duration: 30.0,
+            model_error: true,
+            encoders: true,
+            settle_time: 8.0,
+        }
     }
 }
 
@@ -72,8 +78,16 @@ pub fn waypoints() -> Vec<Vector<3>> {
     (0..=14)
         .map(|k| {
             let t = std::f64::consts::TAU * k as f64 / 14.0;
-            let p = Vector::<3>::new(0.45 + 0.12 * (2.0 * t).sin(), 0.15 * t.sin(), 0.30 + 0.05 * (2.0 * t).cos());
-            if k == 14 { Vector::<3>::new(0.45, 0.0, 0.35) } else { p }
+            let p = Vector::<3>::new(
+                0.45 + 0.12 * (2.0 * t).sin(),
+                0.15 * t.sin(),
+                0.30 + 0.05 * (2.0 * t).cos(),
+            );
+            if k == 14 {
+                Vector::<3>::new(0.45, 0.0, 0.35)
+            } else {
+                p
+            }
         })
         .collect()
 }
@@ -81,7 +95,11 @@ pub fn waypoints() -> Vec<Vector<3>> {
 /// The S3 path: the closed quintic through [`waypoints`], frame chosen automatically.
 pub fn path() -> Result<FramedPath<3, Spline<3>>, ScenarioError> {
     let spline = Spline::new(&waypoints(), SplineOptions::closed())?;
-    Ok(FramedPath::new(spline, FrameChoice::Auto, ProjectionSettings::default())?)
+    Ok(FramedPath::new(
+        spline,
+        FrameChoice::Auto,
+        ProjectionSettings::default(),
+    )?)
 }
 
 /// The controller settings of S3: PI on η2 (3.17), robust (3.20) transversal law,
@@ -89,11 +107,29 @@ pub fn path() -> Result<FramedPath<3, Spline<3>>, ScenarioError> {
 pub fn settings(wrist: WristRange) -> ControllerSettings {
     let (lo, hi) = wrist.bounds();
     ControllerSettings {
-        tangential: TangentialLaw::SpeedPi { kp: 4.0, ki: 4.0, reference: SpeedProfile::SmoothStart { speed: SPEED, rise_time: 1.0 } },
+        tangential: TangentialLaw::SpeedPi {
+            kp: 4.0,
+            ki: 4.0,
+            reference: SpeedProfile::SmoothStart {
+                speed: SPEED,
+                rise_time: 1.0,
+            },
+        },
         // ρ = 10 m/s², μ = 2 mm: the best of a sweep on this plant (ρ ∈ {1, 3, 10, 20},
         // μ ∈ {1, 2, 3, 5} mm, k_p ∈ {25, 36, 64}); larger ρ chatters at 20 ms.
-        transversal: TransversalLaw::Robust { kp: vec![25.0; 2], kd: vec![10.0; 2], rho: 10.0, mu: 0.002, k0: Vec::new() },
-        redundancy: RedundancySettings { bias: BiasSettings::PreferredRanges { ranges: vec![(3, lo, hi)] }, ..Default::default() },
+        transversal: TransversalLaw::Robust {
+            kp: vec![25.0; 2],
+            kd: vec![10.0; 2],
+            rho: 10.0,
+            mu: 0.002,
+            k0: Vec::new(),
+        },
+        redundancy: RedundancySettings {
+            bias: BiasSettings::PreferredRanges {
+                ranges: vec![(3, lo, hi)],
+            },
+            ..Default::default()
+        },
         saturate: true,
     }
 }
@@ -133,13 +169,33 @@ pub fn run(options: S3Options) -> Result<S3Run, ScenarioError> {
     let y0 = path.curve().point(0, 0.0) + Vector::<3>::new(-0.01, 0.01, -0.015);
     let q0 = arm
         .tool_ik_wrist_joint(&[y0[0], y0[1], y0[2]], 0.5 * (lo + hi), true)
-        .ok_or_else(|| ScenarioError::Setup("S3 start: no inverse kinematics for the initial point".into()))?;
+        .ok_or_else(|| {
+            ScenarioError::Setup("S3 start: no inverse kinematics for the initial point".into())
+        })?;
     let limits = arm.limits().clone();
-    let plant = if options.model_error { plant(&arm)? } else { Plant::perfect(arm.clone()) };
-    let sensors = if options.encoders { SensorConfig::cpm_encoders(arm.model()) } else { SensorConfig::exact(4) };
+    let plant = if options.model_error {
+        plant(&arm)?
+    } else {
+        Plant::perfect(arm.clone())
+    };
+    let sensors = if options.encoders {
+        SensorConfig::cpm_encoders(arm.model())
+    } else {
+        SensorConfig::exact(4)
+    };
     let x0 = plant.initial_state(&q0, &[0.0; 4])?;
-    let controller = PathFollower::new(EulerLagrange::new(arm.clone()), path.clone(), &settings(options.wrist), &limits, 4)?;
-    let config = SimConfig { control_period: PERIOD, integrator: IntegratorConfig::Rk4 { max_step: 1e-3 }, saturate: true };
+    let controller = PathFollower::new(
+        EulerLagrange::new(arm.clone()),
+        path.clone(),
+        &settings(options.wrist),
+        &limits,
+        4,
+    )?;
+    let config = SimConfig {
+        control_period: PERIOD,
+        integrator: IntegratorConfig::Rk4 { max_step: 1e-3 },
+        saturate: true,
+    };
     let mut sim = Simulator::new(plant, sensors, config)?;
     let steps = sim.steps_for(options.duration);
     let mut timed = Timed::new(controller, steps);
@@ -156,5 +212,9 @@ pub fn run(options: S3Options) -> Result<S3Run, ScenarioError> {
             step_times: Some(&timed.times),
         },
     );
-    Ok(S3Run { log, measures, options })
+    Ok(S3Run {
+        log,
+        measures,
+        options,
+    })
 }

@@ -102,7 +102,10 @@ pub struct Timed<C> {
 impl<C> Timed<C> {
     /// Wraps `inner` with room for `steps` timings.
     pub fn new(inner: C, steps: usize) -> Self {
-        Timed { inner, times: Vec::with_capacity(steps) }
+        Timed {
+            inner,
+            times: Vec::with_capacity(steps),
+        }
     }
 }
 

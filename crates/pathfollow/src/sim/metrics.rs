@@ -71,7 +71,11 @@ impl TimeStats {
         let mut v = times.to_vec();
         v.sort_by(f64::total_cmp);
         let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-        Some(Self { median: at(0.5), p99: at(0.99), max: v[v.len() - 1] })
+        Some(Self {
+            median: at(0.5),
+            p99: at(0.99),
+            max: v[v.len() - 1],
+        })
     }
 }
 
@@ -141,7 +145,8 @@ pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &M
         .filter_map(|j| channel(log, &format!("xi1_{j}")).map(|x| Stats::of(t, &x, s.settle_time)))
         .collect();
     let speed_error = s.speed_reference.and_then(|r| {
-        channel(log, "eta2").map(|e| Stats::of(t, &e.iter().map(|v| v - r).collect::<Vec<_>>(), s.settle_time))
+        channel(log, "eta2")
+            .map(|e| Stats::of(t, &e.iter().map(|v| v - r).collect::<Vec<_>>(), s.settle_time))
     });
     // Laps: unwrap η1 across the closure jumps.
     let laps = channel(log, "eta1").map_or(0.0, |e| {
@@ -187,7 +192,11 @@ pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &M
         worst_joint_excess: worst,
         joint_limit_violations_after: violations_after,
         saturated_fraction: log.saturated_fraction(),
-        iterations_mean: if iterations.is_empty() { 0.0 } else { iterations.iter().sum::<f64>() / iterations.len() as f64 },
+        iterations_mean: if iterations.is_empty() {
+            0.0
+        } else {
+            iterations.iter().sum::<f64>() / iterations.len() as f64
+        },
         iterations_max: iterations.iter().copied().fold(0.0, f64::max),
         segment_switches: switches.iter().sum(),
         damped_steps: damped.iter().filter(|d| **d > 0.5).count(),
