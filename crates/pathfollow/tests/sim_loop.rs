@@ -90,35 +90,37 @@ fn rk4_and_dormand_prince_agree() {
             },
         )
         .unwrap();
-        sim.run(&mut pd(target), &x0, 2.0).unwrap()
+        sim.run(&mut pd(target), &x0, 0.3).unwrap()
     };
-    let a = run(IntegratorConfig::Rk4 { max_step: 1e-3 });
+    // Compared mid-transient (0.3 s: after 2 s the PD has settled and every integrator
+    // lands on the same equilibrium), with steps of 4 and 1 ms.
+    let a = run(IntegratorConfig::Rk4 { max_step: 4e-3 });
     let b = run(IntegratorConfig::DormandPrince {
-        rtol: 1e-10,
-        atol: 1e-10,
+        rtol: 1e-13,
+        atol: 1e-13,
         max_step: 0.02,
     });
-    let c = run(IntegratorConfig::Rk4 { max_step: 2.5e-4 });
+    let c = run(IntegratorConfig::Rk4 { max_step: 1e-3 });
     let diff_c = c
         .final_state
         .iter()
         .zip(&b.final_state)
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max);
-    println!("RK4 0.25 ms vs DP5: {diff_c:e}");
+    println!("RK4 1 ms vs DP5: {diff_c:e}");
     let diff = a
         .final_state
         .iter()
         .zip(&b.final_state)
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max);
-    println!("RK4 1 ms vs DP5: {diff:e}");
+    println!("RK4 4 ms vs DP5: {diff:e}");
     // Fourth order: a quarter of the step, about 4⁴ = 256 times closer.
     assert!(
         diff < 2e-5 && diff_c < 1e-7 && diff / diff_c > 100.0,
         "RK4 vs DP5: {diff:e}, {diff_c:e}"
     );
-    assert_eq!(a.integrator.evaluations, 4 * 2000);
+    assert_eq!(a.integrator.evaluations, 4 * 5 * 15);
 }
 
 #[test]
