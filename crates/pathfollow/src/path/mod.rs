@@ -17,6 +17,7 @@
 pub mod analytic;
 pub mod any;
 pub mod arclength;
+pub mod axis;
 pub mod bspline;
 pub mod convexity;
 pub mod curve;

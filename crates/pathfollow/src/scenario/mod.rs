@@ -7,3 +7,5 @@ mod error;
 pub mod s3;
 
 pub use error::ScenarioError;
+pub mod s5;
+pub mod s6;
