@@ -5,6 +5,7 @@
 //! * [`redundancy`] — (4.17)–(4.19) with the joint-limit bias (4.18).
 //! * [`controller`] — [`PathFollower`]: one allocation-free step.
 
+pub mod baseline;
 pub mod continuous;
 pub mod controller;
 pub mod decoupling;

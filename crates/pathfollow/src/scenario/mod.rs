@@ -7,5 +7,8 @@ mod error;
 pub mod s3;
 
 pub use error::ScenarioError;
+pub mod plants;
+pub mod s1;
+pub mod s2;
 pub mod s5;
 pub mod s6;

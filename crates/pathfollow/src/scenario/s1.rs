@@ -1,0 +1,348 @@
+//! S1 (SPEC-NOTES §4; thesis §3.3, Figure 3.2): the CPM-like arm with P = 4 (wrist
+//! position and angle with the ground q₂ + q₃ + q₄) follows the vertical circle (3.10) of
+//! radius 0.1 m about o_c = (0.5, 0, 0) in the plane Y_c1 = (1, 0, 0), Y_c2 = (0, 0, 1),
+//! with ψ = 0, at η2_ref = 0.1 m/s, on the plant with model error of [`ModelError`],
+//! through the thesis's measurement chain (encoders read through the inverse of (2.6),
+//! velocities by first-order differences) at a 20 ms period.
+//!
+//! Two runs differ only in the transversal law: the state feedback v_ξ = Kξ alone
+//! ([`S1Variant::Pd`]) and the robust law (3.20) with the same K ([`S1Variant::Robust`]).
+//! The path is Chapter 3's level set (3.11)–(3.12) ([`LevelSetCircle`]); the cross-track
+//! error of §5 is measured independently on the circle as a curve in R^4 ([`Ellipse`]), so
+//! it is √(position distance² + (y₄ − ψ)²) (metres and radians, as the output space is);
+//! [`ScenarioRun::position_cross_track`] is the wrist position's alone.
+//!
+//! What the runs show (tests/scenario_s1.rs prints them): with the default gains
+//! ([`FollowerGains::default`]) the PD alone leaves the wrist drooping by ≈ 0.4 rad and
+//! ≈ 1 cm off the circle (R^4 steady RMS ≈ 400 mm), the robust law brings it to ≈ 2.3 mm
+//! (0.6 mm for the position alone; the angle with the ground dominates). The 1 mm target
+//! is not met: on this plant no static feedback on ξ does better than ≈ 1.2–1.8 mm in the
+//! 20 ms loop — the PD alone with k_p = 3200–4800 reaches that (the sampled loop's
+//! stability edge: on a perfect plant with the encoders k_p = 4800 already oscillates),
+//! the steady error scaling as 1/k_p like a constant perturbation's. The robust term of
+//! (3.20) is a state-dependent gain on ξ and cannot beat the largest gain the sampled
+//! loop tolerates.
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use super::ScenarioError;
+use super::plants::ModelError;
+use crate::control::outer::{SpeedProfile, TangentialLaw, TransversalLaw};
+use crate::control::{ControllerSettings, PathFollower};
+use crate::path::analytic::Ellipse;
+use crate::path::level_set::LevelSetCircle;
+use crate::path::{TubeMap, Vector};
+use crate::sim::metrics::{MeasureSettings, Measures, Stats, measure};
+use crate::sim::{Controller, IntegratorConfig, Log, SensorConfig, SimConfig, Simulator, Timed};
+use crate::system::params::CPM_CONTROL_PERIOD;
+use crate::system::uncertainty::Plant;
+use crate::system::{CpmArm, CpmOutput, EulerLagrange, MechanicalModel};
+
+/// η2_ref of S1 and S2 (m/s).
+pub const SPEED: f64 = 0.1;
+
+/// A circle (3.9)–(3.10) in the CPM's P = 4 output space.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CircleSpec {
+    /// o_c (m).
+    pub center: [f64; 3],
+    /// r (m).
+    pub radius: f64,
+    /// Y_c1.
+    pub axis1: [f64; 3],
+    /// Y_c2.
+    pub axis2: [f64; 3],
+    /// ψ, the angle of the end effector with the ground (rad).
+    pub psi: f64,
+}
+
+impl CircleSpec {
+    /// The level set (3.11) with the projection (3.12), as the controller uses it.
+    pub fn level_set(&self) -> Result<LevelSetCircle<4>, ScenarioError> {
+        Ok(LevelSetCircle::new(
+            Vector3::from(self.center),
+            self.radius,
+            Vector3::from(self.axis1),
+            Vector3::from(self.axis2),
+            &[self.psi],
+        )?)
+    }
+
+    /// The parametrized circle σ(λ) of (3.10) in R^4, for the independent measures and
+    /// the baseline's references.
+    pub fn curve(&self) -> Result<Ellipse<4>, ScenarioError> {
+        let c = self.center;
+        let (a, b) = (self.axis1, self.axis2);
+        Ok(Ellipse::circle(
+            Vector::<4>::new(c[0], c[1], c[2], self.psi),
+            self.radius,
+            Vector::<4>::new(a[0], a[1], a[2], 0.0),
+            Vector::<4>::new(b[0], b[1], b[2], 0.0),
+        )?)
+    }
+
+    /// The circle of the wrist position alone, in R^3.
+    pub fn position_curve(&self) -> Result<Ellipse<3>, ScenarioError> {
+        Ok(Ellipse::circle(
+            Vector::<3>::from(self.center),
+            self.radius,
+            Vector::<3>::from(self.axis1),
+            Vector::<3>::from(self.axis2),
+        )?)
+    }
+
+    /// σ(λ) + `offset` (offset in the output space R^4).
+    pub fn point(&self, lambda: f64, offset: [f64; 4]) -> [f64; 4] {
+        let (s, c) = lambda.sin_cos();
+        let r = self.radius;
+        let mut y = [0.0; 4];
+        for i in 0..3 {
+            y[i] = self.center[i] + r * (c * self.axis1[i] + s * self.axis2[i]) + offset[i];
+        }
+        y[3] = self.psi + offset[3];
+        y
+    }
+}
+
+/// The S1 circle: r = 0.1, o_c = (0.5, 0, 0), Y_c1 = (1, 0, 0), Y_c2 = (0, 0, 1), ψ = 0.
+pub const CIRCLE: CircleSpec = CircleSpec {
+    center: [0.5, 0.0, 0.0],
+    radius: 0.1,
+    axis1: [1.0, 0.0, 0.0],
+    axis2: [0.0, 0.0, 1.0],
+    psi: 0.0,
+};
+
+/// Which transversal law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum S1Variant {
+    /// v_ξ = Kξ alone.
+    Pd,
+    /// (3.20) with the same K.
+    Robust,
+}
+
+/// The gains of the path follower (shared by S1's two runs and by S2).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FollowerGains {
+    /// k_p of K per transversal axis (cylinder, plane, angle) (1/s²).
+    pub kp: [f64; 3],
+    /// k_d of K per transversal axis (1/s).
+    pub kd: [f64; 3],
+    /// ρ of (3.20) (units of v_ξ).
+    pub rho: f64,
+    /// μ of (3.20) (units of ‖ξ‖).
+    pub mu: f64,
+    /// PI (3.17) on η2: k_p (1/s).
+    pub pi_kp: f64,
+    /// PI (3.17) on η2: k_i (1/s²).
+    pub pi_ki: f64,
+    /// Rise time of the smooth start of η2_ref from rest (s).
+    pub rise_time: f64,
+}
+
+impl Default for FollowerGains {
+    /// K: k_p = 1, k_d = 100 on every axis; (3.20): ρ = 120, μ = 0.01; PI (3.17):
+    /// k_p = 40, k_i = 400 (critically damped at 20 rad/s); η2_ref rises over 1 s.
+    ///
+    /// Why K is weak in position and strong in damping: the robust term of
+    /// [`TransversalLaw::Robust`] acts along K1 = −ρBᵀP/‖BᵀP‖ with P the Lyapunov matrix of
+    /// A + BK for Q = I, whose position-to-velocity ratio is p12/p22 = k_d/(1 + k_p). For a
+    /// conventional K (k_p = 400, k_d = 40) that ratio is 0.1: the robust term is almost a
+    /// unit-vector *velocity* feedback, which in the 20 ms loop only chatters (S1 measured
+    /// 24 mm RMS with ρ = 20, μ = 0.01 against 14 mm for the PD alone). With k_d/(1 + k_p)
+    /// = 50 it acts on position, K supplies the damping, and ρ, μ set the stiffness the
+    /// robust term adds near the path. Scanned on the S1 plant:
+    /// k_p ∈ [1, 8], k_d ∈ [40, 100], ρ ∈ [50, 200], μ ∈ [0.01, 0.04] all give 2.3–4 mm;
+    /// this is the best.
+    fn default() -> Self {
+        FollowerGains {
+            kp: [1.0; 3],
+            kd: [100.0; 3],
+            rho: 120.0,
+            mu: 0.01,
+            pi_kp: 40.0,
+            pi_ki: 400.0,
+            rise_time: 1.0,
+        }
+    }
+}
+
+impl FollowerGains {
+    /// The controller settings: PI (3.17) on η2 with a smooth start, and v_ξ = Kξ or
+    /// (3.20); inputs saturated at ±50 %.
+    pub fn settings(&self, robust: bool) -> ControllerSettings {
+        let (kp, kd) = (self.kp.to_vec(), self.kd.to_vec());
+        ControllerSettings {
+            tangential: TangentialLaw::SpeedPi {
+                kp: self.pi_kp,
+                ki: self.pi_ki,
+                reference: SpeedProfile::SmoothStart {
+                    speed: SPEED,
+                    rise_time: self.rise_time,
+                },
+            },
+            transversal: if robust {
+                TransversalLaw::Robust {
+                    kp,
+                    kd,
+                    rho: self.rho,
+                    mu: self.mu,
+                    k0: Vec::new(),
+                }
+            } else {
+                TransversalLaw::Pd { kp, kd }
+            },
+            redundancy: Default::default(),
+            saturate: true,
+        }
+    }
+}
+
+/// Options of an S1 run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct S1Options {
+    /// The transversal law.
+    pub variant: S1Variant,
+    /// Gains.
+    pub gains: FollowerGains,
+    /// The plant's model error.
+    pub model_error: ModelError,
+    /// The thesis's measurement chain (true) or exact sensing.
+    pub encoders: bool,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Start of the "after convergence" window (s).
+    pub settle_time: f64,
+    /// Start: at rest at σ(λ0) + offset (output space).
+    pub start_lambda: f64,
+    /// Offset of the start from σ(λ0) (m, m, m, rad).
+    pub start_offset: [f64; 4],
+}
+
+impl S1Options {
+    /// The S1 run of `variant`: 15 s (2.4 laps), steady window from 5 s, starting at rest
+    /// 5 mm outside the circle at λ0 = 0 (o_c + rY_c1).
+    pub fn new(variant: S1Variant) -> Self {
+        S1Options {
+            variant,
+            gains: FollowerGains::default(),
+            model_error: ModelError::default(),
+            encoders: true,
+            duration: 15.0,
+            settle_time: 5.0,
+            start_lambda: 0.0,
+            start_offset: [0.005, 0.0, 0.0, 0.0],
+        }
+    }
+}
+
+/// A run: every control step and the §5 measures.
+#[derive(Debug, Clone)]
+pub struct ScenarioRun {
+    /// Every control step.
+    pub log: Log,
+    /// The §5 measures (cross-track against the circle in R^4: wrist position and the
+    /// angle with the ground together).
+    pub measures: Measures,
+    /// The cross-track error of the wrist position alone (against the circle in R^3).
+    pub position_cross_track: Stats,
+}
+
+/// The common pieces of a Chapter 3 run on a circle: plant, start, loop, measures.
+pub(crate) struct CircleRun<'a> {
+    pub circle: &'a CircleSpec,
+    pub model_error: &'a ModelError,
+    pub encoders: bool,
+    pub duration: f64,
+    pub settle_time: f64,
+    /// Start configuration (at rest).
+    pub q0: [f64; 4],
+}
+
+impl CircleRun<'_> {
+    /// The simulator on the plant with model error, 20 ms hold, RK4 at 1 ms (fine
+    /// against the actuators' 33 ms time constants and the smoothed Coulomb friction's
+    /// slope F_c/v_s).
+    pub fn simulator(&self, arm: &CpmArm) -> Result<Simulator<Plant<CpmArm>>, ScenarioError> {
+        let plant = self.model_error.plant(arm)?;
+        let sensors = if self.encoders {
+            SensorConfig::cpm_encoders(arm.model())
+        } else {
+            SensorConfig::exact(4)
+        };
+        let config = SimConfig {
+            control_period: CPM_CONTROL_PERIOD,
+            integrator: IntegratorConfig::Rk4 { max_step: 1e-3 },
+            saturate: true,
+        };
+        Ok(Simulator::new(plant, sensors, config)?)
+    }
+
+    /// Runs `controller` (timed) and measures the run against the circle.
+    pub fn run<C: Controller>(&self, arm: &CpmArm, controller: C) -> Result<ScenarioRun, ScenarioError> {
+        let mut sim = self.simulator(arm)?;
+        let x0 = sim.plant().initial_state(&self.q0, &[0.0; 4])?;
+        let mut timed = Timed::new(controller, sim.steps_for(self.duration));
+        let log = sim.run(&mut timed, x0.as_slice(), self.duration)?;
+        let limits = arm.limits();
+        let settings = MeasureSettings {
+            settle_time: self.settle_time,
+            speed_reference: Some(SPEED),
+            joint_limits: (&limits.q_min, &limits.q_max),
+            length: std::f64::consts::TAU * self.circle.radius,
+            step_times: Some(&timed.times),
+        };
+        let measures = measure(&log, &self.circle.curve()?, &settings);
+        // The first three outputs are the wrist position: measured against the circle in
+        // R^3, the same dense search gives the position-only distance.
+        let position = measure(&log, &self.circle.position_curve()?, &settings).cross_track;
+        Ok(ScenarioRun {
+            log,
+            measures,
+            position_cross_track: position,
+        })
+    }
+
+    /// Runs the path follower with `settings` on the circle's level set.
+    pub fn follow(&self, arm: &CpmArm, settings: &ControllerSettings) -> Result<ScenarioRun, ScenarioError> {
+        let path = self.circle.level_set()?;
+        debug_assert!(path.is_closed());
+        let controller = PathFollower::new(EulerLagrange::new(arm.clone()), path, settings, arm.limits(), 4)?;
+        self.run(arm, controller)
+    }
+}
+
+/// The start configuration (elbow up) whose wrist pose is σ(λ0) + offset.
+pub(crate) fn start_configuration(
+    arm: &CpmArm,
+    circle: &CircleSpec,
+    lambda0: f64,
+    offset: [f64; 4],
+) -> Result<[f64; 4], ScenarioError> {
+    let y = circle.point(lambda0, offset);
+    arm.pose_ik(&[y[0], y[1], y[2]], y[3], true)
+        .ok_or_else(|| ScenarioError::Setup(format!("start pose {y:?} is out of reach")))
+}
+
+/// Runs S1 with `options`.
+pub fn run(options: &S1Options) -> Result<ScenarioRun, ScenarioError> {
+    let arm = CpmArm::representative(CpmOutput::WristPose);
+    let q0 = start_configuration(&arm, &CIRCLE, options.start_lambda, options.start_offset)?;
+    let setup = CircleRun {
+        circle: &CIRCLE,
+        model_error: &options.model_error,
+        encoders: options.encoders,
+        duration: options.duration,
+        settle_time: options.settle_time,
+        q0,
+    };
+    let settings = options.gains.settings(options.variant == S1Variant::Robust);
+    setup.follow(&arm, &settings)
+}
+
+/// Runs S1's `variant` with the default options ([`S1Options::new`]): what the CLI writes.
+pub fn run_s1(variant: S1Variant) -> Result<ScenarioRun, ScenarioError> {
+    run(&S1Options::new(variant))
+}
