@@ -6,24 +6,12 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pathfollow::path::frame::FrameChoice;
-use pathfollow::path::projection::{ProjectionSettings, project};
-use pathfollow::path::spline::{Spline, SplineOptions};
+use pathfollow::path::projection::project;
+use pathfollow::path::spline::Spline;
 use pathfollow::path::{Curve, FramedPath, TubeMap, Vector};
 
 fn s3() -> FramedPath<3, Spline<3>> {
-    let w: Vec<Vector<3>> = (0..14)
-        .map(|k| {
-            let t = std::f64::consts::TAU * k as f64 / 14.0;
-            Vector::<3>::new(
-                0.45 + 0.12 * (2.0 * t).sin(),
-                0.15 * t.sin(),
-                0.30 + 0.05 * (2.0 * t).cos(),
-            )
-        })
-        .collect();
-    let spline = Spline::new(&w, SplineOptions::closed()).expect("S3 spline");
-    FramedPath::new(spline, FrameChoice::Auto, ProjectionSettings::default()).expect("S3 path")
+    pathfollow::scenario::s3::path().expect("S3 path")
 }
 
 fn bench(c: &mut Criterion) {

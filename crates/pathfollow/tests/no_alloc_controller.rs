@@ -1,30 +1,13 @@
 //! The control step allocates nothing: a counting global allocator around 2000 steps of
 //! the S3 controller along a moving state.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod counting_alloc;
 
 use pathfollow::control::PathFollower;
 use pathfollow::path::{Curve, TubeMap, Vector};
 use pathfollow::scenario::s3::{WristRange, path, settings};
 use pathfollow::system::params::DEG;
 use pathfollow::system::{CpmArm, CpmOutput, EulerLagrange, MechanicalModel};
-
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn the_control_step_does_not_allocate() {
@@ -52,7 +35,7 @@ fn the_control_step_does_not_allocate() {
     .expect("controller");
     let mut u = [0.0; 4];
     controller.compute(0.0, &states[0], &mut u).expect("first step");
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = counting_alloc::allocations();
     let mut acc = 0.0;
     for (i, x) in states.iter().enumerate() {
         acc += controller
@@ -61,7 +44,7 @@ fn the_control_step_does_not_allocate() {
             .tube
             .yhat[0];
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = counting_alloc::allocations();
     assert!(acc.is_finite());
     assert_eq!(after - before, 0, "allocations in 2000 control steps");
 }

@@ -2,29 +2,11 @@
 //! allocator around projection and tube evaluation.
 
 mod common;
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod counting_alloc;
 
 use pathfollow::path::frame::FrameChoice;
 use pathfollow::path::projection::{ProjectionSettings, project};
 use pathfollow::path::{Curve, FramedPath, TubeMap, Vector};
-
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn projection_and_tube_evaluation_do_not_allocate() {
@@ -43,14 +25,14 @@ fn projection_and_tube_evaluation_do_not_allocate() {
         let (k, l) = path.arclength().locate(curve, i as f64 * 0.002);
         points.push(curve.point(k, l) + Vector::<3>::new(0.001, 0.0, -0.001));
     }
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = counting_alloc::allocations();
     let mut acc = 0.0;
     for y in &points {
         let mut w = warm;
         acc += project(curve, y, &mut w, &settings).lambda;
         acc += path.evaluate(&mut warm, y, &ydot).expect("inside").eta1();
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = counting_alloc::allocations();
     assert!(acc.is_finite());
     assert_eq!(after - before, 0, "allocations in the per-step path computations");
 }

@@ -2,32 +2,11 @@
 //! calls and logging into a log with reserved capacity (a counting global allocator; one
 //! test in this binary).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod counting_alloc;
 
 use pathfollow::sim::{IntegratorConfig, JointPd, Log, SensorConfig, SimConfig, Simulator};
 use pathfollow::system::uncertainty::{Plant, PlantEffects};
 use pathfollow::system::{CpmArm, CpmOutput, DynamicalSystem, PhysicalPlant};
-
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn the_loop_does_not_allocate_per_step() {
@@ -66,9 +45,9 @@ fn the_loop_does_not_allocate_per_step() {
         );
         // The first run sizes the report buffer (setup); afterwards nothing allocates.
         sim.run_into(&mut pd, x0.as_slice(), 1, &mut log).unwrap();
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = counting_alloc::allocations();
         sim.run_into(&mut pd, x0.as_slice(), 150, &mut log).unwrap();
-        let n = ALLOCATIONS.load(Ordering::SeqCst) - before;
+        let n = counting_alloc::allocations() - before;
         assert_eq!(n, 0, "{integrator:?}: {n} allocations in 150 control steps");
         assert_eq!(log.len(), 151);
     }

@@ -1,8 +1,7 @@
 //! Per-step calls allocate nothing once the workspace exists: a counting global
 //! allocator (this binary holds this single test, so no other test allocates meanwhile).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod counting_alloc;
 
 use pathfollow::system::params::{BlocksParams, PlanarParams};
 use pathfollow::system::uncertainty::{Plant, PlantEffects, Scaling};
@@ -11,30 +10,10 @@ use pathfollow::system::{
     MechanicalModel, PhysicalPlant, TwoBlocks, planar_arm,
 };
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
 fn count(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = counting_alloc::allocations();
     f();
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    counting_alloc::allocations() - before
 }
 
 fn exercise<S: ControlAffineSystem>(name: &str, sys: &S, x: &[f64], u: &[f64]) {

@@ -6,16 +6,7 @@ use pathfollow::path::spline::{Spline, SplineOptions};
 
 /// S3 waypoints: t_k = 2πk/14, k = 0..14 (the last equals the first).
 pub fn s3_waypoints() -> Vec<Vector<3>> {
-    (0..=14)
-        .map(|k| {
-            let t = std::f64::consts::TAU * k as f64 / 14.0;
-            Vector::<3>::new(
-                0.45 + 0.12 * (2.0 * t).sin(),
-                0.15 * t.sin(),
-                0.30 + 0.05 * (2.0 * t).cos(),
-            )
-        })
-        .collect()
+    pathfollow::scenario::s3::waypoints()
 }
 
 /// S7 waypoints: t_k = 2πk/12, k = 0..12.
