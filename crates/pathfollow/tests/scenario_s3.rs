@@ -81,18 +81,21 @@ fn both() -> (S3Run, S3Run) {
     (low, high)
 }
 
-/// The issue's target. Not met yet (steady RMS 6–8 mm on this plant at 20 ms): kept as
-/// the acceptance test, run with `cargo test -- --ignored`.
+/// The issue's target: steady RMS below 2 mm in both runs, wrist inside its range after
+/// convergence, no joint-limit violation.
 #[test]
-#[ignore = "issue 4 target (< 2 mm steady RMS) not met yet: 6–8 mm"]
 fn s3_both_wrist_runs_follow_the_spline_under_model_error() {
     let (low, high) = both();
     check(&low, &high, 2e-3);
-}
-
-/// What holds today, as a regression guard: converged, wrist in range, under 1 cm.
-#[test]
-fn s3_both_wrist_runs_converge_and_keep_their_wrist_range() {
-    let (low, high) = both();
-    check(&low, &high, 1e-2);
+    // η and ξ behave alike in both runs (they do not depend on the redundant state under
+    // the feedback transform), while the redundant state — the wrist — differs.
+    let (a, b) = (&low.measures, &high.measures);
+    let ratio = a.cross_track.rms_after / b.cross_track.rms_after;
+    println!("steady RMS ratio low/high = {ratio:.2}");
+    assert!((0.5..2.0).contains(&ratio), "η, ξ responses differ: {ratio}");
+    let (low_wrist, high_wrist) = (wrist_after(&low), wrist_after(&high));
+    assert!(
+        low_wrist.1 < high_wrist.0,
+        "the redundant states must differ: {low_wrist:?} vs {high_wrist:?}"
+    );
 }

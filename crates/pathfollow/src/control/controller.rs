@@ -89,6 +89,9 @@ pub struct PathFollower<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> {
     x: Vec<f64>,
     xi: [f64; 2 * 8],
     v_xi: [f64; 8],
+    /// ∫ξ1 per axis (for the optional transversal integral action).
+    xi_integral: [f64; 8],
+    previous_time: Option<f64>,
     // State the method has: Algorithm 1's memory and the PI integrator.
     warm: Option<WarmStart>,
     tangential_state: TangentialState,
@@ -157,6 +160,8 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             x: vec![0.0; n],
             xi: [0.0; 16],
             v_xi: [0.0; 8],
+            xi_integral: [0.0; 8],
+            previous_time: None,
             warm: None,
             tangential_state: TangentialState::default(),
             last: None,
@@ -206,6 +211,8 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             })?;
         self.warm = Some(warm);
         self.tangential_state = TangentialState::default();
+        self.xi_integral = [0.0; 8];
+        self.previous_time = None;
         self.events = Events::default();
         Ok(tube.projection)
     }
@@ -277,8 +284,19 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             self.xi[j] = tube.yhat[j + 1];
             self.xi[axes + j] = tube.yhat_dot[j + 1];
         }
+        // The transversal integral advances only in sampled steps (first-order rule, as
+        // the PI); the continuous witness runs without integral action.
+        if integral.is_none() {
+            if let Some(t0) = self.previous_time {
+                for j in 0..axes {
+                    self.xi_integral[j] += self.xi[j] * (t - t0);
+                }
+            }
+            self.previous_time = Some(t);
+        }
         let (xi1, xi2) = self.xi[..2 * axes].split_at(axes);
-        self.transversal.control(xi1, xi2, &mut self.v_xi[..axes]);
+        self.transversal
+            .control(xi1, xi2, &self.xi_integral[..axes], &mut self.v_xi[..axes]);
         for j in 0..axes {
             v[j + 1] = self.v_xi[j];
         }

@@ -178,6 +178,12 @@ pub enum TransversalLaw {
         /// Extra linear gains K0 per axis as (k0_p, k0_d), added to K (default 0).
         #[serde(default)]
         k0: Vec<[f64; 2]>,
+        /// Integral gains k_i per axis (default none): v_ξ^j −= k_i^j ∫ξ1^j. Not in the
+        /// thesis: it removes the slowly varying part of the perturbation that (3.20)
+        /// leaves inside its boundary layer (gravity and motor-constant errors). Each axis
+        /// then closes to s³ + k_d s² + k_p s + k_i, Hurwitz iff k_d k_p > k_i > 0.
+        #[serde(default)]
+        ki: Vec<f64>,
     },
 }
 
@@ -190,6 +196,8 @@ pub struct TransversalGains {
     kd: Vec<f64>,
     /// Robust term: per axis the row of K1 (position, velocity), and μ; None for PD.
     robust: Option<(Vec<[f64; 2]>, f64)>,
+    /// Integral gains per axis (zeros: none).
+    ki: Vec<f64>,
 }
 
 impl TransversalLaw {
@@ -229,8 +237,9 @@ impl TransversalLaw {
                 kp: kp.clone(),
                 kd: kd.clone(),
                 robust: None,
+                ki: vec![0.0; axes],
             }),
-            TransversalLaw::Robust { rho, mu, k0, .. } => {
+            TransversalLaw::Robust { rho, mu, k0, ki, .. } => {
                 if !(rho.is_finite() && *rho >= 0.0) {
                     return Err(ControlError::InvalidSetting {
                         name: "transversal.rho",
@@ -256,11 +265,37 @@ impl TransversalLaw {
                     d_all[j] += g[1];
                     hurwitz(j, p_all[j], d_all[j])?;
                 }
+                let ki = if ki.is_empty() {
+                    vec![0.0; axes]
+                } else {
+                    ki.clone()
+                };
+                if ki.len() != axes {
+                    return Err(ControlError::DimensionMismatch {
+                        what: "transversal.ki",
+                        expected: axes,
+                        found: ki.len(),
+                    });
+                }
+                for (j, &i) in ki.iter().enumerate() {
+                    if !(i.is_finite() && i >= 0.0 && (i == 0.0 || d_all[j] * p_all[j] > i)) {
+                        return Err(ControlError::NotHurwitz {
+                            law: "transversal",
+                            reason: format!(
+                                "axis ξ^{}: s³ + {} s² + {} s + {i} is not Hurwitz (needs k_d k_p > k_i ≥ 0)",
+                                j + 1,
+                                d_all[j],
+                                p_all[j]
+                            ),
+                        });
+                    }
+                }
                 let k1 = (0..axes).map(|j| robust_direction(kp[j], kd[j], *rho)).collect();
                 Ok(TransversalGains {
                     kp: p_all,
                     kd: d_all,
                     robust: Some((k1, *mu)),
+                    ki,
                 })
             }
         }
@@ -282,11 +317,16 @@ impl TransversalGains {
         self.kp.len()
     }
 
-    /// v_ξ for positions `xi1` and velocities `xi2` (slices of length P − 1) into `out`.
-    /// Allocates nothing.
-    pub fn control(&self, xi1: &[f64], xi2: &[f64], out: &mut [f64]) {
+    /// Whether the law has integral action.
+    pub fn has_integral(&self) -> bool {
+        self.ki.iter().any(|k| *k != 0.0)
+    }
+
+    /// v_ξ for positions `xi1`, velocities `xi2` and integrals `integral` of the positions
+    /// (slices of length P − 1) into `out`. Allocates nothing.
+    pub fn control(&self, xi1: &[f64], xi2: &[f64], integral: &[f64], out: &mut [f64]) {
         for j in 0..self.kp.len() {
-            out[j] = -self.kp[j] * xi1[j] - self.kd[j] * xi2[j];
+            out[j] = -self.kp[j] * xi1[j] - self.kd[j] * xi2[j] - self.ki[j] * integral[j];
         }
         if let Some((k1, mu)) = &self.robust {
             let norm = xi1.iter().chain(xi2.iter()).map(|x| x * x).sum::<f64>().sqrt();

@@ -134,6 +134,8 @@ pub struct FollowerGains {
     pub rho: f64,
     /// μ of (3.20) (units of ‖ξ‖).
     pub mu: f64,
+    /// Integral gains added to (3.20) per axis (not in the thesis; zero by default).
+    pub ki: [f64; 3],
     /// PI (3.17) on η2: k_p (1/s).
     pub pi_kp: f64,
     /// PI (3.17) on η2: k_i (1/s²).
@@ -162,6 +164,7 @@ impl Default for FollowerGains {
             kd: [100.0; 3],
             rho: 120.0,
             mu: 0.01,
+            ki: [0.0; 3],
             pi_kp: 40.0,
             pi_ki: 400.0,
             rise_time: 1.0,
@@ -190,6 +193,7 @@ impl FollowerGains {
                     rho: self.rho,
                     mu: self.mu,
                     k0: Vec::new(),
+                    ki: self.ki.to_vec(),
                 }
             } else {
                 TransversalLaw::Pd { kp, kd }

@@ -102,8 +102,8 @@ pub fn path() -> Result<FramedPath<3, Spline<3>>, ScenarioError> {
     )?)
 }
 
-/// The controller settings of S3: PI on η2 (3.17), robust (3.20) transversal law,
-/// (4.19) with the joint-limit bias and the wrist's preferred range.
+/// The controller settings of S3: PI on η2 (3.17), the robust (3.20) transversal law
+/// with integral action, (4.19) with the joint-limit bias and the wrist's preferred range.
 pub fn settings(wrist: WristRange) -> ControllerSettings {
     let (lo, hi) = wrist.bounds();
     ControllerSettings {
@@ -115,14 +115,18 @@ pub fn settings(wrist: WristRange) -> ControllerSettings {
                 rise_time: 1.0,
             },
         },
-        // ρ = 10 m/s², μ = 2 mm: the best of a sweep on this plant (ρ ∈ {1, 3, 10, 20},
-        // μ ∈ {1, 2, 3, 5} mm, k_p ∈ {25, 36, 64}); larger ρ chatters at 20 ms.
+        // K = (150, 25), ρ = 3 m/s², μ = 3 mm and the integral k_i = 2000 (s³ + 25s² +
+        // 150s + 2000: poles ≈ −22.3, −1.35 ± 9.37i): the best of a sweep on this plant
+        // (k_p 25–150, ρ 0–10, μ 2–5 mm, k_i 0–2000). Without the integral the robust law
+        // alone settles at 6–8 mm: the perturbation (gravity, motor-constant and hold
+        // errors) varies slowly along the path and sits inside (3.20)'s boundary layer.
         transversal: TransversalLaw::Robust {
-            kp: vec![25.0; 2],
-            kd: vec![10.0; 2],
-            rho: 10.0,
-            mu: 0.002,
+            kp: vec![150.0; 2],
+            kd: vec![25.0; 2],
+            rho: 3.0,
+            mu: 0.003,
             k0: Vec::new(),
+            ki: vec![2000.0; 2],
         },
         redundancy: RedundancySettings {
             bias: BiasSettings::PreferredRanges {
