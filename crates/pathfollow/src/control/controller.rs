@@ -60,6 +60,8 @@ pub struct Events {
     pub damped_steps: usize,
     /// Time of the first damped step.
     pub first_damped_at: Option<f64>,
+    /// Where on the path the first damped step was: (segment k*, λ*).
+    pub first_damped_on_path: Option<(usize, f64)>,
     /// Saturated input components, summed over steps.
     pub saturated_inputs: usize,
     /// Steps with at least one saturated input.
@@ -326,6 +328,8 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         if resolution.damped {
             e.damped_steps += 1;
             e.first_damped_at.get_or_insert(t);
+            e.first_damped_on_path
+                .get_or_insert((tube.projection.segment, tube.projection.lambda));
         }
         self.last = Some(StepReport {
             t,

@@ -16,6 +16,9 @@ use super::error::PathError;
 use super::frame::{Frame, FrameChoice, FrameReport};
 use super::projection::{Projection, ProjectionSettings, WarmStart, global_search, project};
 
+/// Relative tube margin m/‖σ'‖² below which y counts as outside the tube.
+pub const MARGIN_TOLERANCE: f64 = 1e-9;
+
 /// Samples per segment of the global search used for the first warm start.
 pub const GLOBAL_SEARCH_SAMPLES: usize = 256;
 
@@ -140,7 +143,9 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
         let (s1, s2, s3) = (sigma[1], sigma[2], sigma[3]);
         let d = y - sigma[0];
         let margin = s1.norm_squared() - d.dot(&s2);
-        if margin.is_nan() || margin <= 0.0 {
+        // A margin that is zero to rounding (e.g. at a circle's centre) is outside too:
+        // there dλ*/dy = σ'ᵀ/m is unbounded.
+        if margin.is_nan() || margin <= MARGIN_TOLERANCE * s1.norm_squared() {
             return Err(PathError::OutsideTube {
                 segment: k,
                 lambda,
