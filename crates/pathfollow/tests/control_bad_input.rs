@@ -158,8 +158,7 @@ fn a_start_outside_every_tube_is_an_error_naming_the_output() {
     let x = [q[0], q[1], q[2], 0.0, 0.0, 0.0];
     let err = centred
         .initialize(&x)
-        .err()
-        .expect("the centre is outside every tube");
+        .expect_err("the centre is outside every tube");
     println!("{err}");
     assert!(matches!(err, ControlError::OutsideTube { .. }));
     assert!(
