@@ -1,16 +1,17 @@
 //! `pathfollow run [SCENARIO] [--out DIR]`: the main job.
 //!
-//! Built in so far: S3 (the default; wrist range 0–45°) and S3-high (45–90°). Writes
-//! `timeseries.csv` (every control step), `path.csv` (the path sampled) and last
-//! `summary.json` (SPEC-NOTES §5 measures, the options, the version); every file is
-//! written under a temporary name and renamed, so a present `summary.json` means a
-//! complete run.
+//! Built in: S1, S1-pd, S2, S2-pid, S3 (the default; wrist 0–45°), S3-high, S5, S6 (see
+//! [`SCENARIOS`]). Each writes `timeseries.csv` (every control step; S6 writes its phase
+//! portrait `portrait.csv` instead), S3 also `path.csv`, and last `summary.json` (the
+//! SPEC-NOTES §5 measures, the options, the version); every file is written under a
+//! temporary name and renamed, so a present `summary.json` means a complete run.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use pathfollow::path::any::AnyCurve;
+use pathfollow::path::convexity::{ConvexityTest, path_window};
 use pathfollow::path::frame::FrameChoice;
 use pathfollow::path::{FramedPath, TubeMap};
 use pathfollow::scenario::s3::{self, S3Options, WristRange};
@@ -56,17 +57,162 @@ fn timeseries_csv(log: &Log) -> String {
     out
 }
 
+/// The built-in scenarios `run` knows, with a line each.
+pub const SCENARIOS: &[(&str, &str)] = &[
+    (
+        "S1",
+        "Fig. 3.2: CPM P = 4 on a vertical circle, robust (3.20), model error",
+    ),
+    ("S1-pd", "Fig. 3.2: the same with transversal PD alone"),
+    (
+        "S2",
+        "Fig. 3.3: horizontal circle from a large error, robust path following",
+    ),
+    (
+        "S2-pid",
+        "Fig. 3.3: the same with independent-joint PID trajectory tracking",
+    ),
+    (
+        "S3",
+        "§4.3: CPM P = 3 on the self-intersecting quintic, wrist 0–45° (default)",
+    ),
+    ("S3-high", "§4.3: the same with the wrist in 45–90°"),
+    (
+        "S5",
+        "Example 3: two blocks, the redundant state to its mid-limits",
+    ),
+    (
+        "S6",
+        "Example 4 / Fig. 4.8: planar 3-DOF arm, zero-dynamics phase portrait",
+    ),
+];
+
 /// Runs a scenario and writes its outputs.
 pub fn run(scenario: Option<&str>, out: Option<&Path>) -> Result<()> {
     let name = scenario.unwrap_or("S3");
-    let wrist = match name {
-        "S3" => WristRange::Low,
-        "S3-high" => WristRange::High,
+    let dir = out.map_or_else(|| PathBuf::from("out").join(name), Path::to_path_buf);
+    match name {
+        "S3" => run_s3(name, WristRange::Low, &dir),
+        "S3-high" => run_s3(name, WristRange::High, &dir),
+        "S1" | "S1-pd" | "S2" | "S2-pid" => run_chapter3(name, &dir),
+        "S5" => run_s5(&dir),
+        "S6" => run_s6(&dir),
         other => {
-            bail!("unknown scenario `{other}`: built in so far are S3 (wrist 0–45°) and S3-high (45–90°)")
+            let list: Vec<&str> = SCENARIOS.iter().map(|(n, _)| *n).collect();
+            bail!("unknown scenario `{other}`: built in are {}", list.join(", "))
+        }
+    }
+}
+
+fn write_summary(dir: &Path, summary: &serde_json::Value) -> Result<()> {
+    // The summary last: its presence means the run completed.
+    write_atomic(
+        &dir.join("summary.json"),
+        (serde_json::to_string_pretty(summary)? + "\n").as_bytes(),
+    )
+}
+
+fn run_chapter3(name: &str, dir: &Path) -> Result<()> {
+    use pathfollow::scenario::{s1, s2};
+    eprintln!("running {name} …");
+    let (run, distance) = match name {
+        "S1" | "S1-pd" => {
+            let v = if name == "S1" {
+                s1::S1Variant::Robust
+            } else {
+                s1::S1Variant::Pd
+            };
+            (s1::run_s1(v)?, serde_json::Value::Null)
+        }
+        _ => {
+            let v = if name == "S2" {
+                s2::S2Variant::PathFollowing
+            } else {
+                s2::S2Variant::TrajectoryTracking
+            };
+            let r = s2::run_s2(v)?;
+            let d = serde_json::json!({ "initial": r.initial_distance(), "max": r.max_distance() });
+            (r.run, d)
         }
     };
-    let dir = out.map_or_else(|| PathBuf::from("out").join(name), Path::to_path_buf);
+    let m = &run.measures;
+    println!(
+        "{name}: cross-track (R^4) max {:.2} mm, steady RMS {:.2} mm; wrist position steady RMS {:.2} mm",
+        m.cross_track.max * 1e3,
+        m.cross_track.rms_after * 1e3,
+        run.position_cross_track.rms_after * 1e3
+    );
+    let summary = serde_json::json!({
+        "scenario": name,
+        "version": env!("CARGO_PKG_VERSION"),
+        "convergence_rule": format!("after convergence = t ≥ {} s", m.settle_time),
+        "measures": m,
+        "position_cross_track": run.position_cross_track,
+        "distance": distance,
+    });
+    write_atomic(&dir.join("timeseries.csv"), timeseries_csv(&run.log).as_bytes())?;
+    write_summary(dir, &summary)?;
+    println!("wrote {}/{{timeseries.csv, summary.json}}", dir.display());
+    Ok(())
+}
+
+fn run_s5(dir: &Path) -> Result<()> {
+    use pathfollow::scenario::s5;
+    let r = s5::run(&s5::S5Config::default())?;
+    println!(
+        "S5: x1 → {:.9} (mid-limits {:.9}, error {:.2e}); η1 error {:.2e}",
+        r.final_x1, r.expected_x1, r.x1_error, r.eta1_error
+    );
+    let summary = serde_json::json!({
+        "scenario": "S5",
+        "version": env!("CARGO_PKG_VERSION"),
+        "expected_x1": r.expected_x1,
+        "final_x1": r.final_x1,
+        "x1_error": r.x1_error,
+        "final_eta1": r.final_eta1,
+        "eta1_error": r.eta1_error,
+    });
+    write_atomic(&dir.join("timeseries.csv"), timeseries_csv(&r.log).as_bytes())?;
+    write_summary(dir, &summary)?;
+    println!("wrote {}/{{timeseries.csv, summary.json}}", dir.display());
+    Ok(())
+}
+
+fn run_s6(dir: &Path) -> Result<()> {
+    use pathfollow::scenario::s6;
+    let model = s6::S6::new(s6::S6Config::default())?;
+    let (lo, hi) = model.zeta1_range();
+    let grid = s6::PortraitGrid::uniform((0.92 * lo, 0.92 * hi), 5, (-1.0, 1.0), 3, s6::Elbow::Up, 40.0);
+    eprintln!(
+        "running S6: {} trajectories of the zero dynamics …",
+        grid.zeta1.len() * grid.zeta2.len()
+    );
+    let portrait = model.phase_portrait(&grid)?;
+    let equilibria = model.equilibria(400)?;
+    let mut csv = Vec::new();
+    s6::write_portrait_csv(&portrait, &mut csv)?;
+    write_atomic(&dir.join("portrait.csv"), &csv)?;
+    let eq: Vec<String> = equilibria.iter().map(|e| format!("{e:?}")).collect();
+    println!(
+        "S6: {} trajectories; {} equilibria on the zero-dynamics manifold",
+        portrait.len(),
+        equilibria.len()
+    );
+    for e in &eq {
+        println!("  {e}");
+    }
+    let summary = serde_json::json!({
+        "scenario": "S6",
+        "version": env!("CARGO_PKG_VERSION"),
+        "trajectories": portrait.len(),
+        "equilibria": eq,
+    });
+    write_summary(dir, &summary)?;
+    println!("wrote {}/{{portrait.csv, summary.json}}", dir.display());
+    Ok(())
+}
+
+fn run_s3(name: &str, wrist: WristRange, dir: &Path) -> Result<()> {
     let options = S3Options {
         wrist,
         ..Default::default()
@@ -97,6 +243,15 @@ pub fn run(scenario: Option<&str>, out: Option<&Path>) -> Result<()> {
         path_length: path.length(),
         control_steps: result.log.len(),
     };
+    let window = path_window(framed.curve(), ConvexityTest::SquaredDistance, 64);
+    if s3::SPEED > window.safe_speed(s3::PERIOD) {
+        eprintln!(
+            "warning: η2_ref = {} m/s exceeds Algorithm 1's safe speed {:.3} m/s at a {} s period (E4)",
+            s3::SPEED,
+            window.safe_speed(s3::PERIOD),
+            s3::PERIOD
+        );
+    }
     write_atomic(
         &dir.join("timeseries.csv"),
         timeseries_csv(&result.log).as_bytes(),

@@ -1,0 +1,55 @@
+//! `pathfollow run`: the main job writes its files, the summary last and complete.
+
+use std::process::Command;
+
+fn run(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_pathfollow"))
+        .args(args)
+        .output()
+        .expect("run pathfollow")
+}
+
+#[test]
+fn the_default_run_is_s3_and_writes_a_complete_summary() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("s3");
+    let o = run(&["run", "--out", out.to_str().expect("utf-8")]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["timeseries.csv", "path.csv", "summary.json"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&out)
+        .expect("dir")
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left behind");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("read"))
+            .expect("JSON");
+    assert_eq!(v["scenario"], "S3");
+    let rms = v["measures"]["cross_track"]["rms_after"].as_f64().expect("rms");
+    assert!(rms > 0.0 && rms < 2e-3, "steady RMS {rms}");
+    let rows = std::fs::read_to_string(out.join("timeseries.csv"))
+        .expect("read")
+        .lines()
+        .count();
+    assert_eq!(rows, 1 + 1500, "30 s at 20 ms, plus the header");
+}
+
+#[test]
+fn other_scenarios_run_and_unknown_ones_are_refused() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("s5");
+    let o = run(&["run", "S5", "--out", out.to_str().expect("utf-8")]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("read"))
+            .expect("JSON");
+    assert!(v["x1_error"].as_f64().expect("error") < 1e-6);
+    let bad = dir.path().join("bad");
+    let o = run(&["run", "S42", "--out", bad.to_str().expect("utf-8")]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown scenario `S42`"));
+    assert!(!bad.exists(), "nothing written for an unknown scenario");
+}
