@@ -91,6 +91,17 @@ pub const SCENARIOS: &[(&str, &str)] = &[
 pub fn run(scenario: Option<&str>, out: Option<&Path>) -> Result<()> {
     let name = scenario.unwrap_or("S3");
     let dir = out.map_or_else(|| PathBuf::from("out").join(name), Path::to_path_buf);
+    if !SCENARIOS.iter().any(|(n, _)| *n == name) {
+        let list: Vec<&str> = SCENARIOS.iter().map(|(n, _)| *n).collect();
+        bail!("unknown scenario `{name}`: built in are {}", list.join(", "));
+    }
+    // A summary from an earlier run must not outlive an interrupted new one.
+    match std::fs::remove_file(dir.join("summary.json")) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(e).with_context(|| format!("removing the old {}/summary.json", dir.display()));
+        }
+        _ => {}
+    }
     match name {
         "S3" => run_s3(name, WristRange::Low, &dir),
         "S3-high" => run_s3(name, WristRange::High, &dir),
