@@ -68,6 +68,11 @@ pub struct Events {
     pub saturated_steps: usize,
     /// Steps taken.
     pub steps: usize,
+    /// Steps where the constrained QP could not hold the path constraint within the
+    /// input bounds (a transversal slack was needed).
+    pub path_relaxed_steps: usize,
+    /// Steps where the constrained QP relaxed the tangential command.
+    pub tangential_relaxed_steps: usize,
 }
 
 /// The transverse-feedback-linearizing path-following controller (Chapters 3–5).
@@ -325,6 +330,10 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         e.steps += 1;
         e.saturated_inputs += saturated;
         e.saturated_steps += usize::from(saturated > 0);
+        if let Some(c) = resolution.constrained {
+            e.path_relaxed_steps += usize::from(c.path_relaxed || c.failed);
+            e.tangential_relaxed_steps += usize::from(c.tangential_relaxed);
+        }
         if resolution.damped {
             e.damped_steps += 1;
             e.first_damped_at.get_or_insert(t);

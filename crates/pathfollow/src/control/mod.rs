@@ -11,6 +11,7 @@ pub mod controller;
 pub mod decoupling;
 pub mod error;
 pub mod outer;
+pub mod qp;
 pub mod redundancy;
 mod spectrum;
 

@@ -13,6 +13,7 @@ use nalgebra::{DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};
 
 use super::error::ControlError;
+use super::qp::{self, ConstrainedOutcome};
 use super::spectrum::min_eigenvalue;
 use crate::path::Vector;
 use crate::system::Limits;
@@ -30,6 +31,11 @@ pub struct RedundancySettings {
     /// Below this smallest singular value of β the solve is damped and an event raised.
     #[serde(default = "default_singular_threshold")]
     pub singular_threshold: f64,
+    /// Respect the input bounds exactly by the QP of [`super::qp`] (path first, then
+    /// speed, then the bias) instead of the closed form (4.19) followed by saturation.
+    /// The QP allocates per step; the closed form does not.
+    #[serde(default)]
+    pub constrained: bool,
 }
 
 fn default_singular_threshold() -> f64 {
@@ -42,6 +48,7 @@ impl Default for RedundancySettings {
             weights: Vec::new(),
             bias: BiasSettings::default(),
             singular_threshold: default_singular_threshold(),
+            constrained: false,
         }
     }
 }
@@ -71,6 +78,8 @@ pub struct Redundancy {
     /// Per input: (slope, offset) of r_i = slope·q_i + offset, or None for r_i = 0.
     bias: Vec<Option<(f64, f64)>>,
     singular_threshold: f64,
+    /// Some((u_min, u_max)) for the constrained QP variant.
+    constrained: Option<(Vec<f64>, Vec<f64>)>,
     /// Scratch: W⁻¹βᵀ (m × P) and r.
     wbt: DMatrix<f64>,
     r: Vec<f64>,
@@ -83,6 +92,8 @@ pub struct Resolution {
     pub sigma_min: f64,
     /// True when the solve was damped because σ_min fell below the threshold.
     pub damped: bool,
+    /// The constrained variant's report (None for the closed form).
+    pub constrained: Option<ConstrainedOutcome>,
 }
 
 impl Redundancy {
@@ -174,6 +185,9 @@ impl Redundancy {
             w_inv: weights.iter().map(|w| 1.0 / w).collect(),
             bias,
             singular_threshold: t,
+            constrained: settings
+                .constrained
+                .then(|| (limits.u_min.clone(), limits.u_max.clone())),
             wbt: DMatrix::zeros(m, 0),
             r: vec![0.0; m],
         })
@@ -226,6 +240,16 @@ impl Redundancy {
         }
         let sigma_min = min_eigenvalue(bbt).max(0.0).sqrt();
         let mut damped = sigma_min.is_nan() || sigma_min < self.singular_threshold;
+        if let Some((u_min, u_max)) = &self.constrained {
+            let w: Vec<f64> = self.w_inv.iter().map(|wi| 1.0 / wi).collect();
+            let outcome = qp::solve(beta, alpha, v, &r, &w, u_min, u_max, u);
+            self.r = r;
+            return Resolution {
+                sigma_min,
+                damped,
+                constrained: Some(outcome),
+            };
+        }
         if damped {
             // Damped least squares (Nakamura–Hanafusa): δ² grows to threshold² at σ = 0.
             let ratio = if self.singular_threshold > 0.0 {
@@ -254,6 +278,10 @@ impl Redundancy {
             u[k] = s;
         }
         self.r = r;
-        Resolution { sigma_min, damped }
+        Resolution {
+            sigma_min,
+            damped,
+            constrained: None,
+        }
     }
 }

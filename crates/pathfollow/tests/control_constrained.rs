@@ -1,0 +1,121 @@
+//! The constrained redundancy resolution (QP with the input bounds): equal to (4.19) when
+//! the bounds are inactive; inside the bounds with the path rows kept first when they are
+//! active; and it reports when it cannot keep them.
+
+use nalgebra::DVector;
+use pathfollow::control::PathFollower;
+use pathfollow::path::{Curve, Vector};
+use pathfollow::scenario::s3::{WristRange, path, settings};
+use pathfollow::system::params::DEG;
+use pathfollow::system::{CpmArm, CpmOutput, EulerLagrange, Limits, MechanicalModel};
+
+fn state() -> [f64; 8] {
+    let arm = CpmArm::representative(CpmOutput::ToolPoint);
+    let p = path().expect("S3");
+    let y = p.curve().point(4, 0.02) + Vector::<3>::new(0.004, -0.003, 0.005);
+    let q = arm
+        .tool_ik_wrist_joint(&[y[0], y[1], y[2]], 25.0 * DEG, true)
+        .expect("IK");
+    [q[0], q[1], q[2], q[3], 0.04, -0.03, 0.02, 0.01]
+}
+
+/// u, and the residual β u − (v − α) per row, for the controller with `limits`.
+fn solve(
+    limits: &Limits,
+    constrained: bool,
+) -> (
+    Vec<f64>,
+    Vec<f64>,
+    Option<pathfollow::control::qp::ConstrainedOutcome>,
+) {
+    let arm = CpmArm::representative(CpmOutput::ToolPoint);
+    let mut s = settings(WristRange::Low);
+    s.redundancy.constrained = constrained;
+    s.saturate = true;
+    let mut c =
+        PathFollower::new(EulerLagrange::new(arm), path().expect("S3"), &s, limits, 4).expect("controller");
+    let mut u = [0.0; 4];
+    let r = *c.compute(0.0, &state(), &mut u).expect("step");
+    let bu = c.beta() * DVector::from_column_slice(&u);
+    let residual = (0..3).map(|i| bu[i] - (r.v[i] - c.alpha()[i])).collect();
+    (u.to_vec(), residual, r.resolution.constrained)
+}
+
+#[test]
+fn inactive_bounds_give_the_closed_form() {
+    let limits = CpmArm::representative(CpmOutput::ToolPoint).limits().clone();
+    let (u_cf, res_cf, _) = solve(&limits, false);
+    let (u_qp, res_qp, outcome) = solve(&limits, true);
+    let outcome = outcome.expect("constrained");
+    println!("closed form {u_cf:?}, QP {u_qp:?}, residuals {res_cf:?} {res_qp:?}");
+    assert!(!outcome.failed && !outcome.path_relaxed && !outcome.tangential_relaxed);
+    assert!(
+        u_cf.iter().all(|x| x.abs() < 50.0),
+        "bounds must be inactive here"
+    );
+    for (a, b) in u_cf.iter().zip(&u_qp) {
+        assert!((a - b).abs() < 1e-4 * (1.0 + a.abs()), "QP {b} vs (4.19) {a}");
+    }
+    assert!(res_qp.iter().all(|r| r.abs() < 1e-5), "{res_qp:?}");
+}
+
+#[test]
+fn active_bounds_keep_the_path_rows_and_report_what_they_relax() {
+    let nominal = CpmArm::representative(CpmOutput::ToolPoint).limits().clone();
+    let (u_cf, _, _) = solve(&nominal, false);
+    let largest = u_cf.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for scale in [0.9, 0.6, 0.3, 0.05] {
+        let bound = scale * largest;
+        let limits = Limits::new(
+            nominal.q_min.clone(),
+            nominal.q_max.clone(),
+            vec![-bound; 4],
+            vec![bound; 4],
+        )
+        .expect("limits");
+        let (u_sat, res_sat, _) = solve(&limits, false);
+        let (u_qp, res_qp, outcome) = solve(&limits, true);
+        let outcome = outcome.expect("constrained");
+        println!(
+            "bound {bound:.3}: saturated (4.19) residuals {res_sat:?}; QP residuals {res_qp:?}, {outcome:?}"
+        );
+        assert!(!outcome.failed);
+        assert!(
+            u_qp.iter().all(|x| x.abs() <= bound + 1e-9),
+            "QP outside its bounds: {u_qp:?}"
+        );
+        assert!(u_sat.iter().all(|x| x.abs() <= bound + 1e-9));
+        let path_res = |r: &[f64]| r[1].abs().max(r[2].abs());
+        if !outcome.path_relaxed {
+            assert!(
+                path_res(&res_qp) < 1e-5,
+                "path rows must hold when not reported relaxed: {res_qp:?}"
+            );
+        }
+        if !outcome.tangential_relaxed && !outcome.path_relaxed {
+            assert!(res_qp[0].abs() < 1e-5);
+        }
+        // Keeping the path first: never worse on the path rows than saturating (4.19).
+        assert!(
+            path_res(&res_qp) <= path_res(&res_sat) + 1e-6,
+            "{res_qp:?} vs {res_sat:?}"
+        );
+    }
+    // Bounds so tight that nothing can hold the path: reported.
+    let bound = 1e-3;
+    let limits = Limits::new(
+        nominal.q_min.clone(),
+        nominal.q_max.clone(),
+        vec![-bound; 4],
+        vec![bound; 4],
+    )
+    .expect("limits");
+    let (u, _, outcome) = solve(&limits, true);
+    let outcome = outcome.expect("constrained");
+    println!("bound 1e-3: {outcome:?}, u = {u:?}");
+    assert!(
+        outcome.path_relaxed || outcome.failed,
+        "1e-3 % duty cannot hold the arm on the path: must be reported"
+    );
+    assert!(u.iter().all(|x| x.abs() <= bound + 1e-12));
+}
