@@ -1,6 +1,7 @@
 //! S1 (thesis Figure 3.2): on the plant with model error, the transversal state feedback
-//! v_ξ = Kξ alone against the robust law (3.20) with the same K, through the thesis's
-//! measurement chain at 20 ms. Figures print under `--nocapture`.
+//! v_ξ = Kξ alone against the robust law (3.20) with the same K (plus, in the robust run,
+//! the integral on ξ1 and the shaped direction of `FollowerGains::s1`), through the
+//! thesis's measurement chain at 20 ms. Figures print under `--nocapture`.
 
 use pathfollow::scenario::s1::{S1Variant, ScenarioRun, run_s1};
 
@@ -54,8 +55,9 @@ fn pd_alone_leaves_at_least_three_times_the_robust_error() {
     assert_eq!(robust.measures.joint_limit_violations, 0);
 }
 
+/// Met with S1's gains (≈ 0.43 mm): the integral on ξ1 and the shaped robust direction
+/// (see the S1 docs and `FollowerGains::s1`).
 #[test]
-#[ignore = "not met: the robust law's steady RMS on the S1 plant is ≈ 2.3 mm (see the S1 docs)"]
 fn robust_steady_rms_is_below_one_millimetre() {
     let (_, robust) = runs();
     let rms = robust.measures.cross_track.rms_after;

@@ -8,10 +8,25 @@
 //! **Sign convention (E5).** ξ = (ξ1, ξ2) stacks the P − 1 positions and velocities;
 //! A = [[0, I], [0, 0]], B = [0; I]. Gains are given as positive numbers k_p, k_d per axis
 //! and K = −[diag k_p, diag k_d], so that A + BK is Hurwitz exactly when every k_p, k_d is
-//! positive (each axis closes to s² + k_d s + k_p). The robust term uses
-//! K1 = −ρ BᵀP/‖BᵀP‖ per axis, with P the Lyapunov matrix of A + BK for Q = I (the
-//! Lyapunov-redesign direction), K0 = 0 unless given, and K2 = K1/μ² for continuity at
-//! ‖ξ‖ = μ (E5).
+//! positive (each axis closes to s² + k_d s + k_p). The robust term of
+//! [`TransversalLaw::Robust`] uses K1 = −ρ BᵀP/‖BᵀP‖ per axis, with P the Lyapunov matrix
+//! of A + BK for Q = I (the Lyapunov-redesign direction), K0 = 0 unless given, and
+//! K2 = K1/μ² for continuity at ‖ξ‖ = μ (E5).
+//!
+//! **Shaping the robust direction.** With Q = I the direction BᵀP = (p12, p22) has the
+//! position-to-velocity ratio p12/p22 = k_d/(1 + k_p): for a conventional K (k_p ≫ k_d)
+//! the robust term acts almost only on velocity. [`TransversalLaw::RobustShaped`] is the
+//! same law with the direction chosen per axis, in one of two ways (at most one given):
+//!
+//! * `q = [q_pos, q_vel]`: P solves (A + BK)ᵀP + P(A + BK) = −diag(q_pos, q_vel), in
+//!   closed form p12 = q_pos/(2k_p), p22 = (q_pos/k_p + q_vel)/(2k_d),
+//!   p11 = k_p p22 + k_d p12 (so p12/p22 = q_pos k_d/(q_pos + q_vel k_p)), and
+//!   K1 = −ρ BᵀP/‖BᵀP‖ as before (ρ is the magnitude, q only turns the direction);
+//! * `k1 = [k1_p, k1_d]`: K1 = −ρ [k1_p, k1_d] as given (signs as for K: positive
+//!   entries oppose ξ; ρ scales the row, so ρ = 1 gives K1 = −k1 exactly).
+//!
+//! With neither, `RobustShaped` is `Robust` (Q = I); its serde defaults are empty, so a
+//! `Robust` setting read as `robust_shaped` behaves the same.
 
 use serde::{Deserialize, Serialize};
 
@@ -185,6 +200,40 @@ pub enum TransversalLaw {
         #[serde(default)]
         ki: Vec<f64>,
     },
+    /// (3.20) as [`TransversalLaw::Robust`], with the direction of K1 chosen per axis by a
+    /// diagonal Lyapunov weight `q` or given explicitly as `k1` (module docs; at most one
+    /// of the two; neither: Q = I, the same law as `Robust`).
+    RobustShaped {
+        /// k_p per axis of K.
+        kp: Vec<f64>,
+        /// k_d per axis of K.
+        kd: Vec<f64>,
+        /// ρ: magnitude of the robust term (with `k1`: the scale of the given rows).
+        rho: f64,
+        /// μ: boundary-layer radius in ‖ξ‖.
+        mu: f64,
+        /// Extra linear gains K0 per axis as (k0_p, k0_d), added to K (default 0).
+        #[serde(default)]
+        k0: Vec<[f64; 2]>,
+        /// Integral gains k_i per axis (default none), as for `Robust`.
+        #[serde(default)]
+        ki: Vec<f64>,
+        /// Diagonal Lyapunov weight (q_pos, q_vel) per axis, both > 0 (default: Q = I).
+        #[serde(default)]
+        q: Vec<[f64; 2]>,
+        /// Explicit K1 rows (k1_p, k1_d) per axis, K1 = −ρ [k1_p, k1_d] (default: from P).
+        #[serde(default)]
+        k1: Vec<[f64; 2]>,
+    },
+}
+
+/// How the rows of K1 are obtained.
+#[derive(Clone, Copy)]
+enum Direction<'a> {
+    /// −ρ BᵀP/‖BᵀP‖ with Q = diag(q_pos, q_vel) per axis (None: Q = I).
+    Lyapunov(Option<&'a [[f64; 2]]>),
+    /// −ρ k1 per axis.
+    Explicit(&'a [[f64; 2]]),
 }
 
 /// Transversal gains, validated and with the robust term's direction precomputed.
@@ -204,7 +253,9 @@ impl TransversalLaw {
     /// Checks the gains for `axes` = P − 1 transversal axes and precomputes the law.
     pub fn build(&self, axes: usize) -> Result<TransversalGains, ControlError> {
         let (kp, kd) = match self {
-            TransversalLaw::Pd { kp, kd } | TransversalLaw::Robust { kp, kd, .. } => (kp, kd),
+            TransversalLaw::Pd { kp, kd }
+            | TransversalLaw::Robust { kp, kd, .. }
+            | TransversalLaw::RobustShaped { kp, kd, .. } => (kp, kd),
         };
         for (name, v) in [("transversal.kp", kp), ("transversal.kd", kd)] {
             if v.len() != axes {
@@ -215,20 +266,6 @@ impl TransversalLaw {
                 });
             }
         }
-        let hurwitz = |j: usize, p: f64, d: f64| {
-            if p.is_finite() && d.is_finite() && p > 0.0 && d > 0.0 {
-                Ok(())
-            } else {
-                Err(ControlError::NotHurwitz {
-                    law: "transversal",
-                    reason: format!(
-                        "axis ξ^{}: A + BK has the characteristic polynomial s² + {d} s + {p}, not Hurwitz \
-                         (gains are given positive: K = −[k_p, k_d])",
-                        j + 1
-                    ),
-                })
-            }
-        };
         for j in 0..axes {
             hurwitz(j, kp[j], kd[j])?;
         }
@@ -240,73 +277,171 @@ impl TransversalLaw {
                 ki: vec![0.0; axes],
             }),
             TransversalLaw::Robust { rho, mu, k0, ki, .. } => {
-                if !(rho.is_finite() && *rho >= 0.0) {
-                    return Err(ControlError::InvalidSetting {
-                        name: "transversal.rho",
-                        reason: format!("must be ≥ 0, got {rho}"),
-                    });
-                }
-                if !(mu.is_finite() && *mu > 0.0) {
-                    return Err(ControlError::InvalidSetting {
-                        name: "transversal.mu",
-                        reason: format!("must be > 0, got {mu}"),
-                    });
-                }
-                if !k0.is_empty() && k0.len() != axes {
-                    return Err(ControlError::DimensionMismatch {
-                        what: "transversal.k0",
-                        expected: axes,
-                        found: k0.len(),
-                    });
-                }
-                let (mut p_all, mut d_all) = (kp.clone(), kd.clone());
-                for (j, g) in k0.iter().enumerate() {
-                    p_all[j] += g[0];
-                    d_all[j] += g[1];
-                    hurwitz(j, p_all[j], d_all[j])?;
-                }
-                let ki = if ki.is_empty() {
-                    vec![0.0; axes]
-                } else {
-                    ki.clone()
+                build_robust(axes, kp, kd, *rho, *mu, k0, ki, Direction::Lyapunov(None))
+            }
+            TransversalLaw::RobustShaped {
+                rho,
+                mu,
+                k0,
+                ki,
+                q,
+                k1,
+                ..
+            } => {
+                let direction = match (q.is_empty(), k1.is_empty()) {
+                    (true, true) => Direction::Lyapunov(None),
+                    (false, true) => Direction::Lyapunov(Some(q)),
+                    (true, false) => Direction::Explicit(k1),
+                    (false, false) => {
+                        return Err(ControlError::InvalidSetting {
+                            name: "transversal.q",
+                            reason: "give at most one of `q` (Lyapunov weight) and `k1` (explicit K1 rows)"
+                                .to_string(),
+                        });
+                    }
                 };
-                if ki.len() != axes {
-                    return Err(ControlError::DimensionMismatch {
-                        what: "transversal.ki",
-                        expected: axes,
-                        found: ki.len(),
-                    });
+                for (name, v) in [("transversal.q", q), ("transversal.k1", k1)] {
+                    if !v.is_empty() && v.len() != axes {
+                        return Err(ControlError::DimensionMismatch {
+                            what: name,
+                            expected: axes,
+                            found: v.len(),
+                        });
+                    }
                 }
-                for (j, &i) in ki.iter().enumerate() {
-                    if !(i.is_finite() && i >= 0.0 && (i == 0.0 || d_all[j] * p_all[j] > i)) {
-                        return Err(ControlError::NotHurwitz {
-                            law: "transversal",
+                for (j, w) in q.iter().enumerate() {
+                    if !(w[0].is_finite() && w[1].is_finite() && w[0] > 0.0 && w[1] > 0.0) {
+                        return Err(ControlError::InvalidSetting {
+                            name: "transversal.q",
                             reason: format!(
-                                "axis ξ^{}: s³ + {} s² + {} s + {i} is not Hurwitz (needs k_d k_p > k_i ≥ 0)",
-                                j + 1,
-                                d_all[j],
-                                p_all[j]
+                                "axis ξ^{}: the Lyapunov weight Q = diag(q_pos, q_vel) needs finite \
+                                 q_pos > 0 and q_vel > 0, got {w:?}",
+                                j + 1
                             ),
                         });
                     }
                 }
-                let k1 = (0..axes).map(|j| robust_direction(kp[j], kd[j], *rho)).collect();
-                Ok(TransversalGains {
-                    kp: p_all,
-                    kd: d_all,
-                    robust: Some((k1, *mu)),
-                    ki,
-                })
+                for (j, r) in k1.iter().enumerate() {
+                    if !(r[0].is_finite() && r[1].is_finite()) {
+                        return Err(ControlError::InvalidSetting {
+                            name: "transversal.k1",
+                            reason: format!("axis ξ^{}: K1 row must be finite, got {r:?}", j + 1),
+                        });
+                    }
+                }
+                build_robust(axes, kp, kd, *rho, *mu, k0, ki, direction)
             }
         }
     }
 }
 
-/// −ρ BᵀP/‖BᵀP‖ for one axis, P solving (A+BK)ᵀP + P(A+BK) = −I with
-/// A + BK = [[0, 1], [−k_p, −k_d]]: p12 = 1/(2k_p), p22 = (1/k_p + 1)/(2k_d).
-fn robust_direction(kp: f64, kd: f64, rho: f64) -> [f64; 2] {
-    let p12 = 0.5 / kp;
-    let p22 = (1.0 / kp + 1.0) / (2.0 * kd);
+/// Checks that one axis's s² + d s + p is Hurwitz (gains given positive).
+fn hurwitz(j: usize, p: f64, d: f64) -> Result<(), ControlError> {
+    if p.is_finite() && d.is_finite() && p > 0.0 && d > 0.0 {
+        Ok(())
+    } else {
+        Err(ControlError::NotHurwitz {
+            law: "transversal",
+            reason: format!(
+                "axis ξ^{}: A + BK has the characteristic polynomial s² + {d} s + {p}, not Hurwitz \
+                 (gains are given positive: K = −[k_p, k_d])",
+                j + 1
+            ),
+        })
+    }
+}
+
+/// The robust law's gains (validated K, K0, k_i, ρ, μ) with K1 from `direction`.
+#[allow(clippy::too_many_arguments)]
+fn build_robust(
+    axes: usize,
+    kp: &[f64],
+    kd: &[f64],
+    rho: f64,
+    mu: f64,
+    k0: &[[f64; 2]],
+    ki: &[f64],
+    direction: Direction<'_>,
+) -> Result<TransversalGains, ControlError> {
+    if !(rho.is_finite() && rho >= 0.0) {
+        return Err(ControlError::InvalidSetting {
+            name: "transversal.rho",
+            reason: format!("must be ≥ 0, got {rho}"),
+        });
+    }
+    if !(mu.is_finite() && mu > 0.0) {
+        return Err(ControlError::InvalidSetting {
+            name: "transversal.mu",
+            reason: format!("must be > 0, got {mu}"),
+        });
+    }
+    if !k0.is_empty() && k0.len() != axes {
+        return Err(ControlError::DimensionMismatch {
+            what: "transversal.k0",
+            expected: axes,
+            found: k0.len(),
+        });
+    }
+    let (mut p_all, mut d_all) = (kp.to_vec(), kd.to_vec());
+    for (j, g) in k0.iter().enumerate() {
+        p_all[j] += g[0];
+        d_all[j] += g[1];
+        hurwitz(j, p_all[j], d_all[j])?;
+    }
+    let ki = if ki.is_empty() {
+        vec![0.0; axes]
+    } else {
+        ki.to_vec()
+    };
+    if ki.len() != axes {
+        return Err(ControlError::DimensionMismatch {
+            what: "transversal.ki",
+            expected: axes,
+            found: ki.len(),
+        });
+    }
+    for (j, &i) in ki.iter().enumerate() {
+        if !(i.is_finite() && i >= 0.0 && (i == 0.0 || d_all[j] * p_all[j] > i)) {
+            return Err(ControlError::NotHurwitz {
+                law: "transversal",
+                reason: format!(
+                    "axis ξ^{}: s³ + {} s² + {} s + {i} is not Hurwitz (needs k_d k_p > k_i ≥ 0)",
+                    j + 1,
+                    d_all[j],
+                    p_all[j]
+                ),
+            });
+        }
+    }
+    let k1 = (0..axes)
+        .map(|j| match direction {
+            Direction::Lyapunov(None) => robust_direction(kp[j], kd[j], [1.0, 1.0], rho),
+            Direction::Lyapunov(Some(q)) => robust_direction(kp[j], kd[j], q[j], rho),
+            Direction::Explicit(k1) => [-rho * k1[j][0], -rho * k1[j][1]],
+        })
+        .collect();
+    Ok(TransversalGains {
+        kp: p_all,
+        kd: d_all,
+        robust: Some((k1, mu)),
+        ki,
+    })
+}
+
+/// P solving (A+BK)ᵀP + P(A+BK) = −diag(q_pos, q_vel) for one axis with
+/// A + BK = [[0, 1], [−k_p, −k_d]], as [[p11, p12], [p12, p22]]:
+/// p12 = q_pos/(2k_p), p22 = (q_pos/k_p + q_vel)/(2k_d), p11 = k_p p22 + k_d p12.
+fn lyapunov(kp: f64, kd: f64, q: [f64; 2]) -> [[f64; 2]; 2] {
+    let p12 = 0.5 * q[0] / kp;
+    let p22 = (q[0] / kp + q[1]) / (2.0 * kd);
+    let p11 = kp * p22 + kd * p12;
+    [[p11, p12], [p12, p22]]
+}
+
+/// −ρ BᵀP/‖BᵀP‖ for one axis, P = [`lyapunov`]`(k_p, k_d, q)` (Q = I: q = (1, 1), where
+/// p12 = 1/(2k_p), p22 = (1/k_p + 1)/(2k_d)).
+fn robust_direction(kp: f64, kd: f64, q: [f64; 2], rho: f64) -> [f64; 2] {
+    let [_, [p12, p22]] = lyapunov(kp, kd, q);
     let n = (p12 * p12 + p22 * p22).sqrt();
     [-rho * p12 / n, -rho * p22 / n]
 }
@@ -392,5 +527,141 @@ impl TangentialLaw {
         }
         state.previous_time = Some(t);
         self.control_with(t, eta1, eta2, state.integral, length)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// (A+BK)ᵀP + P(A+BK) + Q for one axis, A + BK = [[0, 1], [−k_p, −k_d]].
+    fn residual(kp: f64, kd: f64, q: [f64; 2]) -> [[f64; 2]; 2] {
+        let p = lyapunov(kp, kd, q);
+        let a = [[0.0, 1.0], [-kp, -kd]];
+        let mut r = [[q[0], 0.0], [0.0, q[1]]];
+        for (i, row) in r.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                for k in 0..2 {
+                    *x += a[k][i] * p[k][j] + p[i][k] * a[k][j];
+                }
+            }
+        }
+        r
+    }
+
+    fn shaped(q: Vec<[f64; 2]>, k1: Vec<[f64; 2]>) -> TransversalLaw {
+        TransversalLaw::RobustShaped {
+            kp: vec![400.0, 1.0],
+            kd: vec![40.0, 100.0],
+            rho: 20.0,
+            mu: 0.01,
+            k0: Vec::new(),
+            ki: Vec::new(),
+            q,
+            k1,
+        }
+    }
+
+    #[test]
+    fn lyapunov_solves_the_equation_for_diagonal_q() {
+        for &(kp, kd) in &[
+            (1.0, 100.0),
+            (400.0, 40.0),
+            (16.0, 8.0),
+            (0.3, 2.5),
+            (1600.0, 80.0),
+        ] {
+            for &q in &[[1.0, 1.0], [4000.0, 1.0], [1.0, 50.0], [0.01, 0.2], [7.5, 3.25]] {
+                let r = residual(kp, kd, q);
+                for x in r.iter().flatten() {
+                    assert!(x.abs() <= 1e-12, "k = ({kp}, {kd}), q = {q:?}: residual {r:?}");
+                }
+                let p = lyapunov(kp, kd, q);
+                assert!(
+                    p[0][0] > 0.0 && p[0][0] * p[1][1] - p[0][1] * p[1][0] > 0.0,
+                    "P is positive definite: {p:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn identity_weight_is_the_robust_law() {
+        let robust = TransversalLaw::Robust {
+            kp: vec![400.0, 1.0],
+            kd: vec![40.0, 100.0],
+            rho: 20.0,
+            mu: 0.01,
+            k0: Vec::new(),
+            ki: Vec::new(),
+        }
+        .build(2)
+        .unwrap();
+        assert_eq!(shaped(Vec::new(), Vec::new()).build(2).unwrap(), robust);
+        assert_eq!(shaped(vec![[1.0, 1.0]; 2], Vec::new()).build(2).unwrap(), robust);
+        // The closed form of Q = I: K1 ∝ −(1/(2k_p), (1/k_p + 1)/(2k_d)), of norm ρ.
+        let (k1, _) = robust.robust.as_ref().unwrap();
+        let (p12, p22): (f64, f64) = (0.5 / 400.0, (1.0 / 400.0 + 1.0) / 80.0);
+        let n = p12.hypot(p22);
+        assert!((k1[0][0] + 20.0 * p12 / n).abs() < 1e-12 && (k1[0][1] + 20.0 * p22 / n).abs() < 1e-12);
+    }
+
+    #[test]
+    fn weight_turns_the_direction_and_k1_is_scaled_by_rho() {
+        let g = shaped(vec![[4000.0, 1.0], [1.0, 1.0]], Vec::new())
+            .build(2)
+            .unwrap();
+        let (k1, _) = g.robust.as_ref().unwrap();
+        // p12/p22 = q_pos k_d/(q_pos + q_vel k_p) = 4000·40/4400.
+        assert!(
+            (k1[0][0] / k1[0][1] - 4000.0 * 40.0 / 4400.0).abs() < 1e-9,
+            "{k1:?}"
+        );
+        assert!((k1[0][0].hypot(k1[0][1]) - 20.0).abs() < 1e-12);
+        let g = shaped(Vec::new(), vec![[3.0, 0.5], [0.0, 2.0]]).build(2).unwrap();
+        assert_eq!(g.robust.as_ref().unwrap().0, vec![[-60.0, -10.0], [-0.0, -40.0]]);
+    }
+
+    #[test]
+    fn bad_direction_settings_are_refused() {
+        let err = |law: TransversalLaw| law.build(2).expect_err("refused").to_string();
+        for q in [[0.0, 1.0], [1.0, -1.0], [f64::NAN, 1.0], [1.0, f64::INFINITY]] {
+            let e = err(shaped(vec![[1.0, 1.0], q], Vec::new()));
+            assert!(e.contains("transversal.q") && e.contains("ξ^2"), "{e}");
+        }
+        let e = err(shaped(vec![[1.0, 1.0]], Vec::new()));
+        assert!(e.contains("transversal.q") && e.contains("expected 2"), "{e}");
+        let e = err(shaped(Vec::new(), vec![[1.0, 1.0]; 3]));
+        assert!(e.contains("transversal.k1") && e.contains("expected 2"), "{e}");
+        let e = err(shaped(Vec::new(), vec![[1.0, 1.0], [f64::NAN, 0.0]]));
+        assert!(e.contains("transversal.k1") && e.contains("finite"), "{e}");
+        let e = err(shaped(vec![[1.0, 1.0]; 2], vec![[1.0, 1.0]; 2]));
+        assert!(e.contains("at most one"), "{e}");
+    }
+
+    #[test]
+    fn serde_defaults_keep_the_robust_law() {
+        #[derive(Deserialize)]
+        struct S {
+            transversal: TransversalLaw,
+        }
+        let robust: S = toml::from_str(
+            "[transversal]\nlaw = \"robust\"\nkp = [400.0]\nkd = [40.0]\nrho = 20.0\nmu = 0.01\n",
+        )
+        .unwrap();
+        let shaped: S = toml::from_str(
+            "[transversal]\nlaw = \"robust_shaped\"\nkp = [400.0]\nkd = [40.0]\nrho = 20.0\nmu = 0.01\n",
+        )
+        .unwrap();
+        assert_eq!(
+            robust.transversal.build(1).unwrap(),
+            shaped.transversal.build(1).unwrap()
+        );
+        let weighted: S = toml::from_str(
+            "[transversal]\nlaw = \"robust_shaped\"\nkp = [400.0]\nkd = [40.0]\nrho = 20.0\nmu = 0.01\n\
+             q = [[4000.0, 1.0]]\n",
+        )
+        .unwrap();
+        assert!(matches!(weighted.transversal, TransversalLaw::RobustShaped { ref q, .. } if q.len() == 1));
     }
 }

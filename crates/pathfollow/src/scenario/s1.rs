@@ -12,16 +12,17 @@
 //! it is √(position distance² + (y₄ − ψ)²) (metres and radians, as the output space is);
 //! [`ScenarioRun::position_cross_track`] is the wrist position's alone.
 //!
-//! What the runs show (tests/scenario_s1.rs prints them): with the default gains
-//! ([`FollowerGains::default`]) the PD alone leaves the wrist drooping by ≈ 0.4 rad and
-//! ≈ 1 cm off the circle (R^4 steady RMS ≈ 400 mm), the robust law brings it to ≈ 2.3 mm
-//! (0.6 mm for the position alone; the angle with the ground dominates). The 1 mm target
-//! is not met: on this plant no static feedback on ξ does better than ≈ 1.2–1.8 mm in the
-//! 20 ms loop — the PD alone with k_p = 3200–4800 reaches that (the sampled loop's
-//! stability edge: on a perfect plant with the encoders k_p = 4800 already oscillates),
-//! the steady error scaling as 1/k_p like a constant perturbation's. The robust term of
-//! (3.20) is a state-dependent gain on ξ and cannot beat the largest gain the sampled
-//! loop tolerates.
+//! What the runs show (tests/scenario_s1.rs prints them): with S1's gains
+//! ([`FollowerGains::s1`]: K = (1875, 75) per axis, the integral k_i = 15625, (3.20) with
+//! ρ = 20, μ = 0.005 and its direction shaped by Q = diag(10 k_p, 1)) the PD alone leaves
+//! ≈ 3.1 mm steady RMS in R^4 (0.59 mm for the wrist position alone; the angle with the
+//! ground dominates) and the robust law ≈ 0.43 mm (0.08 mm position), a ratio ≈ 7. The
+//! integral does most of it: no static law on ξ reaches 1 mm in the 20 ms loop (the best
+//! robust law without integral, ≈ 1.4 mm at k_p = 3200, against ≈ 1.8 mm for the PD
+//! alone), and (s + 25)³ with ρ = 0 gives 0.52 mm; the shaped robust term takes it to
+//! 0.43 mm, while the Q = I direction (almost pure velocity feedback for this K) chatters
+//! to 6.2 mm. The thesis-style gains of [`FollowerGains::default`] (K = (1, 100),
+//! ρ = 120, μ = 0.01, no integral; S2's) give 2.3 mm against ≈ 400 mm for the PD alone.
 
 use nalgebra::Vector3;
 use serde::Serialize;
@@ -136,6 +137,9 @@ pub struct FollowerGains {
     pub mu: f64,
     /// Integral gains added to (3.20) per axis (not in the thesis; zero by default).
     pub ki: [f64; 3],
+    /// Diagonal Lyapunov weight (q_pos, q_vel) per axis shaping the direction of K1
+    /// ([`TransversalLaw::RobustShaped`]); `None`: Q = I.
+    pub q: Option<[[f64; 2]; 3]>,
     /// PI (3.17) on η2: k_p (1/s).
     pub pi_kp: f64,
     /// PI (3.17) on η2: k_i (1/s²).
@@ -145,7 +149,8 @@ pub struct FollowerGains {
 }
 
 impl Default for FollowerGains {
-    /// K: k_p = 1, k_d = 100 on every axis; (3.20): ρ = 120, μ = 0.01; PI (3.17):
+    /// S2's gains (and S1's before [`FollowerGains::s1`]; S1 with them: 2.3 mm robust
+    /// against 400 mm for the PD alone). K: k_p = 1, k_d = 100 on every axis; (3.20): ρ = 120, μ = 0.01; PI (3.17):
     /// k_p = 40, k_i = 400 (critically damped at 20 rad/s); η2_ref rises over 1 s.
     ///
     /// Why K is weak in position and strong in damping: the robust term of
@@ -165,6 +170,7 @@ impl Default for FollowerGains {
             rho: 120.0,
             mu: 0.01,
             ki: [0.0; 3],
+            q: None,
             pi_kp: 40.0,
             pi_ki: 400.0,
             rise_time: 1.0,
@@ -173,6 +179,39 @@ impl Default for FollowerGains {
 }
 
 impl FollowerGains {
+    /// S1's tuned gains ([`S1Options::new`]). K: k_p = 1875, k_d = 75 and the integral
+    /// k_i = 15625 on every axis (each axis closes to s³ + 75s² + 1875s + 15625 = (s + 25)³: well damped, and 25 rad/s is well
+    /// inside what the 20 ms loop tolerates); (3.20): ρ = 20, μ = 0.005 with the direction
+    /// shaped by Q = diag(10 k_p, 1) per axis; PI (3.17): k_p = 40, k_i = 400 (critically
+    /// damped at 20 rad/s); η2_ref rises over 1 s.
+    ///
+    /// Why the shaped direction: with Q = I the robust term of [`TransversalLaw::Robust`]
+    /// acts along BᵀP ∝ (p12, p22) with p12/p22 = k_d/(1 + k_p) = 0.04 for this K, almost
+    /// a unit-vector *velocity* feedback, which in the 20 ms loop only chatters (6.2 mm
+    /// RMS). With Q = diag(10 k_p, 1), p12/p22 = 10 k_d/11 ≈ 68: it acts on position.
+    /// Scanned on the S1 plant (R^4 steady RMS): static laws alone do not reach 1 mm (the
+    /// best robust law without integral, k_p = 3200, 1.38 mm, where the PD alone gives
+    /// ≈ 1.8 mm); the integral removes the slowly varying perturbation (gravity and motor
+    /// constant errors) and the shaped robust term takes the rest: 0.52 mm with ρ = 0,
+    /// 0.43 mm with ρ = 20, μ = 0.005 (the PD alone with this K: 3.1 mm).
+    ///
+    /// Not S2's: from S2's start several centimetres off the circle the integral winds up
+    /// and the arm swings out (max distance 136 mm from 58 mm), so S2 keeps
+    /// [`FollowerGains::default`].
+    pub fn s1() -> Self {
+        FollowerGains {
+            kp: [1875.0; 3],
+            kd: [75.0; 3],
+            rho: 20.0,
+            mu: 0.005,
+            ki: [15625.0; 3],
+            q: Some([[18750.0, 1.0]; 3]),
+            pi_kp: 40.0,
+            pi_ki: 400.0,
+            rise_time: 1.0,
+        }
+    }
+
     /// The controller settings: PI (3.17) on η2 with a smooth start, and v_ξ = Kξ or
     /// (3.20); inputs saturated at ±50 %.
     pub fn settings(&self, robust: bool) -> ControllerSettings {
@@ -187,13 +226,15 @@ impl FollowerGains {
                 },
             },
             transversal: if robust {
-                TransversalLaw::Robust {
+                TransversalLaw::RobustShaped {
                     kp,
                     kd,
                     rho: self.rho,
                     mu: self.mu,
                     k0: Vec::new(),
                     ki: self.ki.to_vec(),
+                    q: self.q.map_or_else(Vec::new, |q| q.to_vec()),
+                    k1: Vec::new(),
                 }
             } else {
                 TransversalLaw::Pd { kp, kd }
@@ -231,7 +272,7 @@ impl S1Options {
     pub fn new(variant: S1Variant) -> Self {
         S1Options {
             variant,
-            gains: FollowerGains::default(),
+            gains: FollowerGains::s1(),
             model_error: ModelError::default(),
             encoders: true,
             duration: 15.0,

@@ -4,7 +4,7 @@
 //! runs on the same plant from the same start:
 //!
 //! * [`S2Variant::PathFollowing`]: the robust path follower of S1 (PI (3.17) on η2, the
-//!   robust law (3.20) on ξ) with S1's gains;
+//!   robust law (3.20) on ξ) with [`FollowerGains::default`](super::s1::FollowerGains) (S1 itself uses `FollowerGains::s1`, whose integral winds up from S2's large start);
 //! * [`S2Variant::TrajectoryTracking`]: the independent-joint PID of §3.3
 //!   ([`TrajectoryPid`]) on inverse-kinematics references with λ̇ = η2_ref/r.
 //!
