@@ -78,6 +78,10 @@ pub const SCENARIOS: &[(&str, &str)] = &[
     ),
     ("S3-high", "§4.3: the same with the wrist in 45–90°"),
     (
+        "S4",
+        "Example 2: the ellipse's convexity window Δλ, as printed (4.7) and squared (E4)",
+    ),
+    (
         "S5",
         "Example 3: two blocks, the redundant state to its mid-limits",
     ),
@@ -106,6 +110,7 @@ pub fn run(scenario: Option<&str>, out: Option<&Path>) -> Result<()> {
         "S3" => run_s3(name, WristRange::Low, &dir),
         "S3-high" => run_s3(name, WristRange::High, &dir),
         "S1" | "S1-pd" | "S2" | "S2-pid" => run_chapter3(name, &dir),
+        "S4" => run_s4(&dir),
         "S5" => run_s5(&dir),
         "S6" => run_s6(&dir),
         other => {
@@ -164,6 +169,38 @@ fn run_chapter3(name: &str, dir: &Path) -> Result<()> {
     write_atomic(&dir.join("timeseries.csv"), timeseries_csv(&run.log).as_bytes())?;
     write_summary(dir, &summary)?;
     println!("wrote {}/{{timeseries.csv, summary.json}}", dir.display());
+    Ok(())
+}
+
+fn run_s4(dir: &Path) -> Result<()> {
+    use pathfollow::path::Vector;
+    use pathfollow::path::analytic::Ellipse;
+    use pathfollow::path::convexity::window_at;
+    let ellipse = Ellipse::new(
+        Vector::<2>::zeros(),
+        Vector::<2>::new(2.0, 0.0),
+        Vector::<2>::new(0.0, 1.0),
+    )?;
+    let thesis = window_at(&ellipse, ConvexityTest::Distance, 0, 0.0);
+    let squared = window_at(&ellipse, ConvexityTest::SquaredDistance, 0, 0.0);
+    let whole_thesis = path_window(&ellipse, ConvexityTest::Distance, 256);
+    let whole = path_window(&ellipse, ConvexityTest::SquaredDistance, 256);
+    println!(
+        "S4: at λ* = 0, Δλ = {thesis:.4} by (4.7) as printed (thesis: 1.5136), {squared:.4} squared (E4: 2.0358); \
+         whole path {:.4} (printed, degenerate where ⟨σ',σ''⟩ ≠ 0) and {:.4} (squared); safe speed at 20 ms {:.2} m/s",
+        whole_thesis.delta_lambda,
+        whole.delta_lambda,
+        whole.safe_speed(0.02)
+    );
+    let summary = serde_json::json!({
+        "scenario": "S4",
+        "version": env!("CARGO_PKG_VERSION"),
+        "window_at_0": { "thesis_4_7": thesis, "squared": squared },
+        "whole_path": { "thesis_4_7": whole_thesis, "squared": whole },
+        "safe_speed_20ms": whole.safe_speed(0.02),
+    });
+    write_summary(dir, &summary)?;
+    println!("wrote {}/summary.json", dir.display());
     Ok(())
 }
 

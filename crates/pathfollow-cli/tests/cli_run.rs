@@ -47,6 +47,13 @@ fn other_scenarios_run_and_unknown_ones_are_refused() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("read"))
             .expect("JSON");
     assert!(v["x1_error"].as_f64().expect("error") < 1e-6);
+    let s4 = dir.path().join("s4");
+    let o = run(&["run", "S4", "--out", s4.to_str().expect("utf-8")]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(s4.join("summary.json")).expect("read")).expect("JSON");
+    assert!((v["window_at_0"]["thesis_4_7"].as_f64().expect("Δλ") - 1.5136).abs() < 1e-4);
+    assert!((v["window_at_0"]["squared"].as_f64().expect("Δλ") - 2.0358).abs() < 1e-4);
     let bad = dir.path().join("bad");
     let o = run(&["run", "S42", "--out", bad.to_str().expect("utf-8")]);
     assert!(!o.status.success());
