@@ -22,7 +22,10 @@ use super::curve::{Curve, Vector};
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ProjectionSettings {
-    /// ε: the descent stops when its step α falls below this (parameter units).
+    /// ε: the descent stops when its step α falls below this (parameter units). The
+    /// default 1e-5 leaves the last digits to the Newton refinement (quadratic from
+    /// there), which halves the descent's iterations against 1e-7 (S3: 11 per step on
+    /// average instead of 23) with the same λ*.
     pub tolerance: f64,
     /// Cap on descent iterations per call, over all segment switches.
     pub max_iterations: usize,
@@ -36,7 +39,7 @@ pub struct ProjectionSettings {
 impl Default for ProjectionSettings {
     fn default() -> Self {
         Self {
-            tolerance: 1e-7,
+            tolerance: 1e-5,
             max_iterations: 200,
             initial_step: 1e-3,
             newton_steps: 3,
