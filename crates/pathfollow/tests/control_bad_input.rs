@@ -84,6 +84,8 @@ fn non_hurwitz_gains_are_refused_naming_the_law_and_axis() {
         mu: 0.01,
         k0: vec![],
         ki: vec![200.0],
+        q: Vec::new(),
+        k1: Vec::new(),
     })
     .err()
     .expect("k_d k_p < k_i is not Hurwitz");

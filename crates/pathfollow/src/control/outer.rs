@@ -15,8 +15,9 @@
 //!
 //! **Shaping the robust direction.** With Q = I the direction BᵀP = (p12, p22) has the
 //! position-to-velocity ratio p12/p22 = k_d/(1 + k_p): for a conventional K (k_p ≫ k_d)
-//! the robust term acts almost only on velocity. [`TransversalLaw::RobustShaped`] is the
-//! same law with the direction chosen per axis, in one of two ways (at most one given):
+//! the robust term acts almost only on velocity. The optional fields of
+//! [`TransversalLaw::Robust`] choose the direction per axis, in one of two ways (at most
+//! one given):
 //!
 //! * `q = [q_pos, q_vel]`: P solves (A + BK)ᵀP + P(A + BK) = −diag(q_pos, q_vel), in
 //!   closed form p12 = q_pos/(2k_p), p22 = (q_pos/k_p + q_vel)/(2k_d),
@@ -25,8 +26,7 @@
 //! * `k1 = [k1_p, k1_d]`: K1 = −ρ [k1_p, k1_d] as given (signs as for K: positive
 //!   entries oppose ξ; ρ scales the row, so ρ = 1 gives K1 = −k1 exactly).
 //!
-//! With neither, `RobustShaped` is `Robust` (Q = I); its serde defaults are empty, so a
-//! `Robust` setting read as `robust_shaped` behaves the same.
+//! With neither (the serde default), Q = I.
 
 use serde::{Deserialize, Serialize};
 
@@ -199,29 +199,12 @@ pub enum TransversalLaw {
         /// then closes to s³ + k_d s² + k_p s + k_i, Hurwitz iff k_d k_p > k_i > 0.
         #[serde(default)]
         ki: Vec<f64>,
-    },
-    /// (3.20) as [`TransversalLaw::Robust`], with the direction of K1 chosen per axis by a
-    /// diagonal Lyapunov weight `q` or given explicitly as `k1` (module docs; at most one
-    /// of the two; neither: Q = I, the same law as `Robust`).
-    RobustShaped {
-        /// k_p per axis of K.
-        kp: Vec<f64>,
-        /// k_d per axis of K.
-        kd: Vec<f64>,
-        /// ρ: magnitude of the robust term (with `k1`: the scale of the given rows).
-        rho: f64,
-        /// μ: boundary-layer radius in ‖ξ‖.
-        mu: f64,
-        /// Extra linear gains K0 per axis as (k0_p, k0_d), added to K (default 0).
-        #[serde(default)]
-        k0: Vec<[f64; 2]>,
-        /// Integral gains k_i per axis (default none), as for `Robust`.
-        #[serde(default)]
-        ki: Vec<f64>,
-        /// Diagonal Lyapunov weight (q_pos, q_vel) per axis, both > 0 (default: Q = I).
+        /// Diagonal Lyapunov weight (q_pos, q_vel) per axis, both > 0, that turns the
+        /// direction of K1 (module docs; default: Q = I).
         #[serde(default)]
         q: Vec<[f64; 2]>,
-        /// Explicit K1 rows (k1_p, k1_d) per axis, K1 = −ρ [k1_p, k1_d] (default: from P).
+        /// Explicit K1 rows (k1_p, k1_d) per axis, K1 = −ρ [k1_p, k1_d] (default: from P;
+        /// at most one of `q` and `k1`).
         #[serde(default)]
         k1: Vec<[f64; 2]>,
     },
@@ -253,9 +236,7 @@ impl TransversalLaw {
     /// Checks the gains for `axes` = P − 1 transversal axes and precomputes the law.
     pub fn build(&self, axes: usize) -> Result<TransversalGains, ControlError> {
         let (kp, kd) = match self {
-            TransversalLaw::Pd { kp, kd }
-            | TransversalLaw::Robust { kp, kd, .. }
-            | TransversalLaw::RobustShaped { kp, kd, .. } => (kp, kd),
+            TransversalLaw::Pd { kp, kd } | TransversalLaw::Robust { kp, kd, .. } => (kp, kd),
         };
         for (name, v) in [("transversal.kp", kp), ("transversal.kd", kd)] {
             if v.len() != axes {
@@ -276,10 +257,7 @@ impl TransversalLaw {
                 robust: None,
                 ki: vec![0.0; axes],
             }),
-            TransversalLaw::Robust { rho, mu, k0, ki, .. } => {
-                build_robust(axes, kp, kd, *rho, *mu, k0, ki, Direction::Lyapunov(None))
-            }
-            TransversalLaw::RobustShaped {
+            TransversalLaw::Robust {
                 rho,
                 mu,
                 k0,
@@ -550,7 +528,7 @@ mod tests {
     }
 
     fn shaped(q: Vec<[f64; 2]>, k1: Vec<[f64; 2]>) -> TransversalLaw {
-        TransversalLaw::RobustShaped {
+        TransversalLaw::Robust {
             kp: vec![400.0, 1.0],
             kd: vec![40.0, 100.0],
             rho: 20.0,
@@ -587,17 +565,7 @@ mod tests {
 
     #[test]
     fn identity_weight_is_the_robust_law() {
-        let robust = TransversalLaw::Robust {
-            kp: vec![400.0, 1.0],
-            kd: vec![40.0, 100.0],
-            rho: 20.0,
-            mu: 0.01,
-            k0: Vec::new(),
-            ki: Vec::new(),
-        }
-        .build(2)
-        .unwrap();
-        assert_eq!(shaped(Vec::new(), Vec::new()).build(2).unwrap(), robust);
+        let robust = shaped(Vec::new(), Vec::new()).build(2).unwrap();
         assert_eq!(shaped(vec![[1.0, 1.0]; 2], Vec::new()).build(2).unwrap(), robust);
         // The closed form of Q = I: K1 ∝ −(1/(2k_p), (1/k_p + 1)/(2k_d)), of norm ρ.
         let (k1, _) = robust.robust.as_ref().unwrap();
@@ -649,19 +617,22 @@ mod tests {
             "[transversal]\nlaw = \"robust\"\nkp = [400.0]\nkd = [40.0]\nrho = 20.0\nmu = 0.01\n",
         )
         .unwrap();
-        let shaped: S = toml::from_str(
-            "[transversal]\nlaw = \"robust_shaped\"\nkp = [400.0]\nkd = [40.0]\nrho = 20.0\nmu = 0.01\n",
-        )
-        .unwrap();
-        assert_eq!(
-            robust.transversal.build(1).unwrap(),
-            shaped.transversal.build(1).unwrap()
-        );
+        let explicit = TransversalLaw::Robust {
+            kp: vec![400.0],
+            kd: vec![40.0],
+            rho: 20.0,
+            mu: 0.01,
+            k0: Vec::new(),
+            ki: Vec::new(),
+            q: vec![[1.0, 1.0]],
+            k1: Vec::new(),
+        };
+        assert_eq!(robust.transversal.build(1).unwrap(), explicit.build(1).unwrap());
         let weighted: S = toml::from_str(
-            "[transversal]\nlaw = \"robust_shaped\"\nkp = [400.0]\nkd = [40.0]\nrho = 20.0\nmu = 0.01\n\
+            "[transversal]\nlaw = \"robust\"\nkp = [400.0]\nkd = [40.0]\nrho = 20.0\nmu = 0.01\n\
              q = [[4000.0, 1.0]]\n",
         )
         .unwrap();
-        assert!(matches!(weighted.transversal, TransversalLaw::RobustShaped { ref q, .. } if q.len() == 1));
+        assert!(matches!(weighted.transversal, TransversalLaw::Robust { ref q, .. } if q.len() == 1));
     }
 }

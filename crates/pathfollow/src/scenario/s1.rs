@@ -138,7 +138,7 @@ pub struct FollowerGains {
     /// Integral gains added to (3.20) per axis (not in the thesis; zero by default).
     pub ki: [f64; 3],
     /// Diagonal Lyapunov weight (q_pos, q_vel) per axis shaping the direction of K1
-    /// ([`TransversalLaw::RobustShaped`]); `None`: Q = I.
+    /// ([`TransversalLaw::Robust`]); `None`: Q = I.
     pub q: Option<[[f64; 2]; 3]>,
     /// PI (3.17) on η2: k_p (1/s).
     pub pi_kp: f64,
@@ -226,7 +226,7 @@ impl FollowerGains {
                 },
             },
             transversal: if robust {
-                TransversalLaw::RobustShaped {
+                TransversalLaw::Robust {
                     kp,
                     kd,
                     rho: self.rho,

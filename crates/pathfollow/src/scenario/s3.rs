@@ -127,6 +127,8 @@ pub fn settings(wrist: WristRange) -> ControllerSettings {
             mu: 0.003,
             k0: Vec::new(),
             ki: vec![2000.0; 2],
+            q: Vec::new(),
+            k1: Vec::new(),
         },
         redundancy: RedundancySettings {
             bias: BiasSettings::PreferredRanges {
