@@ -180,7 +180,8 @@ fn a_motion_started_on_the_path_stays_on_it() {
 #[test]
 fn the_sampled_loop_departs_from_the_design_by_the_hold() {
     // Not exactness: the figure of how far a 1 ms zero-order hold is from the ideal loop
-    // on this plant (its actuators have 3 ms time constants); it must still converge.
+    // on this plant (its motors' mechanical time constants are ≈ 33 ms, params.rs); it
+    // must still converge.
     let log = sampled(
         start(0.3, Vector::<3>::new(0.004, -0.006, 0.008), 0.05),
         1e-3,
@@ -195,4 +196,51 @@ fn the_sampled_loop_departs_from_the_design_by_the_hold() {
         last < 0.2 * first,
         "no convergence under a 1 ms hold: {first} → {last}"
     );
+}
+
+/// max over the first `horizon` seconds of |ξ1 − designed| / max|designed|, both axes.
+fn sampled_departure(period: f64, horizon: f64) -> f64 {
+    let log = sampled(
+        start(0.3, Vector::<3>::new(0.004, -0.006, 0.008), 0.05),
+        period,
+        horizon,
+    );
+    let mut worst = 0.0f64;
+    for axis in 1..=2 {
+        let xi = log.channel(&format!("xi1_{axis}")).expect("xi1");
+        let xid = log.channel(&format!("xi2_{axis}")).expect("xi2");
+        let (x0, v0) = (xi[0], xid[0]);
+        let scale = log
+            .time
+            .iter()
+            .fold(0.0f64, |m, &t| m.max(designed_xi(x0, v0, t).abs()));
+        let dev = log
+            .time
+            .iter()
+            .zip(&xi)
+            .fold(0.0f64, |m, (&t, &x)| m.max((x - designed_xi(x0, v0, t)).abs()));
+        worst = worst.max(dev / scale);
+    }
+    worst
+}
+
+#[test]
+fn the_sampled_loop_converges_to_the_design_at_first_order_in_the_period() {
+    // Under a zero-order hold u is constant over a period while α(x), β(x) move, so the
+    // realized ξ̈ differs from v by O(T): the sampled loop approaches the exact linear
+    // response as T → 0 at first order. This ties the 1 ms sampled loop to the exact
+    // continuous witness above (the hold, not a derivative, is what separates them).
+    let periods = [4e-3, 2e-3, 1e-3, 5e-4];
+    let departures: Vec<f64> = periods.iter().map(|&t| sampled_departure(t, 1.0)).collect();
+    for (t, d) in periods.iter().zip(&departures) {
+        println!("period {:.1} ms: max |ξ1 − designed| / max|ξ1| = {d:.3e}", t * 1e3);
+    }
+    for w in departures.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        println!("observed order {order:.3}");
+        assert!(
+            (0.8..1.2).contains(&order),
+            "the departure must halve with the period (first order): order {order}"
+        );
+    }
 }
