@@ -1,7 +1,9 @@
 //! `pathfollow`: the command line of the pathfollow library.
 //!
 //! * `pathfollow path info|sample|project FILE` — inspect a path file.
-//! * `pathfollow run [SCENARIO] [--out DIR]` — the main job.
+//! * `pathfollow run [SCENARIO|FILE.toml] [--out DIR] [--duration S]` — the main job.
+//! * `pathfollow scenario show NAME` / `pathfollow scenario schema` — scenario files.
+//! * `pathfollow list` — the built-in scenarios.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -29,12 +31,33 @@ enum Command {
     },
     /// Run a scenario (default: S3) and write its results to DIR.
     Run {
-        /// A built-in scenario name.
+        /// A built-in scenario name (see `pathfollow list`) or a scenario file.
         scenario: Option<String>,
-        /// Output directory (default: out/<scenario>).
+        /// Output directory (default: out/<scenario name>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Override the simulated time (s).
+        #[arg(long)]
+        duration: Option<f64>,
     },
+    /// Scenario files: print a built-in as a file, or the JSON Schema.
+    Scenario {
+        #[command(subcommand)]
+        command: ScenarioCommand,
+    },
+    /// The built-in scenarios with a line each and the thesis figure they reproduce.
+    List,
+}
+
+#[derive(Debug, Subcommand)]
+enum ScenarioCommand {
+    /// Print a built-in scenario as a file that `pathfollow run` accepts unchanged.
+    Show {
+        /// Built-in name.
+        name: String,
+    },
+    /// Print the JSON Schema of scenario files.
+    Schema,
 }
 
 #[derive(Debug, Subcommand)]
@@ -76,10 +99,24 @@ fn main() -> ExitCode {
             PathCommand::Sample { file, n } => path_cmd::sample(&file, n),
             PathCommand::Project { file, points } => path_cmd::project(&file, &points),
         },
-        Command::Run { scenario, out } => run_cmd::run(scenario.as_deref(), out.as_deref()),
+        Command::Run {
+            scenario,
+            out,
+            duration,
+        } => run_cmd::run(&run_cmd::RunArgs {
+            scenario,
+            out,
+            duration,
+        }),
+        Command::Scenario { command } => match command {
+            ScenarioCommand::Show { name } => run_cmd::show(&name),
+            ScenarioCommand::Schema => run_cmd::schema(),
+        },
+        Command::List => run_cmd::list(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<run_cmd::Interrupted>() => ExitCode::from(130),
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

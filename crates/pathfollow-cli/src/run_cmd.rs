@@ -1,36 +1,60 @@
-//! `pathfollow run [SCENARIO] [--out DIR]`: the main job.
+//! `pathfollow run [SCENARIO|FILE.toml] [--out DIR] [--duration S]`: the main job.
 //!
-//! Built in: S1, S1-pd, S2, S2-pid, S3 (the default; wrist 0–45°), S3-high, S5, S6 (see
-//! [`SCENARIOS`]). Each writes `timeseries.csv` (every control step; S6 writes its phase
-//! portrait `portrait.csv` instead), S3 also `path.csv`, and last `summary.json` (the
-//! SPEC-NOTES §5 measures, the options, the version); every file is written under a
-//! temporary name and renamed, so a present `summary.json` means a complete run.
+//! A built-in name (see `pathfollow list`) runs the built-in's embedded scenario file;
+//! a path runs that file: both go through `pathfollow::scenario::load` and
+//! `pathfollow::scenario::runner`, the same code. A simulation writes `timeseries.csv`
+//! (every control step), `path.csv` (the path sampled with its frame), and last
+//! `summary.json` (the SPEC-NOTES §5 measures, the scenario echoed, the version); the
+//! analyses S4 and S6 write their own files and a `summary.json`. Every file is written
+//! under a temporary name and renamed; an old `summary.json` is removed first, so a
+//! present `summary.json` means a complete run. SIGINT stops the run at the next control
+//! step and leaves a `PARTIAL` marker instead of a summary (exit code 130).
 
 use std::fmt::Write as _;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Duration;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
+use pathfollow::path::FramedPath;
 use pathfollow::path::any::AnyCurve;
 use pathfollow::path::convexity::{ConvexityTest, path_window};
-use pathfollow::path::frame::FrameChoice;
-use pathfollow::path::{FramedPath, TubeMap};
-use pathfollow::scenario::s3::{self, S3Options, WristRange};
+use pathfollow::path::file::{CurveByDimension, LoadedPath};
+use pathfollow::path::projection::ProjectionSettings;
+use pathfollow::scenario::load::{Scenario, check, load_file};
+use pathfollow::scenario::runner::{self, Outcome, RunHooks};
+use pathfollow::scenario::spec::AnalysisKind;
+use pathfollow::scenario::{ScenarioError, builtin};
 use pathfollow::sim::Log;
-use serde::Serialize;
 
 use crate::output::write_atomic;
-use crate::path_cmd::sample_csv;
+use crate::path_cmd::{frame_choice, sample_csv};
 
-#[derive(Serialize)]
-struct Summary<'a> {
-    scenario: &'a str,
-    description: &'static str,
-    version: &'static str,
-    options: &'a S3Options,
-    convergence_rule: String,
-    measures: &'a pathfollow::sim::metrics::Measures,
-    path_length: f64,
-    control_steps: usize,
+/// Set by the SIGINT handler; polled by the simulation loop once per control step.
+static CANCEL: AtomicBool = AtomicBool::new(false);
+
+/// The error `main` turns into exit code 130.
+#[derive(Debug)]
+pub struct Interrupted;
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "interrupted")
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// What `run` was asked.
+#[derive(Debug, Clone, Default)]
+pub struct RunArgs {
+    /// A built-in name or a scenario file.
+    pub scenario: Option<String>,
+    /// Output directory.
+    pub out: Option<PathBuf>,
+    /// Override of `simulation.duration` (s).
+    pub duration: Option<f64>,
 }
 
 fn timeseries_csv(log: &Log) -> String {
@@ -57,122 +81,290 @@ fn timeseries_csv(log: &Log) -> String {
     out
 }
 
-/// The built-in scenarios `run` knows, with a line each.
-pub const SCENARIOS: &[(&str, &str)] = &[
-    (
-        "S1",
-        "Fig. 3.2: CPM P = 4 on a vertical circle, robust (3.20), model error",
-    ),
-    ("S1-pd", "Fig. 3.2: the same with transversal PD alone"),
-    (
-        "S2",
-        "Fig. 3.3: horizontal circle from a large error, robust path following",
-    ),
-    (
-        "S2-pid",
-        "Fig. 3.3: the same with independent-joint PID trajectory tracking",
-    ),
-    (
-        "S3",
-        "§4.3: CPM P = 3 on the self-intersecting quintic, wrist 0–45° (default)",
-    ),
-    ("S3-high", "§4.3: the same with the wrist in 45–90°"),
-    (
-        "S4",
-        "Example 2: the ellipse's convexity window Δλ, as printed (4.7) and squared (E4)",
-    ),
-    (
-        "S5",
-        "Example 3: two blocks, the redundant state to its mid-limits",
-    ),
-    (
-        "S6",
-        "Example 4 / Fig. 4.8: planar 3-DOF arm, zero-dynamics phase portrait",
-    ),
-];
-
-/// Runs a scenario and writes its outputs.
-pub fn run(scenario: Option<&str>, out: Option<&Path>) -> Result<()> {
-    let name = scenario.unwrap_or("S3");
-    let dir = out.map_or_else(|| PathBuf::from("out").join(name), Path::to_path_buf);
-    if !SCENARIOS.iter().any(|(n, _)| *n == name) {
-        let list: Vec<&str> = SCENARIOS.iter().map(|(n, _)| *n).collect();
-        bail!("unknown scenario `{name}`: built in are {}", list.join(", "));
+/// Resolves the argument: a built-in name, else a file.
+fn resolve(arg: Option<&str>) -> Result<(Scenario, Option<PathBuf>)> {
+    let name = arg.unwrap_or(builtin::DEFAULT);
+    if let Some(b) = builtin::find(name) {
+        return Ok((b.load()?, None));
     }
-    // A summary from an earlier run must not outlive an interrupted new one.
-    match std::fs::remove_file(dir.join("summary.json")) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-            return Err(e).with_context(|| format!("removing the old {}/summary.json", dir.display()));
-        }
-        _ => {}
+    let file = Path::new(name);
+    if file.is_file() {
+        let base = file.parent().map(Path::to_path_buf).unwrap_or_default();
+        return Ok((load_file(file)?, Some(base)));
     }
-    match name {
-        "S3" => run_s3(name, WristRange::Low, &dir),
-        "S3-high" => run_s3(name, WristRange::High, &dir),
-        "S1" | "S1-pd" | "S2" | "S2-pid" => run_chapter3(name, &dir),
-        "S4" => run_s4(&dir),
-        "S5" => run_s5(&dir),
-        "S6" => run_s6(&dir),
-        other => {
-            let list: Vec<&str> = SCENARIOS.iter().map(|(n, _)| *n).collect();
-            bail!("unknown scenario `{other}`: built in are {}", list.join(", "))
-        }
+    let list: Vec<&str> = builtin::BUILTINS.iter().map(|b| b.name).collect();
+    if name.ends_with(".toml") {
+        bail!("scenario file {name} not found");
     }
-}
-
-fn write_summary(dir: &Path, summary: &serde_json::Value) -> Result<()> {
-    // The summary last: its presence means the run completed.
-    write_atomic(
-        &dir.join("summary.json"),
-        (serde_json::to_string_pretty(summary)? + "\n").as_bytes(),
+    bail!(
+        "unknown scenario `{name}`: built in are {}, or give a scenario file (FILE.toml)",
+        list.join(", ")
     )
 }
 
-fn run_chapter3(name: &str, dir: &Path) -> Result<()> {
-    use pathfollow::scenario::{s1, s2};
-    eprintln!("running {name} …");
-    let (run, distance) = match name {
-        "S1" | "S1-pd" => {
-            let v = if name == "S1" {
-                s1::S1Variant::Robust
-            } else {
-                s1::S1Variant::Pd
-            };
-            (s1::run_s1(v)?, serde_json::Value::Null)
+fn install_sigint() {
+    // A second SIGINT while an analysis (which does not poll the flag) runs ends the
+    // process at once; no summary has been written then either.
+    let _ = ctrlc::set_handler(|| {
+        if CANCEL.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
         }
-        _ => {
-            let v = if name == "S2" {
-                s2::S2Variant::PathFollowing
-            } else {
-                s2::S2Variant::TrajectoryTracking
-            };
-            let r = s2::run_s2(v)?;
-            let d = serde_json::json!({ "initial": r.initial_distance(), "max": r.max_distance() });
-            (r.run, d)
-        }
-    };
-    let m = &run.measures;
-    println!(
-        "{name}: cross-track (R^4) max {:.2} mm, steady RMS {:.2} mm; wrist position steady RMS {:.2} mm",
-        m.cross_track.max * 1e3,
-        m.cross_track.rms_after * 1e3,
-        run.position_cross_track.rms_after * 1e3
-    );
-    let summary = serde_json::json!({
-        "scenario": name,
-        "version": env!("CARGO_PKG_VERSION"),
-        "convergence_rule": format!("after convergence = t ≥ {} s", m.settle_time),
-        "measures": m,
-        "position_cross_track": run.position_cross_track,
-        "distance": distance,
     });
-    write_atomic(&dir.join("timeseries.csv"), timeseries_csv(&run.log).as_bytes())?;
-    write_summary(dir, &summary)?;
-    println!("wrote {}/{{timeseries.csv, summary.json}}", dir.display());
+}
+
+fn write_partial(dir: &Path, what: &str) -> Result<()> {
+    write_atomic(
+        &dir.join("PARTIAL"),
+        format!("{what}: the run is incomplete; no summary.json was written\n").as_bytes(),
+    )
+}
+
+/// Runs a scenario and writes its outputs.
+pub fn run(args: &RunArgs) -> Result<()> {
+    let (mut scenario, base) = resolve(args.scenario.as_deref())?;
+    if let Some(d) = args.duration {
+        let Some(sim) = scenario.spec.simulation.as_mut() else {
+            bail!(
+                "--duration applies to simulations; `{}` is an analysis",
+                scenario.spec.scenario.name
+            );
+        };
+        sim.duration = d;
+        scenario = check(scenario.spec.clone(), &scenario.source, base.as_deref())
+            .map_err(|i| anyhow!("--duration {d}: `{}`: {}", i.key, i.message))?;
+    }
+    let name = scenario.spec.scenario.name.clone();
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&name));
+    // A summary from an earlier run must not outlive an interrupted new one.
+    for old in ["summary.json", "PARTIAL"] {
+        match std::fs::remove_file(dir.join(old)) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(e).with_context(|| format!("removing the old {}/{old}", dir.display()));
+            }
+            _ => {}
+        }
+    }
+    install_sigint();
+    let mut summary = match scenario.spec.analysis {
+        Some(a) => match a.kind {
+            AnalysisKind::ConvexityWindow => run_s4()?,
+            AnalysisKind::ZeroDynamicsPortrait => run_s6(&dir)?,
+        },
+        None => simulate(&scenario, &dir)?,
+    };
+    if CANCEL.load(Ordering::SeqCst) {
+        write_partial(&dir, "interrupted by SIGINT")?;
+        return Err(Interrupted.into());
+    }
+    if let serde_json::Value::Object(map) = &mut summary {
+        map.insert("scenario".into(), name.clone().into());
+        map.insert(
+            "description".into(),
+            scenario.spec.scenario.description.clone().into(),
+        );
+        map.insert("figure".into(), scenario.spec.scenario.figure.clone().into());
+        map.insert("source".into(), scenario.source.clone().into());
+        map.insert("version".into(), env!("CARGO_PKG_VERSION").into());
+        map.insert("spec".into(), serde_json::to_value(&scenario.spec)?);
+    }
+    // The summary last: its presence means the run completed.
+    write_atomic(
+        &dir.join("summary.json"),
+        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+    )?;
+    println!("wrote {}/summary.json", dir.display());
     Ok(())
 }
 
-fn run_s4(dir: &Path) -> Result<()> {
+fn progress_bar(steps: usize) -> indicatif::ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(steps as u64);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} steps, {elapsed} (ETA {eta})")
+    {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    pb
+}
+
+/// Calls `$body` with `$curve: AnyCurve<P>` for the loaded path's dimension.
+macro_rules! with_curve {
+    ($loaded:expr, |$curve:ident| $body:expr) => {
+        match &$loaded.curve {
+            CurveByDimension::P2($curve) => $body,
+            CurveByDimension::P3($curve) => $body,
+            CurveByDimension::P4($curve) => $body,
+            CurveByDimension::P5($curve) => $body,
+            CurveByDimension::P6($curve) => $body,
+        }
+    };
+}
+
+fn path_csv(loaded: &LoadedPath, n: usize) -> Result<String> {
+    fn one<const P: usize>(c: &AnyCurve<P>, loaded: &LoadedPath, n: usize) -> Result<String> {
+        let framed = FramedPath::new(
+            c.clone(),
+            frame_choice(loaded.frame),
+            ProjectionSettings::default(),
+        )?;
+        Ok(sample_csv(&framed, n))
+    }
+    with_curve!(loaded, |c| one(c, loaded, n))
+}
+
+fn safe_speed(loaded: &LoadedPath, period: f64) -> f64 {
+    fn one<const P: usize>(c: &AnyCurve<P>, period: f64) -> f64 {
+        path_window(c, ConvexityTest::SquaredDistance, 64).safe_speed(period)
+    }
+    with_curve!(loaded, |c| one(c, period))
+}
+
+fn simulate(scenario: &Scenario, dir: &Path) -> Result<serde_json::Value> {
+    let name = &scenario.spec.scenario.name;
+    let steps = runner::steps(scenario);
+    let sim = scenario
+        .spec
+        .simulation
+        .as_ref()
+        .context("a simulation scenario has [simulation]")?;
+    eprintln!(
+        "running {name}: {} s of simulated time at a {} s control period ({steps} steps) …",
+        sim.duration, sim.period
+    );
+    let speed = scenario
+        .spec
+        .controller
+        .as_ref()
+        .and_then(|c| c.tangential)
+        .and_then(|t| match t {
+            pathfollow::control::outer::TangentialLaw::SpeedPi { reference, .. } => Some(match reference {
+                pathfollow::control::outer::SpeedProfile::Constant { speed }
+                | pathfollow::control::outer::SpeedProfile::SmoothStart { speed, .. } => speed,
+            }),
+            _ => None,
+        });
+    if let (Some(path), Some(v)) = (&scenario.path, speed) {
+        let safe = safe_speed(path, sim.period);
+        if v > safe {
+            eprintln!(
+                "warning: η2_ref = {v} m/s exceeds Algorithm 1's safe speed {safe:.3} m/s at a {} s period (E4)",
+                sim.period
+            );
+        }
+    }
+    let progress = AtomicUsize::new(0);
+    let done = AtomicBool::new(false);
+    let pb = progress_bar(steps);
+    pb.set_message(name.clone());
+    let result = std::thread::scope(|scope| {
+        scope.spawn(|| {
+            while !done.load(Ordering::Relaxed) {
+                pb.set_position(progress.load(Ordering::Relaxed) as u64);
+                std::thread::sleep(Duration::from_millis(100));
+            }
+        });
+        let r = runner::run(
+            scenario,
+            RunHooks {
+                progress: Some(&progress),
+                cancel: Some(&CANCEL),
+            },
+        );
+        done.store(true, Ordering::Relaxed);
+        r
+    });
+    pb.finish_and_clear();
+    let outcome = match result {
+        Ok(o) => o,
+        Err(ScenarioError::Interrupted { t }) => {
+            write_partial(
+                dir,
+                &format!("interrupted by SIGINT at t = {t:.2} s of {} s", sim.duration),
+            )?;
+            eprintln!(
+                "interrupted at t = {t:.2} s: wrote {}/PARTIAL, no summary.json",
+                dir.display()
+            );
+            return Err(Interrupted.into());
+        }
+        Err(e) => return Err(e).with_context(|| format!("running {name}")),
+    };
+    if CANCEL.load(Ordering::SeqCst) {
+        return Ok(serde_json::Value::Null);
+    }
+    let outputs = scenario.spec.outputs.clone().unwrap_or_default();
+    let mut written = Vec::new();
+    if outputs.timeseries {
+        write_atomic(
+            &dir.join("timeseries.csv"),
+            timeseries_csv(&outcome.log).as_bytes(),
+        )?;
+        written.push("timeseries.csv");
+    }
+    if let Some(path) = &scenario.path
+        && outputs.path_samples > 0
+    {
+        write_atomic(
+            &dir.join("path.csv"),
+            path_csv(path, outputs.path_samples)?.as_bytes(),
+        )?;
+        written.push("path.csv");
+    }
+    print_summary(name, &outcome);
+    if !written.is_empty() {
+        println!("wrote {}/{{{}}}", dir.display(), written.join(", "));
+    }
+    Ok(serde_json::json!({
+        "convergence_rule": format!(
+            "after convergence = t ≥ {} s (outputs.settle_time of the scenario)",
+            outputs.settle_time
+        ),
+        "measures": outcome.measures,
+        "extras": outcome.extras,
+        "path_length": outcome.path_length,
+        "control_steps": outcome.log.len(),
+    }))
+}
+
+fn print_summary(name: &str, o: &Outcome) {
+    if let Some(m) = &o.measures {
+        println!(
+            "{name}: cross-track max {:.2} mm, steady RMS {:.3} mm (t ≥ {} s); speed error RMS {:.4} m/s; laps {:.2}; \
+             saturated {:.1} % of steps; joint-limit steps {}; Algorithm 1 iterations mean {:.1}, max {}; \
+             control step median {:.1} µs",
+            m.cross_track.max * 1e3,
+            m.cross_track.rms_after * 1e3,
+            m.settle_time,
+            m.speed_error.map_or(f64::NAN, |s| s.rms_after),
+            m.laps,
+            m.saturated_fraction * 100.0,
+            m.joint_limit_violations,
+            m.iterations_mean,
+            m.iterations_max,
+            m.step_time.map_or(f64::NAN, |t| t.median * 1e6)
+        );
+    }
+    if let Some(p) = &o.extras.position_cross_track {
+        println!(
+            "{name}: wrist position alone: max {:.2} mm, steady RMS {:.3} mm",
+            p.max * 1e3,
+            p.rms_after * 1e3
+        );
+    }
+    if let Some(b) = &o.extras.blocks {
+        println!(
+            "{name}: x1 → {:.9} (equilibrium {:.9}, error {:.2e}); η1 error {:.2e}",
+            b.final_x1, b.expected_x1, b.x1_error, b.eta1_error
+        );
+    }
+}
+
+fn run_s4() -> Result<serde_json::Value> {
     use pathfollow::path::Vector;
     use pathfollow::path::analytic::Ellipse;
     use pathfollow::path::convexity::window_at;
@@ -192,41 +384,14 @@ fn run_s4(dir: &Path) -> Result<()> {
         whole.delta_lambda,
         whole.safe_speed(0.02)
     );
-    let summary = serde_json::json!({
-        "scenario": "S4",
-        "version": env!("CARGO_PKG_VERSION"),
+    Ok(serde_json::json!({
         "window_at_0": { "thesis_4_7": thesis, "squared": squared },
         "whole_path": { "thesis_4_7": whole_thesis, "squared": whole },
         "safe_speed_20ms": whole.safe_speed(0.02),
-    });
-    write_summary(dir, &summary)?;
-    println!("wrote {}/summary.json", dir.display());
-    Ok(())
+    }))
 }
 
-fn run_s5(dir: &Path) -> Result<()> {
-    use pathfollow::scenario::s5;
-    let r = s5::run(&s5::S5Config::default())?;
-    println!(
-        "S5: x1 → {:.9} (mid-limits {:.9}, error {:.2e}); η1 error {:.2e}",
-        r.final_x1, r.expected_x1, r.x1_error, r.eta1_error
-    );
-    let summary = serde_json::json!({
-        "scenario": "S5",
-        "version": env!("CARGO_PKG_VERSION"),
-        "expected_x1": r.expected_x1,
-        "final_x1": r.final_x1,
-        "x1_error": r.x1_error,
-        "final_eta1": r.final_eta1,
-        "eta1_error": r.eta1_error,
-    });
-    write_atomic(&dir.join("timeseries.csv"), timeseries_csv(&r.log).as_bytes())?;
-    write_summary(dir, &summary)?;
-    println!("wrote {}/{{timeseries.csv, summary.json}}", dir.display());
-    Ok(())
-}
-
-fn run_s6(dir: &Path) -> Result<()> {
+fn run_s6(dir: &Path) -> Result<serde_json::Value> {
     use pathfollow::scenario::s6;
     let model = s6::S6::new(s6::S6Config::default())?;
     let (lo, hi) = model.zeta1_range();
@@ -249,83 +414,54 @@ fn run_s6(dir: &Path) -> Result<()> {
     for e in &eq {
         println!("  {e}");
     }
-    let summary = serde_json::json!({
-        "scenario": "S6",
-        "version": env!("CARGO_PKG_VERSION"),
+    println!("wrote {}/portrait.csv", dir.display());
+    Ok(serde_json::json!({
         "trajectories": portrait.len(),
         "equilibria": eq,
-    });
-    write_summary(dir, &summary)?;
-    println!("wrote {}/{{portrait.csv, summary.json}}", dir.display());
+    }))
+}
+
+/// `pathfollow list`: the built-ins, one line each.
+pub fn list() -> Result<()> {
+    let mut rows = Vec::new();
+    for b in builtin::BUILTINS {
+        let s = b.load()?;
+        let name = if b.name == builtin::DEFAULT {
+            format!("{} (default)", b.name)
+        } else {
+            b.name.to_string()
+        };
+        rows.push((
+            name,
+            s.spec.scenario.figure.clone(),
+            s.spec.scenario.description.clone(),
+        ));
+    }
+    let w0 = rows.iter().map(|r| r.0.chars().count()).max().unwrap_or(0);
+    let w1 = rows.iter().map(|r| r.1.chars().count()).max().unwrap_or(0);
+    for (n, f, d) in rows {
+        let pad0 = w0 - n.chars().count();
+        let pad1 = w1 - f.chars().count();
+        println!("{n}{}  {f}{}  {d}", " ".repeat(pad0), " ".repeat(pad1));
+    }
     Ok(())
 }
 
-fn run_s3(name: &str, wrist: WristRange, dir: &Path) -> Result<()> {
-    let options = S3Options {
-        wrist,
-        ..Default::default()
-    };
-    eprintln!(
-        "running {name}: {} s of simulated time at a 20 ms control period …",
-        options.duration
-    );
-    let result = s3::run(options).with_context(|| format!("running {name}"))?;
-    let path = s3::path()?;
-    let framed = FramedPath::new(
-        AnyCurve::Spline(path.curve().clone()),
-        FrameChoice::Auto,
-        *path.settings(),
-    )?;
-    let m = &result.measures;
-    let summary = Summary {
-        scenario: name,
-        description: "CPM-like arm, P = 3, closed self-intersecting quintic through 15 waypoints, η2_ref = 0.1 m/s, \
-                      20 ms loop, encoders and first-order-difference velocities, plant with model error (thesis §4.3)",
-        version: env!("CARGO_PKG_VERSION"),
-        options: &result.options,
-        convergence_rule: format!(
-            "after convergence = t ≥ {} s (the settle time of the scenario)",
-            m.settle_time
-        ),
-        measures: m,
-        path_length: path.length(),
-        control_steps: result.log.len(),
-    };
-    let window = path_window(framed.curve(), ConvexityTest::SquaredDistance, 64);
-    if s3::SPEED > window.safe_speed(s3::PERIOD) {
-        eprintln!(
-            "warning: η2_ref = {} m/s exceeds Algorithm 1's safe speed {:.3} m/s at a {} s period (E4)",
-            s3::SPEED,
-            window.safe_speed(s3::PERIOD),
-            s3::PERIOD
-        );
-    }
-    write_atomic(
-        &dir.join("timeseries.csv"),
-        timeseries_csv(&result.log).as_bytes(),
-    )?;
-    write_atomic(&dir.join("path.csv"), sample_csv(&framed, 20).as_bytes())?;
-    // The summary last: its presence means the run completed.
-    write_atomic(
-        &dir.join("summary.json"),
-        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
-    )?;
+/// `pathfollow scenario show NAME`: the built-in's file, as `run` accepts it.
+pub fn show(name: &str) -> Result<()> {
+    let b = builtin::find(name).ok_or_else(|| {
+        let list: Vec<&str> = builtin::BUILTINS.iter().map(|b| b.name).collect();
+        anyhow!("unknown scenario `{name}`: built in are {}", list.join(", "))
+    })?;
+    print!("{}", b.text);
+    Ok(())
+}
+
+/// `pathfollow scenario schema`: the JSON Schema of scenario files.
+pub fn schema() -> Result<()> {
     println!(
-        "{name}: cross-track max {:.2} mm, steady RMS {:.2} mm (t ≥ {} s); speed error RMS {:.4} m/s; laps {:.2}; \
-         saturated {:.1} % of steps; Algorithm 1 iterations mean {:.1}, max {}; control step median {:.1} µs",
-        m.cross_track.max * 1e3,
-        m.cross_track.rms_after * 1e3,
-        m.settle_time,
-        m.speed_error.map_or(f64::NAN, |s| s.rms_after),
-        m.laps,
-        m.saturated_fraction * 100.0,
-        m.iterations_mean,
-        m.iterations_max,
-        m.step_time.map_or(f64::NAN, |t| t.median * 1e6)
-    );
-    println!(
-        "wrote {}/{{timeseries.csv, path.csv, summary.json}}",
-        dir.display()
+        "{}",
+        serde_json::to_string_pretty(&pathfollow::scenario::spec::json_schema())?
     );
     Ok(())
 }

@@ -46,7 +46,8 @@ fn other_scenarios_run_and_unknown_ones_are_refused() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("read"))
             .expect("JSON");
-    assert!(v["x1_error"].as_f64().expect("error") < 1e-6);
+    // The two blocks' figures are the run's extras (the generic runner's summary).
+    assert!(v["extras"]["blocks"]["x1_error"].as_f64().expect("error") < 1e-6);
     let s4 = dir.path().join("s4");
     let o = run(&["run", "S4", "--out", s4.to_str().expect("utf-8")]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -233,7 +233,10 @@ fn the_sampled_loop_converges_to_the_design_at_first_order_in_the_period() {
     let periods = [4e-3, 2e-3, 1e-3, 5e-4];
     let departures: Vec<f64> = periods.iter().map(|&t| sampled_departure(t, 1.0)).collect();
     for (t, d) in periods.iter().zip(&departures) {
-        println!("period {:.1} ms: max |ξ1 − designed| / max|ξ1| = {d:.3e}", t * 1e3);
+        println!(
+            "period {:.1} ms: max |ξ1 − designed| / max|ξ1| = {d:.3e}",
+            t * 1e3
+        );
     }
     for w in departures.windows(2) {
         let order = (w[0] / w[1]).log2();

@@ -31,7 +31,7 @@ use crate::system::{ArmWorkspace, CpmArm, KinematicsTerms, MechanicalModel, Tran
 
 /// Gains of the independent-joint PID, one entry per joint, in input units per joint
 /// unit (for the CPM: % duty cycle per rad, per rad/s, per rad·s).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PidSettings {
     /// K_P per joint.

@@ -148,7 +148,12 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         }
         settings.tangential.validate()?;
         let transversal = settings.transversal.build(P - 1)?;
-        let mut redundancy = Redundancy::new(&settings.redundancy, dof, limits)?;
+        // The system may describe its own bias coordinates (§5.2.4: arm joints and
+        // steering angles); otherwise input i acts on joint i (Chapter 4).
+        let mut redundancy = match model.bias_coordinates() {
+            None => Redundancy::new(&settings.redundancy, dof, limits)?,
+            Some(coordinates) => Redundancy::with_coordinates(&settings.redundancy, &coordinates, limits)?,
+        };
         redundancy.prepare(P);
         let ws = model.workspace();
         let split = model.new_split();
@@ -181,6 +186,10 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
     /// The model the controller uses.
     pub fn model(&self) -> &S {
         &self.model
+    }
+    /// The number of configuration variables given at construction.
+    pub fn dof(&self) -> usize {
+        self.dof
     }
     /// The path.
     pub fn path(&self) -> &T {
@@ -308,13 +317,25 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             v[j + 1] = self.v_xi[j];
         }
         // Redundancy resolution (4.19).
-        let resolution = self.redundancy.resolve(
-            &self.decoupling.beta,
-            &self.decoupling.alpha,
-            &v,
-            &x[..self.dof],
-            u,
-        );
+        let mut resolution = self
+            .redundancy
+            .resolve(&self.decoupling.beta, &self.decoupling.alpha, &v, x, u);
+        // Inputs against a stop (ControlAffineSystem::input_stop) are held at zero and the
+        // others resolve v again (§5.2.4: steering at its limits).
+        let mut frozen = false;
+        for (i, ui) in u.iter().enumerate() {
+            let stop = self.model.input_stop(x, i);
+            if stop != 0 && *ui * f64::from(stop) > 0.0 {
+                self.redundancy.set_frozen(i, true);
+                frozen = true;
+            }
+        }
+        if frozen {
+            resolution = self
+                .redundancy
+                .resolve(&self.decoupling.beta, &self.decoupling.alpha, &v, x, u);
+            self.redundancy.clear_frozen();
+        }
         // Saturation.
         let mut saturated = 0;
         if self.saturate {

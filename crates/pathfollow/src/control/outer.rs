@@ -33,7 +33,7 @@ use serde::{Deserialize, Serialize};
 use super::error::ControlError;
 
 /// A speed reference η2_ref(t) with its derivative, for the feed-forward of (3.17).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "profile", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SpeedProfile {
     /// η2_ref = speed (m/s).
@@ -73,7 +73,7 @@ impl SpeedProfile {
 }
 
 /// A position reference η1_ref(t) (arclength along the path) with two derivatives.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "profile", rename_all = "snake_case", deny_unknown_fields)]
 pub enum PositionProfile {
     /// Regulate to the point η1 = position (Example 3, Example 4).
@@ -101,7 +101,7 @@ impl PositionProfile {
 }
 
 /// The tangential law for v_η.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TangentialLaw {
     /// (3.17): v_η = η̇2_ref + k_p (η2_ref − η2) + k_i ∫(η2_ref − η2), integrated by the
@@ -170,7 +170,7 @@ impl TangentialLaw {
 }
 
 /// The transversal law for v_ξ, with per-axis gains (P − 1 of each).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TransversalLaw {
     /// v_ξ^j = −k_p^j ξ1^j − k_d^j ξ2^j (§4.2.2).

@@ -16,10 +16,10 @@ use super::error::ControlError;
 use super::qp::{self, ConstrainedOutcome};
 use super::spectrum::min_eigenvalue;
 use crate::path::Vector;
-use crate::system::Limits;
+use crate::system::{BiasCoordinate, Limits};
 
 /// Settings of the redundancy resolution.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RedundancySettings {
     /// Diagonal of W (one positive weight per input); empty means W = I.
@@ -54,7 +54,7 @@ impl Default for RedundancySettings {
 }
 
 /// Which bias r(x) to use in (4.17).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum BiasSettings {
     /// r ≡ 0: minimum W-weighted effort.
@@ -75,14 +75,17 @@ pub enum BiasSettings {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Redundancy {
     w_inv: Vec<f64>,
-    /// Per input: (slope, offset) of r_i = slope·q_i + offset, or None for r_i = 0.
-    bias: Vec<Option<(f64, f64)>>,
+    /// Per input: (state index j, slope, offset) of r_i = slope·x_j + offset, or None
+    /// for r_i = 0.
+    bias: Vec<Option<(usize, f64, f64)>>,
     singular_threshold: f64,
     /// Some((u_min, u_max)) for the constrained QP variant.
     constrained: Option<(Vec<f64>, Vec<f64>)>,
     /// Scratch: W⁻¹βᵀ (m × P) and r.
     wbt: DMatrix<f64>,
     r: Vec<f64>,
+    /// Inputs held at zero for the next solves (an actuator against a stop, §5.2.4).
+    frozen: Vec<bool>,
 }
 
 /// What one resolution reports.
@@ -99,6 +102,79 @@ pub struct Resolution {
 impl Redundancy {
     /// Builds (4.17)–(4.19) for a system with `dof` joints, whose inputs obey `limits`.
     pub fn new(settings: &RedundancySettings, dof: usize, limits: &Limits) -> Result<Self, ControlError> {
+        let m = limits.u_min.len();
+        let ranges: Vec<Option<BiasCoordinate>> = (0..m)
+            .map(|i| {
+                (i < dof
+                    && i < limits.q_min.len()
+                    && limits.q_min[i].is_finite()
+                    && limits.q_max[i].is_finite())
+                .then(|| BiasCoordinate {
+                    state: i,
+                    min: limits.q_min[i],
+                    max: limits.q_max[i],
+                })
+            })
+            .collect();
+        Self::build(settings, &ranges, limits, |j| {
+            if j >= m.min(dof) {
+                return Err(format!(
+                    "joint {j} does not exist or has no input of its own (N = {dof}, m = {m})"
+                ));
+            }
+            Ok((j, limits.q_min[j], limits.q_max[j]))
+        })
+    }
+
+    /// Builds (5.21)–(5.25) with the bias coordinates a system describes
+    /// ([`crate::system::ControlAffineSystem::bias_coordinates`]): input i pushes state
+    /// entry `coordinates[i].state` away from the ends of its range (5.22), (5.24), or
+    /// has r_i = 0 (5.23). A preferred range `(j, min, max)` of
+    /// [`BiasSettings::PreferredRanges`] names the state coordinate j (a joint or a
+    /// steering angle); it must lie inside that coordinate's range.
+    pub fn with_coordinates(
+        settings: &RedundancySettings,
+        coordinates: &[Option<BiasCoordinate>],
+        limits: &Limits,
+    ) -> Result<Self, ControlError> {
+        let m = limits.u_min.len();
+        if coordinates.len() != m {
+            return Err(ControlError::DimensionMismatch {
+                what: "bias coordinates",
+                expected: m,
+                found: coordinates.len(),
+            });
+        }
+        for (i, c) in coordinates.iter().enumerate() {
+            if let Some(c) = c
+                && !(c.min.is_finite() && c.max.is_finite() && c.min < c.max)
+            {
+                return Err(ControlError::InvalidSetting {
+                    name: "bias coordinates",
+                    reason: format!(
+                        "input {i}: range [{}, {}] must be finite and non-empty",
+                        c.min, c.max
+                    ),
+                });
+            }
+        }
+        Self::build(settings, coordinates, limits, |j| {
+            coordinates
+                .iter()
+                .enumerate()
+                .find_map(|(i, c)| c.filter(|c| c.state == j).map(|c| (i, c.min, c.max)))
+                .ok_or_else(|| format!("state coordinate {j} has no input that the bias drives"))
+        })
+    }
+
+    /// The common part: weights, threshold, bias lines. `preferred(j)` maps a preferred
+    /// range's coordinate to (input, min, max) of its admissible range.
+    fn build(
+        settings: &RedundancySettings,
+        coordinates: &[Option<BiasCoordinate>],
+        limits: &Limits,
+        preferred: impl Fn(usize) -> Result<(usize, f64, f64), String>,
+    ) -> Result<Self, ControlError> {
         let m = limits.u_min.len();
         let weights = if settings.weights.is_empty() {
             vec![1.0; m]
@@ -129,33 +205,19 @@ impl Redundancy {
                 reason: format!("must be ≥ 0, got {t}"),
             });
         }
-        let mut ranges: Vec<Option<(f64, f64)>> = match settings.bias {
+        let mut ranges: Vec<Option<(usize, f64, f64)>> = match settings.bias {
             BiasSettings::Zero => vec![None; m],
-            _ => (0..m)
-                .map(|i| {
-                    if i < dof
-                        && i < limits.q_min.len()
-                        && limits.q_min[i].is_finite()
-                        && limits.q_max[i].is_finite()
-                    {
-                        Some((limits.q_min[i], limits.q_max[i]))
-                    } else {
-                        None
-                    }
-                })
+            _ => coordinates
+                .iter()
+                .map(|c| c.map(|c| (c.state, c.min, c.max)))
                 .collect(),
         };
-        if let BiasSettings::PreferredRanges { ranges: preferred } = &settings.bias {
-            for &(j, lo, hi) in preferred {
-                if j >= m.min(dof) {
-                    return Err(ControlError::InvalidSetting {
-                        name: "redundancy.bias.ranges",
-                        reason: format!(
-                            "joint {j} does not exist or has no input of its own (N = {dof}, m = {m})"
-                        ),
-                    });
-                }
-                let (qlo, qhi) = (limits.q_min[j], limits.q_max[j]);
+        if let BiasSettings::PreferredRanges { ranges: wanted } = &settings.bias {
+            for &(j, lo, hi) in wanted {
+                let (input, qlo, qhi) = preferred(j).map_err(|reason| ControlError::InvalidSetting {
+                    name: "redundancy.bias.ranges",
+                    reason,
+                })?;
                 if !(lo.is_finite() && hi.is_finite() && lo < hi) || lo < qlo || hi > qhi {
                     return Err(ControlError::InvalidSetting {
                         name: "redundancy.bias.ranges",
@@ -164,19 +226,19 @@ impl Redundancy {
                         ),
                     });
                 }
-                ranges[j] = Some((lo, hi));
+                ranges[input] = Some((j, lo, hi));
             }
         }
         let bias = ranges
             .iter()
             .enumerate()
             .map(|(i, range)| {
-                range.and_then(|(lo, hi)| {
+                range.and_then(|(state, lo, hi)| {
                     let (umin, umax) = (limits.u_min[i], limits.u_max[i]);
                     // (4.18): r = −(u_max − u_min)/(x_max − x_min)·(x − x_min) + u_max.
                     (umin.is_finite() && umax.is_finite()).then(|| {
                         let slope = -(umax - umin) / (hi - lo);
-                        (slope, umax - slope * lo)
+                        (state, slope, umax - slope * lo)
                     })
                 })
             })
@@ -190,7 +252,23 @@ impl Redundancy {
                 .then(|| (limits.u_min.clone(), limits.u_max.clone())),
             wbt: DMatrix::zeros(m, 0),
             r: vec![0.0; m],
+            frozen: vec![false; m],
         })
+    }
+
+    /// Holds input `i` at zero in the following solves (true) or releases it: the
+    /// input leaves (5.21)–(5.25) (its W⁻¹ entry and its bias become 0) so that the
+    /// others produce v alone — e.g. a steering rate while the steering is against its
+    /// stop. Out-of-range indices are ignored.
+    pub fn set_frozen(&mut self, i: usize, frozen: bool) {
+        if let Some(f) = self.frozen.get_mut(i) {
+            *f = frozen;
+        }
+    }
+
+    /// Releases every frozen input.
+    pub fn clear_frozen(&mut self) {
+        self.frozen.iter_mut().for_each(|f| *f = false);
     }
 
     /// Prepares the scratch for P outputs (called once by the controller).
@@ -198,14 +276,16 @@ impl Redundancy {
         self.wbt = DMatrix::zeros(self.w_inv.len(), outputs);
     }
 
-    /// r(x) of (4.18) at configuration q, written into `out`.
+    /// r(x) of (4.18)/(5.22)–(5.24) at configuration q (or the whole state x, when
+    /// the bias coordinates reach beyond the configuration), written into `out`.
     pub fn bias(&self, q: &[f64], out: &mut [f64]) {
         for (i, o) in out.iter_mut().enumerate() {
-            *o = self.bias[i].map_or(0.0, |(s, c)| s * q[i] + c);
+            *o = self.bias[i].map_or(0.0, |(j, s, c)| s * q[j] + c);
         }
     }
 
-    /// u of (4.19) for β, α, v at configuration q. Allocates nothing (after `prepare`).
+    /// u of (4.19)/(5.25) for β, α, v at configuration q (or the whole state x: the
+    /// bias reads the coordinates it was built with). Allocates nothing (after `prepare`).
     pub fn resolve<const P: usize>(
         &mut self,
         beta: &DMatrix<f64>,
@@ -217,6 +297,11 @@ impl Redundancy {
         let m = self.w_inv.len();
         let mut r = std::mem::take(&mut self.r);
         self.bias(q, &mut r);
+        for (ri, f) in r.iter_mut().zip(&self.frozen) {
+            if *f {
+                *ri = 0.0;
+            }
+        }
         // G = βW⁻¹βᵀ, ββᵀ (for σ_min) and the right side v − α − βr.
         let mut g = SMatrix::<f64, P, P>::zeros();
         let mut bbt = SMatrix::<f64, P, P>::zeros();
@@ -224,7 +309,8 @@ impl Redundancy {
         for i in 0..P {
             for k in 0..m {
                 rhs[i] -= beta[(i, k)] * r[k];
-                self.wbt[(k, i)] = self.w_inv[k] * beta[(i, k)];
+                let w_inv = if self.frozen[k] { 0.0 } else { self.w_inv[k] };
+                self.wbt[(k, i)] = w_inv * beta[(i, k)];
             }
             for j in 0..=i {
                 let (mut s, mut b) = (0.0, 0.0);
@@ -242,7 +328,17 @@ impl Redundancy {
         let mut damped = sigma_min.is_nan() || sigma_min < self.singular_threshold;
         if let Some((u_min, u_max)) = &self.constrained {
             let w: Vec<f64> = self.w_inv.iter().map(|wi| 1.0 / wi).collect();
-            let outcome = qp::solve(beta, alpha, v, &r, &w, u_min, u_max, u);
+            let outcome = if self.frozen.iter().any(|f| *f) {
+                let clamp = |b: &[f64]| -> Vec<f64> {
+                    b.iter()
+                        .zip(&self.frozen)
+                        .map(|(x, f)| if *f { 0.0 } else { *x })
+                        .collect()
+                };
+                qp::solve(beta, alpha, v, &r, &w, &clamp(u_min), &clamp(u_max), u)
+            } else {
+                qp::solve(beta, alpha, v, &r, &w, u_min, u_max, u)
+            };
             self.r = r;
             return Resolution {
                 sigma_min,

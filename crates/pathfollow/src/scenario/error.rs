@@ -17,6 +17,12 @@ pub enum ScenarioError {
     /// The simulation failed.
     #[error("simulation: {0}")]
     Sim(#[from] crate::sim::SimError),
+    /// The run was interrupted (SIGINT) at simulated time `t` (s).
+    #[error("interrupted at t = {t} s")]
+    Interrupted {
+        /// Simulated time of the last step.
+        t: f64,
+    },
     /// The scenario's own setup failed.
     #[error("{0}")]
     Setup(String),

@@ -2,6 +2,9 @@
 //! path and controller, runs, and reports the §5 measures.
 //!
 //! * [`s3`] — CPM-like arm, P = 3, the closed self-intersecting quintic (§4.3).
+//!
+//! Scenarios are data: [`spec`] is the TOML file format, [`load`] reads and checks it,
+//! [`runner`] runs any simulated scenario, [`builtin`] embeds S1–S6 as files.
 
 mod error;
 pub mod s3;
@@ -12,3 +15,15 @@ pub mod s1;
 pub mod s2;
 pub mod s5;
 pub mod s6;
+pub mod s7;
+pub mod s8;
+pub mod s9;
+
+pub mod panda;
+pub mod ur5;
+
+pub mod builtin;
+pub mod docs;
+pub mod load;
+pub mod runner;
+pub mod spec;

@@ -23,22 +23,23 @@
 //! 0.43 mm, while the Q = I direction (almost pure velocity feedback for this K) chatters
 //! to 6.2 mm. The thesis-style gains of [`FollowerGains::default`] (K = (1, 100),
 //! ρ = 120, μ = 0.01, no integral; S2's) give 2.3 mm against ≈ 400 mm for the PD alone.
+//!
+//! The runs themselves are the files `crates/pathfollow/scenarios/s1.toml` and
+//! `s1-pd.toml` (`pathfollow scenario show S1`): [`run`] writes the options into the
+//! built-in's spec ([`scenario`]) and runs it through the generic runner.
 
 use nalgebra::Vector3;
 use serde::Serialize;
 
 use super::ScenarioError;
 use super::plants::ModelError;
+use crate::control::ControllerSettings;
 use crate::control::outer::{SpeedProfile, TangentialLaw, TransversalLaw};
-use crate::control::{ControllerSettings, PathFollower};
+use crate::path::Vector;
 use crate::path::analytic::Ellipse;
 use crate::path::level_set::LevelSetCircle;
-use crate::path::{TubeMap, Vector};
-use crate::sim::metrics::{MeasureSettings, Measures, Stats, measure};
-use crate::sim::{Controller, IntegratorConfig, Log, SensorConfig, SimConfig, Simulator, Timed};
-use crate::system::params::CPM_CONTROL_PERIOD;
-use crate::system::uncertainty::Plant;
-use crate::system::{CpmArm, CpmOutput, EulerLagrange, MechanicalModel};
+use crate::sim::Log;
+use crate::sim::metrics::{Measures, Stats};
 
 /// η2_ref of S1 and S2 (m/s).
 pub const SPEED: f64 = 0.1;
@@ -295,96 +296,103 @@ pub struct ScenarioRun {
     pub position_cross_track: Stats,
 }
 
-/// The common pieces of a Chapter 3 run on a circle: plant, start, loop, measures.
-pub(crate) struct CircleRun<'a> {
-    pub circle: &'a CircleSpec,
-    pub model_error: &'a ModelError,
-    pub encoders: bool,
-    pub duration: f64,
-    pub settle_time: f64,
-    /// Start configuration (at rest).
-    pub q0: [f64; 4],
+impl ModelError {
+    /// The `[plant]` table of this model error (factors on every body and motor, the
+    /// effects per joint and input).
+    pub fn plant_spec(&self) -> super::spec::PlantSpec {
+        use super::spec::{EffectsSpec, PlantSpec, ScalingSpec};
+        PlantSpec::Explicit {
+            scaling: ScalingSpec {
+                mass: self.body,
+                inertia: self.body,
+                motor_gain: self.motor_gain,
+                ..Default::default()
+            },
+            effects: EffectsSpec {
+                viscous: self.viscous.to_vec(),
+                coulomb: self.coulomb.to_vec(),
+                coulomb_smoothing: None,
+                deadband: self.deadband.to_vec(),
+                lag: None,
+            },
+        }
+    }
 }
 
-impl CircleRun<'_> {
-    /// The simulator on the plant with model error, 20 ms hold, RK4 at 1 ms (fine
-    /// against the actuators' 33 ms time constants and the smoothed Coulomb friction's
-    /// slope F_c/v_s).
-    pub fn simulator(&self, arm: &CpmArm) -> Result<Simulator<Plant<CpmArm>>, ScenarioError> {
-        let plant = self.model_error.plant(arm)?;
-        let sensors = if self.encoders {
-            SensorConfig::cpm_encoders(arm.model())
+/// Puts the Chapter 3 options common to S1 and S2 into a built-in's spec: plant,
+/// sensors, duration, settle time and, for path following, the laws of `settings`.
+pub(crate) fn apply_common(
+    spec: &mut super::spec::ScenarioSpec,
+    model_error: &ModelError,
+    encoders: bool,
+    duration: f64,
+    settle_time: f64,
+    settings: Option<&ControllerSettings>,
+) {
+    use super::spec::SensorModel;
+    spec.plant = Some(model_error.plant_spec());
+    if let Some(sim) = spec.simulation.as_mut() {
+        sim.duration = duration;
+        sim.sensors.model = if encoders {
+            SensorModel::CpmEncoders
         } else {
-            SensorConfig::exact(4)
+            SensorModel::Exact
         };
-        let config = SimConfig {
-            control_period: CPM_CONTROL_PERIOD,
-            integrator: IntegratorConfig::Rk4 { max_step: 1e-3 },
-            saturate: true,
-        };
-        Ok(Simulator::new(plant, sensors, config)?)
     }
-
-    /// Runs `controller` (timed) and measures the run against the circle.
-    pub fn run<C: Controller>(&self, arm: &CpmArm, controller: C) -> Result<ScenarioRun, ScenarioError> {
-        let mut sim = self.simulator(arm)?;
-        let x0 = sim.plant().initial_state(&self.q0, &[0.0; 4])?;
-        let mut timed = Timed::new(controller, sim.steps_for(self.duration));
-        let log = sim.run(&mut timed, x0.as_slice(), self.duration)?;
-        let limits = arm.limits();
-        let settings = MeasureSettings {
-            settle_time: self.settle_time,
-            speed_reference: Some(SPEED),
-            joint_limits: (&limits.q_min, &limits.q_max),
-            length: std::f64::consts::TAU * self.circle.radius,
-            step_times: Some(&timed.times),
-        };
-        let measures = measure(&log, &self.circle.curve()?, &settings);
-        // The first three outputs are the wrist position: measured against the circle in
-        // R^3, the same dense search gives the position-only distance.
-        let position = measure(&log, &self.circle.position_curve()?, &settings).cross_track;
-        Ok(ScenarioRun {
-            log,
-            measures,
-            position_cross_track: position,
-        })
+    if let Some(o) = spec.outputs.as_mut() {
+        o.settle_time = settle_time;
     }
-
-    /// Runs the path follower with `settings` on the circle's level set.
-    pub fn follow(&self, arm: &CpmArm, settings: &ControllerSettings) -> Result<ScenarioRun, ScenarioError> {
-        let path = self.circle.level_set()?;
-        debug_assert!(path.is_closed());
-        let controller = PathFollower::new(EulerLagrange::new(arm.clone()), path, settings, arm.limits(), 4)?;
-        self.run(arm, controller)
+    if let (Some(c), Some(s)) = (spec.controller.as_mut(), settings) {
+        c.tangential = Some(s.tangential);
+        c.transversal = Some(s.transversal.clone());
+        c.redundancy = s.redundancy.clone();
+        c.saturate = s.saturate;
     }
 }
 
-/// The start configuration (elbow up) whose wrist pose is σ(λ0) + offset.
-pub(crate) fn start_configuration(
-    arm: &CpmArm,
-    circle: &CircleSpec,
-    lambda0: f64,
-    offset: [f64; 4],
-) -> Result<[f64; 4], ScenarioError> {
-    let y = circle.point(lambda0, offset);
-    arm.pose_ik(&[y[0], y[1], y[2]], y[3], true)
-        .ok_or_else(|| ScenarioError::Setup(format!("start pose {y:?} is out of reach")))
-}
-
-/// Runs S1 with `options`.
-pub fn run(options: &S1Options) -> Result<ScenarioRun, ScenarioError> {
-    let arm = CpmArm::representative(CpmOutput::WristPose);
-    let q0 = start_configuration(&arm, &CIRCLE, options.start_lambda, options.start_offset)?;
-    let setup = CircleRun {
-        circle: &CIRCLE,
-        model_error: &options.model_error,
-        encoders: options.encoders,
-        duration: options.duration,
-        settle_time: options.settle_time,
-        q0,
+/// The scenario file of S1 with `options`: the built-in S1 (robust) or S1-pd with the
+/// options' gains, plant, sensors, times and start.
+pub fn scenario(options: &S1Options) -> Result<super::load::Scenario, ScenarioError> {
+    use super::spec::InitialSpec;
+    let name = match options.variant {
+        S1Variant::Robust => "S1",
+        S1Variant::Pd => "S1-pd",
     };
+    let mut spec = super::builtin::load(name)?.spec;
     let settings = options.gains.settings(options.variant == S1Variant::Robust);
-    setup.follow(&arm, &settings)
+    apply_common(
+        &mut spec,
+        &options.model_error,
+        options.encoders,
+        options.duration,
+        options.settle_time,
+        Some(&settings),
+    );
+    if let Some(sim) = spec.simulation.as_mut() {
+        sim.initial = InitialSpec::NearPath {
+            segment: 0,
+            lambda: options.start_lambda,
+            offset: options.start_offset.to_vec(),
+            wrist: None,
+        };
+    }
+    super::load::from_spec(&spec, None).map_err(|e| ScenarioError::Setup(e.to_string()))
+}
+
+/// A Chapter 3 outcome as a [`ScenarioRun`].
+pub(crate) fn scenario_run(o: super::runner::Outcome) -> Result<ScenarioRun, ScenarioError> {
+    let missing = || ScenarioError::Setup("the run has no measures".into());
+    Ok(ScenarioRun {
+        measures: o.measures.ok_or_else(missing)?,
+        position_cross_track: o.extras.position_cross_track.ok_or_else(missing)?,
+        log: o.log,
+    })
+}
+
+/// Runs S1 with `options`: the built-in file through the generic runner
+/// ([`super::runner::run`]), the same code as `pathfollow run S1`.
+pub fn run(options: &S1Options) -> Result<ScenarioRun, ScenarioError> {
+    scenario_run(super::runner::run(&scenario(options)?, Default::default())?)
 }
 
 /// Runs S1's `variant` with the default options ([`S1Options::new`]): what the CLI writes.

@@ -14,18 +14,21 @@
 //! ([`S2Options::start_offset`]). Path following converges to the nearest point and
 //! moves on; trajectory tracking chases σ(λ(t)), which is elsewhere, and cuts across the
 //! circle (the thesis: "forces the manipulator to actually cut across the cylinder").
+//!
+//! The runs are the files `crates/pathfollow/scenarios/s2.toml` and `s2-pid.toml`:
+//! [`run`] writes the options into the built-in's spec ([`scenario`]) and runs it through
+//! the generic runner.
 
 use serde::Serialize;
 
 use super::ScenarioError;
 use super::plants::ModelError;
-use super::s1::{CircleRun, CircleSpec, FollowerGains, SPEED, ScenarioRun, start_configuration};
-use crate::control::baseline::{CpmPathReference, PidSettings, TrajectoryPid};
+use super::s1::{CircleSpec, FollowerGains, SPEED, ScenarioRun, apply_common, scenario_run};
+use crate::control::baseline::PidSettings;
 use crate::path::Vector;
 use crate::path::projection::global_search;
 use crate::sim::Log;
 use crate::sim::metrics::MEASURE_SAMPLES;
-use crate::system::{CpmArm, CpmOutput, MechanicalModel};
 
 /// The S2 circle: r = 0.1, o_c = (0, 0.5, 0.1), Y_c1 = (1, 0, 0), Y_c2 = (0, 1, 0), ψ = 0.
 pub const CIRCLE: CircleSpec = CircleSpec {
@@ -90,7 +93,7 @@ impl S2Options {
     }
 
     /// The start's offset from σ(λ_s) in output space.
-    fn offset(&self) -> [f64; 4] {
+    pub fn offset(&self) -> [f64; 4] {
         let (s, c) = self.start_lambda.sin_cos();
         let [radial, vertical] = self.start_offset;
         let mut o = [0.0; 4];
@@ -135,35 +138,46 @@ pub fn distance_series(log: &Log, circle: &CircleSpec) -> Result<Vec<f64>, Scena
         .collect())
 }
 
-/// Runs S2 with `options`.
+/// The scenario file of S2 with `options`: the built-in S2 (path following) or S2-pid
+/// with the options' gains, plant, sensors, times and start.
+pub fn scenario(options: &S2Options) -> Result<super::load::Scenario, ScenarioError> {
+    use super::spec::InitialSpec;
+    let name = match options.variant {
+        S2Variant::PathFollowing => "S2",
+        S2Variant::TrajectoryTracking => "S2-pid",
+    };
+    let mut spec = super::builtin::load(name)?.spec;
+    let settings = options.gains.settings(true);
+    let follow = options.variant == S2Variant::PathFollowing;
+    apply_common(
+        &mut spec,
+        &options.model_error,
+        options.encoders,
+        options.duration,
+        options.settle_time,
+        follow.then_some(&settings),
+    );
+    if let Some(c) = spec.controller.as_mut()
+        && !follow
+    {
+        c.pid = options.pid.clone();
+        c.lambda0 = options.reference_lambda0;
+        c.lambda_rate = Some(SPEED / CIRCLE.radius);
+    }
+    if let Some(sim) = spec.simulation.as_mut() {
+        sim.initial = InitialSpec::CircleOffset {
+            lambda: options.start_lambda,
+            radial: options.start_offset[0],
+            normal: options.start_offset[1],
+        };
+    }
+    super::load::from_spec(&spec, None).map_err(|e| ScenarioError::Setup(e.to_string()))
+}
+
+/// Runs S2 with `options`: the built-in file through the generic runner, the same code
+/// as `pathfollow run S2` (or `S2-pid`).
 pub fn run(options: &S2Options) -> Result<S2Run, ScenarioError> {
-    let arm = CpmArm::representative(CpmOutput::WristPose);
-    let q0 = start_configuration(&arm, &CIRCLE, options.start_lambda, options.offset())?;
-    let setup = CircleRun {
-        circle: &CIRCLE,
-        model_error: &options.model_error,
-        encoders: options.encoders,
-        duration: options.duration,
-        settle_time: options.settle_time,
-        q0,
-    };
-    let run = match options.variant {
-        S2Variant::PathFollowing => setup.follow(&arm, &options.gains.settings(true))?,
-        S2Variant::TrajectoryTracking => {
-            let pid = options.pid.clone().unwrap_or_else(|| PidSettings::cpm(&arm, &q0));
-            let rate = SPEED / CIRCLE.radius;
-            let reference = CpmPathReference::new(
-                arm.clone(),
-                CIRCLE.curve()?,
-                options.reference_lambda0,
-                rate,
-                true,
-            )?;
-            let limits = arm.limits();
-            let controller = TrajectoryPid::new(&pid, reference, &limits.u_min, &limits.u_max)?;
-            setup.run(&arm, controller)?
-        }
-    };
+    let run = scenario_run(super::runner::run(&scenario(options)?, Default::default())?)?;
     let distance = distance_series(&run.log, &CIRCLE)?;
     Ok(S2Run { run, distance })
 }

@@ -4,21 +4,26 @@
 //! actuators) and velocities by first-order differences, on a plant with model error.
 //! Two runs differ only in the wrist's preferred range in the bias (4.18): 0–45° and
 //! 45–90° (§4.3.3).
+//!
+//! The scenarios themselves are the files `crates/pathfollow/scenarios/s3.toml` and
+//! `s3-high.toml` (`pathfollow scenario show S3`); [`run`] runs them through the generic
+//! runner. [`path`], [`settings`] and [`plant`] build the same pieces in code (benches,
+//! tests, and the reference the files are checked against in tests/scenario_files.rs).
 
 use serde::Serialize;
 
+use crate::control::ControllerSettings;
 use crate::control::outer::{SpeedProfile, TangentialLaw, TransversalLaw};
 use crate::control::redundancy::{BiasSettings, RedundancySettings};
-use crate::control::{ControllerSettings, PathFollower};
 use crate::path::frame::FrameChoice;
 use crate::path::projection::ProjectionSettings;
 use crate::path::spline::{Spline, SplineOptions};
-use crate::path::{Curve, FramedPath, Vector};
-use crate::sim::metrics::{MeasureSettings, Measures, measure};
-use crate::sim::{IntegratorConfig, Log, SensorConfig, SimConfig, Simulator, Timed};
+use crate::path::{FramedPath, Vector};
+use crate::sim::Log;
+use crate::sim::metrics::Measures;
+use crate::system::CpmArm;
 use crate::system::params::DEG;
 use crate::system::uncertainty::{Plant, PlantEffects, Scaling};
-use crate::system::{CpmArm, CpmOutput, EulerLagrange, MechanicalModel};
 
 use super::ScenarioError;
 
@@ -166,60 +171,39 @@ pub struct S3Run {
     pub options: S3Options,
 }
 
-/// Runs S3.
+/// The scenario file of S3 with `options`: the built-in S3 (wrist 0–45°) or S3-high
+/// (45–90°) with the duration, settle time, plant and sensors of `options`.
+pub fn scenario(options: &S3Options) -> Result<super::load::Scenario, ScenarioError> {
+    use super::spec::{PlantSpec, SensorModel};
+    let name = match options.wrist {
+        WristRange::Low => "S3",
+        WristRange::High => "S3-high",
+    };
+    let mut spec = super::builtin::load(name)?.spec;
+    if let Some(sim) = spec.simulation.as_mut() {
+        sim.duration = options.duration;
+        if !options.encoders {
+            sim.sensors.model = SensorModel::Exact;
+        }
+    }
+    if let Some(o) = spec.outputs.as_mut() {
+        o.settle_time = options.settle_time;
+    }
+    if !options.model_error {
+        spec.plant = Some(PlantSpec::Perfect);
+    }
+    super::load::from_spec(&spec, None).map_err(|e| ScenarioError::Setup(e.to_string()))
+}
+
+/// Runs S3: the built-in scenario file through the generic runner
+/// ([`super::runner::run`]), the same code as `pathfollow run S3`.
 pub fn run(options: S3Options) -> Result<S3Run, ScenarioError> {
-    let arm = CpmArm::representative(CpmOutput::ToolPoint);
-    let path = path()?;
-    // Start 2 cm off the path near its first waypoint, wrist in its preferred range.
-    let (lo, hi) = options.wrist.bounds();
-    let y0 = path.curve().point(0, 0.0) + Vector::<3>::new(-0.01, 0.01, -0.015);
-    let q0 = arm
-        .tool_ik_wrist_joint(&[y0[0], y0[1], y0[2]], 0.5 * (lo + hi), true)
-        .ok_or_else(|| {
-            ScenarioError::Setup("S3 start: no inverse kinematics for the initial point".into())
-        })?;
-    let limits = arm.limits().clone();
-    let plant = if options.model_error {
-        plant(&arm)?
-    } else {
-        Plant::perfect(arm.clone())
-    };
-    let sensors = if options.encoders {
-        SensorConfig::cpm_encoders(arm.model())
-    } else {
-        SensorConfig::exact(4)
-    };
-    let x0 = plant.initial_state(&q0, &[0.0; 4])?;
-    let controller = PathFollower::new(
-        EulerLagrange::new(arm.clone()),
-        path.clone(),
-        &settings(options.wrist),
-        &limits,
-        4,
-    )?;
-    let config = SimConfig {
-        control_period: PERIOD,
-        integrator: IntegratorConfig::Rk4 { max_step: 1e-3 },
-        saturate: true,
-    };
-    let mut sim = Simulator::new(plant, sensors, config)?;
-    let steps = sim.steps_for(options.duration);
-    let mut timed = Timed::new(controller, steps);
-    let log = sim.run(&mut timed, x0.as_slice(), options.duration)?;
-    let settle = options.settle_time;
-    let measures = measure(
-        &log,
-        path.curve(),
-        &MeasureSettings {
-            settle_time: settle,
-            speed_reference: Some(SPEED),
-            joint_limits: (&limits.q_min, &limits.q_max),
-            length: crate::path::TubeMap::length(&path),
-            step_times: Some(&timed.times),
-        },
-    );
+    let outcome = super::runner::run(&scenario(&options)?, super::runner::RunHooks::default())?;
+    let measures = outcome
+        .measures
+        .ok_or_else(|| ScenarioError::Setup("S3 measures missing".into()))?;
     Ok(S3Run {
-        log,
+        log: outcome.log,
         measures,
         options,
     })

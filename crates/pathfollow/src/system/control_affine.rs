@@ -86,6 +86,36 @@ pub trait ControlAffineSystem: DynamicalSystem {
     fn new_split(&self) -> OutputSplit {
         OutputSplit::zeros(self.output_dim(), self.input_dim())
     }
+
+    /// Which state coordinate each input pushes in the bias r(x) of (4.18)/(5.22), one
+    /// entry per input (None: r_i = 0, e.g. the base inputs u_b of (5.23)).
+    ///
+    /// The default, `None`, keeps Chapter 4's convention: input i acts on joint i, with
+    /// the ranges of the limits given to the controller. A mobile manipulator describes
+    /// its arm joints and steering angles here (§5.2.4).
+    fn bias_coordinates(&self) -> Option<Vec<Option<BiasCoordinate>>> {
+        None
+    }
+
+    /// Whether input `input` is against a stop at state x: +1 when it cannot act in the
+    /// positive direction (e.g. a steering rate while the steering angle is at its upper
+    /// limit), −1 in the negative one, 0 when free. The controller holds such an input at
+    /// zero and resolves (5.21)–(5.25) again with the others. Default: always free.
+    fn input_stop(&self, _x: &[f64], _input: usize) -> i8 {
+        0
+    }
+}
+
+/// The coordinate one input drives in the bias r(x) of (4.18)/(5.22):
+/// r_i = −(u_max − u_min)/(max − min)·(x\[state\] − min) + u_max.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BiasCoordinate {
+    /// Index of the coordinate in the state x.
+    pub state: usize,
+    /// Lower end of its range (a joint or steering limit).
+    pub min: f64,
+    /// Upper end of its range.
+    pub max: f64,
 }
 
 /// What the simulator needs of a plant beyond its dynamics: the configuration and

@@ -1,6 +1,8 @@
 //! How an input reaches a joint: a direct drive (torque motor, or the CPM waist's DC
 //! motor through a worm gear, (2.5) first line), a DC linear actuator pushing across a
-//! triangle (2.6) with the motor model (2.5) as derived in SPEC-NOTES E7, or nothing.
+//! triangle (2.6) with the motor model (2.5) as derived in SPEC-NOTES E7, a geared motor
+//! of any arm ([`MotorDrive`]: gear ratio, rotor inertia, viscous and Coulomb friction,
+//! motor constant), or nothing.
 
 use serde::{Deserialize, Serialize};
 
@@ -121,6 +123,123 @@ impl ActuatorGeometry {
     }
 }
 
+/// A rotary (or linear) motor driving one joint through a gear of ratio r, the (2.5)
+/// motor model for any arm: with the motor angle q_m = r q and the motor torque K u,
+///
+/// J_m q̈_m + B_m q̇_m + τ_c = K u − τ/r   ⇒
+/// M_ii += r² J_m,   bias_i += (b + r² B_m) q̇ + f_c tanh(q̇/ε),   A_ii = r K,
+///
+/// so that (2.2)'s A(q) is diagonal with r K. `viscous` (b, joint side) lumps r² B_m
+/// and, for a voltage input, the back-EMF damping r² K_t K_b / R
+/// ([`MotorDrive::voltage`]); the Coulomb friction f_c (joint side) is smoothed by
+/// tanh(q̇/ε) so the model stays differentiable. [`MotorDrive::torque`] is the ideal
+/// torque source (r = 1, K = 1, no inertia or friction): the default for URDF arms.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MotorDrive {
+    /// Gear ratio r = q̇_m / q̇ (> 0).
+    pub gear_ratio: f64,
+    /// Rotor inertia J_m on the motor side (kg·m²); the joint sees r² J_m (armature).
+    pub rotor_inertia: f64,
+    /// Viscous friction b on the joint side (N·m·s/rad or N·s/m), back-EMF included.
+    pub viscous: f64,
+    /// Coulomb friction f_c on the joint side (N·m or N).
+    pub coulomb: f64,
+    /// Velocity ε of the tanh smoothing of the Coulomb term (rad/s or m/s, > 0).
+    pub coulomb_smoothing: f64,
+    /// Motor constant K: motor torque per input unit (N·m/A for a current input,
+    /// N·m/V = K_t/R for a voltage input).
+    pub motor_constant: f64,
+    /// Bound |u| ≤ input_limit in input units (∞ for none).
+    pub input_limit: f64,
+}
+
+impl MotorDrive {
+    /// The ideal torque source: u is the joint torque (or force).
+    pub fn torque() -> Self {
+        MotorDrive {
+            gear_ratio: 1.0,
+            rotor_inertia: 0.0,
+            viscous: 0.0,
+            coulomb: 0.0,
+            coulomb_smoothing: 1e-2,
+            motor_constant: 1.0,
+            input_limit: f64::INFINITY,
+        }
+    }
+
+    /// A DC motor driven by its armature voltage u (the CPM's inputs, (2.5)): torque
+    /// constant `kt` (N·m/A), back-EMF constant `kb` (V·s/rad), armature resistance
+    /// `resistance` (Ω), inductance neglected. Then K = K_t/R and the back-EMF adds
+    /// r² K_t K_b / R to the joint's viscous friction. `viscous` and `coulomb` are the
+    /// mechanical frictions on the joint side; `volts` bounds |u|.
+    #[allow(clippy::too_many_arguments)]
+    pub fn voltage(
+        gear_ratio: f64,
+        rotor_inertia: f64,
+        kt: f64,
+        kb: f64,
+        resistance: f64,
+        viscous: f64,
+        coulomb: f64,
+        volts: f64,
+    ) -> Self {
+        MotorDrive {
+            gear_ratio,
+            rotor_inertia,
+            viscous: viscous + gear_ratio * gear_ratio * kt * kb / resistance,
+            coulomb,
+            coulomb_smoothing: 1e-2,
+            motor_constant: kt / resistance,
+            input_limit: volts,
+        }
+    }
+
+    /// The joint torque per unit input, A_ii = r K.
+    pub fn gain(&self) -> f64 {
+        self.gear_ratio * self.motor_constant
+    }
+
+    /// The armature r² J_m added to M_ii.
+    pub fn armature(&self) -> f64 {
+        self.gear_ratio * self.gear_ratio * self.rotor_inertia
+    }
+
+    /// The friction torque b q̇ + f_c tanh(q̇/ε) it adds to the bias.
+    pub fn friction(&self, qd: f64) -> f64 {
+        self.viscous * qd + self.coulomb * (qd / self.coulomb_smoothing).tanh()
+    }
+
+    /// Checks signs and finiteness; `name` prefixes the parameter in errors.
+    pub fn validate(&self, name: &str) -> Result<(), SystemError> {
+        SystemError::check_positive(&format!("{name}.gear_ratio"), self.gear_ratio)?;
+        if self.rotor_inertia < 0.0 {
+            return Err(SystemError::NegativeMass {
+                name: format!("{name}.rotor_inertia"),
+                value: self.rotor_inertia,
+            });
+        }
+        SystemError::check_nonnegative(&format!("{name}.rotor_inertia"), self.rotor_inertia)?;
+        SystemError::check_nonnegative(&format!("{name}.viscous"), self.viscous)?;
+        SystemError::check_nonnegative(&format!("{name}.coulomb"), self.coulomb)?;
+        SystemError::check_positive(&format!("{name}.coulomb_smoothing"), self.coulomb_smoothing)?;
+        if !(self.motor_constant.is_finite() && self.motor_constant != 0.0) {
+            return Err(SystemError::InvalidParameter {
+                name: format!("{name}.motor_constant"),
+                value: self.motor_constant,
+                reason: "must be finite and non-zero".into(),
+            });
+        }
+        if self.input_limit.is_nan() || self.input_limit <= 0.0 {
+            return Err(SystemError::InvalidParameter {
+                name: format!("{name}.input_limit"),
+                value: self.input_limit,
+                reason: "must be > 0 (∞ for none)".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// The transmission of one joint. In (2.2) form it adds to M (reflected inertia), to
 /// the bias (damping and, for the linear actuator, the l'' term of E7) and fills A.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -153,6 +272,8 @@ pub enum Transmission {
         /// r_iρ_iK_i: rod force per unit input (N per input unit).
         gain: f64,
     },
+    /// A geared motor of any arm, [`MotorDrive`] ((2.5) for a rotary joint).
+    Motor(MotorDrive),
     /// An unactuated joint with viscous damping; it takes no input column.
     Passive {
         /// Viscous damping.
@@ -214,6 +335,7 @@ impl Transmission {
                 }
                 Ok(())
             }
+            Transmission::Motor(drive) => drive.validate(name),
             Transmission::Passive { damping } => {
                 SystemError::check_nonnegative(&format!("{name}.damping"), *damping)
             }
@@ -252,6 +374,11 @@ impl Transmission {
                 *bias_i += reflected_inertia * e.dl * e.ddl * qd * qd + damping * e.dl * e.dl * qd;
                 gain * e.dl
             }
+            Transmission::Motor(drive) => {
+                *m_ii += drive.armature();
+                *bias_i += drive.friction(qd);
+                drive.gain()
+            }
             Transmission::Passive { damping } => {
                 *bias_i += damping * qd;
                 0.0
@@ -282,6 +409,13 @@ impl Transmission {
                 damping: damping * damping_s,
                 gain: gain * gain_s,
             },
+            Transmission::Motor(drive) => Transmission::Motor(MotorDrive {
+                motor_constant: drive.motor_constant * gain_s,
+                rotor_inertia: drive.rotor_inertia * inertia_s,
+                viscous: drive.viscous * damping_s,
+                coulomb: drive.coulomb * damping_s,
+                ..drive
+            }),
             Transmission::Passive { damping } => Transmission::Passive {
                 damping: damping * damping_s,
             },

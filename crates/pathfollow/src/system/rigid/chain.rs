@@ -103,6 +103,9 @@ pub struct RigidChain {
     /// Whether the joint frame's rotation in the parent is the identity (skips a
     /// 3×3 product per joint in every evaluation).
     pub(crate) aligned: Vec<bool>,
+    /// For a joint axis along ±e_k: (k, ±1), so that the joint rotation mixes two rows
+    /// only (most URDF joints).
+    pub(crate) unit_axis: Vec<Option<(usize, f64)>>,
 }
 
 /// Smallest eigenvalue below which a rotational inertia counts as negative, relative to
@@ -257,6 +260,15 @@ impl RigidChain {
             })
             .collect();
         let aligned = bodies.iter().map(|b| b.rotation == Mat3::identity()).collect();
+        let unit_axis = axis
+            .iter()
+            .map(|k| {
+                (0..3).find_map(|c| {
+                    let others = (0..3).filter(|&o| o != c).all(|o| k[o] == 0.0);
+                    (others && k[c].abs() == 1.0).then(|| (c, k[c]))
+                })
+            })
+            .collect();
         Ok(RigidChain {
             bodies,
             gravity,
@@ -266,6 +278,7 @@ impl RigidChain {
             axis,
             axis_skew,
             aligned,
+            unit_axis,
         })
     }
 

@@ -27,6 +27,8 @@ pub struct ChainData {
     pub world_omega: Vec<Vec3>,
     /// Velocity of the body frame origin in the world frame.
     pub world_vel: Vec<Vec3>,
+    /// Joint motion subspaces in world coordinates (the CRBA's S_i).
+    pub world_subspace: Vec<Motion>,
 }
 
 impl ChainData {
@@ -44,6 +46,7 @@ impl ChainData {
             world_axis: vec![Vec3::zeros(); n],
             world_omega: vec![Vec3::zeros(); n],
             world_vel: vec![Vec3::zeros(); n],
+            world_subspace: vec![Motion::zero(); n],
         }
     }
 }

@@ -23,6 +23,19 @@ impl RigidChain {
             let xt = &self.x_tree[i];
             let k = &self.axis[i];
             data.xup[i] = match self.joint_kind(i) {
+                JointKind::Revolute if self.unit_axis[i].is_some() => {
+                    let (k, sign) = self.unit_axis[i].unwrap_or((2, 1.0));
+                    let (s, c) = (q[i] * sign).sin_cos();
+                    // R(e_k, θ)ᵀ applied to the rows of E_T: rows a, b = k+1, k+2 mix.
+                    let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+                    let mut e = xt.e;
+                    for col in 0..3 {
+                        let (ra, rb) = (xt.e[(a, col)], xt.e[(b, col)]);
+                        e[(a, col)] = c * ra + s * rb;
+                        e[(b, col)] = c * rb - s * ra;
+                    }
+                    Xform { e, r: xt.r }
+                }
                 JointKind::Revolute => {
                     let (kx, kx2) = &self.axis_skew[i];
                     let ej = axis_rotation_transposed(kx, kx2, q[i]);
@@ -91,14 +104,39 @@ impl RigidChain {
     }
 
     /// The joint-space inertia matrix D(q) by CRBA, written into the top-left N×N block
-    /// of `out` (overwritten). Needs [`RigidChain::update_transforms`] at q.
+    /// of `out` (overwritten). Needs [`RigidChain::update_transforms`] at q; updates the
+    /// world placements of [`RigidChain::world_kinematics`] (without velocities).
+    ///
+    /// The composite inertias are accumulated in world coordinates (as Pinocchio's
+    /// CRBA does): each body's inertia is moved to the world frame once, the composite
+    /// sums are then plain additions, and D_ij = S_jᵀ (Iᶜ_i S_i) with the world-frame
+    /// joint motion subspaces S_j = (z_j, p_j × z_j) (revolute) or (0, z_j)
+    /// (prismatic) is one 6-vector product per pair (RBDA §6.2 in world coordinates).
     pub fn inertia_matrix(&self, data: &mut ChainData, out: &mut DMatrix<f64>) {
         let n = self.dof();
-        data.ic.copy_from_slice(&self.inertia);
+        self.world_placements(data);
+        for i in 0..n {
+            let to_world = Xform {
+                e: data.world_rot[i].transpose(),
+                r: data.world_pos[i],
+            };
+            data.ic[i] = to_world.transform_inertia_to_parent(&self.inertia[i]);
+            let z = data.world_axis[i];
+            data.world_subspace[i] = match self.joint_kind(i) {
+                JointKind::Revolute => Motion {
+                    ang: z,
+                    lin: data.world_pos[i].cross(&z),
+                },
+                JointKind::Prismatic => Motion {
+                    ang: Vec3::zeros(),
+                    lin: z,
+                },
+            };
+        }
         for i in (0..n).rev() {
             if let Some(p) = self.parent(i) {
-                let up = data.xup[i].transform_inertia_to_parent(&data.ic[i]);
-                data.ic[p] = data.ic[p].add(&up);
+                let ic = data.ic[i];
+                data.ic[p] = data.ic[p].add(&ic);
             }
         }
         for i in 0..n {
@@ -107,13 +145,12 @@ impl RigidChain {
             }
         }
         for i in 0..n {
-            let mut f = data.ic[i].mul_motion(&self.subspace[i]);
-            out[(i, i)] = self.subspace[i].dot(&f);
+            let f = data.ic[i].mul_motion(&data.world_subspace[i]);
+            out[(i, i)] = data.world_subspace[i].dot(&f);
             let mut j = i;
             while let Some(p) = self.parent(j) {
-                f = data.xup[j].apply_transpose_force(&f);
                 j = p;
-                let hij = self.subspace[j].dot(&f);
+                let hij = data.world_subspace[j].dot(&f);
                 out[(i, j)] = hij;
                 out[(j, i)] = hij;
             }

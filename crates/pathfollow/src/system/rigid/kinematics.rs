@@ -8,6 +8,22 @@ use super::spatial::{Mat3, Vec3};
 use super::{ChainData, JointKind, RigidChain};
 
 impl RigidChain {
+    /// World placements (rotation, origin, joint axis) of every body, without
+    /// velocities. Needs [`RigidChain::update_transforms`] at q.
+    pub fn world_placements(&self, data: &mut ChainData) {
+        for i in 0..self.dof() {
+            let x = data.xup[i];
+            let (rp, pp) = match self.parent(i) {
+                Some(p) => (data.world_rot[p], data.world_pos[p]),
+                None => (Mat3::identity(), Vec3::zeros()),
+            };
+            let rot = rp * x.e.transpose();
+            data.world_rot[i] = rot;
+            data.world_pos[i] = pp + rp * x.r;
+            data.world_axis[i] = rot * self.axis[i];
+        }
+    }
+
     /// World placements (and, if `qd` is given, world velocities) of every body.
     /// Needs [`RigidChain::update_transforms`] at q.
     pub fn world_kinematics(&self, data: &mut ChainData, qd: Option<&[f64]>) {

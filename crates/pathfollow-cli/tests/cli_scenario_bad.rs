@@ -1,0 +1,361 @@
+//! Malformed scenario files: each is refused with exit code 1 (no panic), an error that
+//! names the file, the line and column, the key and what is wrong, and nothing written.
+//!
+//! Most cases are the built-in S3 file (`scenario show S3`) with one edit, so that each
+//! isolates one mistake; the expected line is the line of the edit.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_pathfollow"))
+}
+
+fn s3_text() -> String {
+    let o = bin()
+        .args(["scenario", "show", "S3"])
+        .output()
+        .expect("run pathfollow");
+    assert!(o.status.success());
+    String::from_utf8(o.stdout).expect("utf-8")
+}
+
+/// S3 with `from` replaced by `to` (which must occur).
+fn edit(from: &str, to: &str) -> String {
+    let s = s3_text();
+    assert!(s.contains(from), "the S3 file no longer contains {from:?}");
+    s.replacen(from, to, 1)
+}
+
+/// The 1-based line of the first occurrence of `marker`.
+fn line_of(text: &str, marker: &str) -> usize {
+    let at = text
+        .find(marker)
+        .unwrap_or_else(|| panic!("marker {marker:?} not in the file"));
+    text[..at].matches('\n').count() + 1
+}
+
+fn run_file(dir: &Path, text: &str) -> Output {
+    let file = dir.join("bad.toml");
+    std::fs::write(&file, text).expect("write");
+    let out = dir.join("out");
+    bin()
+        .args([
+            "run",
+            file.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+        ])
+        .output()
+        .expect("run pathfollow")
+}
+
+/// Runs `text`: must fail with exit code 1, name `bad.toml:LINE:` (LINE of `marker`
+/// when given), the key, and contain every needle; nothing is written.
+fn refuses(text: &str, marker: Option<&str>, key: &str, needles: &[&str]) {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let o = run_file(dir.path(), text);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "exit code (a panic is 101): {err}");
+    assert!(!err.contains("panicked"), "panic: {err}");
+    let located = match marker {
+        Some(m) => format!("bad.toml:{}:", line_of(text, m)),
+        None => "bad.toml:".to_string(),
+    };
+    assert!(err.contains(&located), "error lacks `{located}`: {err}");
+    // file:line:column: `key`: message
+    let after = err.split("bad.toml:").nth(1).unwrap_or_default();
+    let mut parts = after.splitn(3, ':');
+    let (line, column) = (parts.next().unwrap_or(""), parts.next().unwrap_or(""));
+    assert!(
+        line.parse::<usize>().is_ok() && column.parse::<usize>().is_ok(),
+        "no line:column in {err}"
+    );
+    assert!(
+        err.contains(&format!("`{key}`")),
+        "error lacks the key `{key}`: {err}"
+    );
+    for n in needles {
+        assert!(err.contains(n), "error lacks `{n}`: {err}");
+    }
+    assert!(
+        !dir.path().join("out").join("summary.json").exists(),
+        "a summary was written"
+    );
+    assert!(
+        o.stdout.is_empty(),
+        "output on error: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+}
+
+#[test]
+fn unknown_keys_name_the_nearest_valid_key() {
+    let t = edit("period = 0.02", "perod = 0.02");
+    refuses(
+        &t,
+        Some("perod"),
+        "simulation.perod",
+        &["unknown field `perod`", "did you mean `period`?"],
+    );
+    let t = edit("period = 0.02", "period = 0.02\nperiod_ms = 20");
+    refuses(
+        &t,
+        Some("period_ms"),
+        "simulation.period_ms",
+        &["did you mean `period`?"],
+    );
+    let t = edit("[controller]\n", "[controler]\n");
+    refuses(
+        &t,
+        Some("[controler]"),
+        "controler",
+        &["did you mean `controller`?"],
+    );
+    let t = edit("rho = 3.0", "rhoo = 3.0");
+    refuses(
+        &t,
+        Some("rhoo"),
+        "controller.transversal.rhoo",
+        &["did you mean `rho`?"],
+    );
+}
+
+#[test]
+fn unknown_variants_name_the_nearest_valid_one() {
+    let t = edit("model = \"cpm\"", "model = \"cmp\"");
+    refuses(
+        &t,
+        Some("model = \"cmp\""),
+        "robot.model",
+        &["unknown variant `cmp`", "did you mean `cpm`?"],
+    );
+    let t = edit("law = \"speed_pi\"", "law = \"speed_pid\"");
+    refuses(
+        &t,
+        Some("law = \"speed_pid\""),
+        "controller.tangential.law",
+        &["did you mean `speed_pi`?"],
+    );
+    let t = edit("output = \"tool_point\"", "output = \"toolpoint\"");
+    refuses(
+        &t,
+        Some("toolpoint"),
+        "robot.output",
+        &["did you mean `tool_point`?"],
+    );
+    let t = edit("method = \"rk4\"", "method = \"rk5\"");
+    refuses(
+        &t,
+        Some("rk5"),
+        "simulation.integrator.method",
+        &["did you mean `rk4`?"],
+    );
+}
+
+#[test]
+fn wrong_types() {
+    let t = edit("duration = 30.0", "duration = \"30 s\"");
+    refuses(
+        &t,
+        Some("\"30 s\""),
+        "simulation.duration",
+        &["invalid type: string \"30 s\"", "f64"],
+    );
+    let t = edit("closed = true", "closed = \"yes\"");
+    refuses(&t, Some("\"yes\""), "path.closed", &["invalid type", "bool"]);
+    let t = edit("degree = 5", "degree = 5.5");
+    refuses(&t, Some("5.5"), "path.degree", &["invalid type"]);
+}
+
+#[test]
+fn out_of_range_values() {
+    let t = edit("mass = 1.25", "mass = -1.25");
+    refuses(&t, Some("-1.25"), "plant.scaling.mass", &["≥ 0", "-1.25"]);
+    let t = edit("period = 0.02", "period = 0.0");
+    refuses(&t, Some("period = 0.0"), "simulation.period", &["> 0"]);
+    let t = edit("[outputs]\nsettle_time = 8.0", "[outputs]\nsettle_time = 40.0");
+    refuses(
+        &t,
+        Some("settle_time = 40.0"),
+        "outputs.settle_time",
+        &["after the end of the run"],
+    );
+    let t = edit("ranges = [[3,", "ranges = [[7,");
+    refuses(
+        &t,
+        Some("bias ="),
+        "controller.redundancy.bias.ranges[0]",
+        &["joint 7 does not exist"],
+    );
+    let t = edit("offset = [-0.01, 0.01, -0.015]", "offset = [1.0, 1.0, 1.0]");
+    refuses(
+        &t,
+        Some("[simulation.initial]"),
+        "simulation.initial",
+        &["out of the arm's reach"],
+    );
+}
+
+#[test]
+fn bad_units() {
+    // Degrees where radians are meant.
+    let t = edit(
+        "ranges = [[3, 0.0, 0.7853981633974483]]",
+        "ranges = [[3, 0.0, 45.0]]",
+    );
+    refuses(
+        &t,
+        Some("bias ="),
+        "controller.redundancy.bias.ranges[0]",
+        &["outside its limits", "radians", "did you give degrees?"],
+    );
+    let t = edit("wrist = 0.39269908169872414", "wrist = 22.5");
+    refuses(
+        &t,
+        Some("wrist = 22.5"),
+        "simulation.initial.wrist",
+        &["did you give degrees?"],
+    );
+    // Milliseconds where seconds are meant.
+    let t = edit("period = 0.02", "period = 20.0");
+    refuses(
+        &t,
+        Some("period = 20.0"),
+        "simulation.period",
+        &["did you give ms?"],
+    );
+}
+
+#[test]
+fn missing_or_broken_path_files() {
+    let s = s3_text();
+    let start = s.find("kind = \"spline\"").expect("spline");
+    let end = s.find("[controller]").expect("controller");
+    let t = format!("{}file = \"paths/missing.toml\"\n\n{}", &s[..start], &s[end..]);
+    refuses(
+        &t,
+        Some("file = "),
+        "path.file",
+        &["paths/missing.toml", "not found"],
+    );
+    // A path file that exists but is itself wrong: the error names it, its line and key.
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(
+        dir.path().join("p.toml"),
+        "[path]\nkind = \"spline\"\nwaypoints = [[0.0, 0.0, 0.0]]\n",
+    )
+    .expect("write");
+    let t = format!("{}file = \"p.toml\"\n\n{}", &s[..start], &s[end..]);
+    let o = run_file(dir.path(), &t);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("`path.file`") && err.contains("p.toml: 3:"), "{err}");
+    assert!(err.contains("at least 2"), "{err}");
+    // With `file`, no other path key.
+    let t = format!("{}file = \"p.toml\"\nclosed = true\n\n{}", &s[..start], &s[end..]);
+    refuses(&t, Some("closed = true"), "path.closed", &["takes no other key"]);
+}
+
+#[test]
+fn inconsistent_dimensions() {
+    let s = s3_text();
+    // Waypoints in R^2 for the P = 3 tool point.
+    let start = s.find("waypoints = [").expect("waypoints");
+    let end = s.find("[controller]").expect("controller");
+    let t = format!(
+        "{}waypoints = [[0.4, 0.0], [0.5, 0.1], [0.4, 0.2], [0.3, 0.1]]\n\n{}",
+        &s[..start],
+        &s[end..]
+    );
+    refuses(&t, Some("waypoints ="), "path.waypoints", &["R^2", "P = 3"]);
+    // Mixed waypoint dimensions: the path file's own message, at the path key.
+    let t = edit("[0.45, 0.0, 0.35],\n    [0.54", "[0.45, 0.0],\n    [0.54");
+    refuses(
+        &t,
+        Some("waypoints ="),
+        "path.waypoints",
+        &["waypoint 1 has 3 coordinates"],
+    );
+    let t = edit(
+        "[controller.redundancy]\n",
+        "[controller.redundancy]\nweights = [1.0, 1.0]\n",
+    );
+    refuses(
+        &t,
+        Some("weights"),
+        "controller.redundancy.weights",
+        &["2 weights", "4 inputs"],
+    );
+    let t = edit("kp = [150.0, 150.0]", "kp = [150.0]");
+    refuses(
+        &t,
+        Some("[controller.transversal]"),
+        "controller.transversal",
+        &["has 1, expected 2"],
+    );
+    let t = edit("offset = [-0.01, 0.01, -0.015]", "offset = [-0.01, 0.01]");
+    refuses(
+        &t,
+        Some("offset ="),
+        "simulation.initial.offset",
+        &["2 entries", "P = 3"],
+    );
+    let t = edit("viscous = [0.5, 0.5, 0.5, 0.2]", "viscous = [0.5, 0.5]");
+    refuses(
+        &t,
+        Some("viscous"),
+        "plant.effects.viscous",
+        &["2 entries", "4 joints"],
+    );
+}
+
+#[test]
+fn non_hurwitz_gains() {
+    let t = edit("ki = [2000.0, 2000.0]", "ki = [5000.0, 5000.0]");
+    refuses(
+        &t,
+        Some("[controller.transversal]"),
+        "controller.transversal",
+        &["not Hurwitz", "k_d k_p > k_i"],
+    );
+    let t = edit("kp = 4.0", "kp = -4.0");
+    refuses(
+        &t,
+        Some("[controller.tangential]"),
+        "controller.tangential",
+        &["Hurwitz", "k_p = -4"],
+    );
+}
+
+#[test]
+fn syntax_missing_keys_and_misplaced_tables() {
+    let t = edit("kd = [25.0, 25.0]", "kd = [25.0, 25.0");
+    let o = {
+        let dir = tempfile::tempdir().expect("tempdir");
+        run_file(dir.path(), &t)
+    };
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    // The parser notices the unclosed array where the next line starts.
+    let line = line_of(&t, "kd = [25.0, 25.0") + 1;
+    assert!(err.contains(&format!("bad.toml:{line}:1:")), "{err}");
+    assert!(err.contains("`controller.transversal.kd`"), "the key: {err}");
+    assert!(err.contains("expected `,`"), "{err}");
+    let t = edit("duration = 30.0   # s\n", "");
+    refuses(
+        &t,
+        Some("[simulation]"),
+        "simulation.duration",
+        &["missing field `duration`"],
+    );
+    let t = "[scenario]\nname = \"A\"\n\n[analysis]\nkind = \"convexity_window\"\n\n[robot]\nmodel = \"cpm\"\noutput = \"tool_point\"\n";
+    refuses(t, Some("[robot]"), "robot", &["takes no [robot] table"]);
+    let t = edit("kind = \"spline\"", "kind = \"axis\"");
+    refuses(
+        &t,
+        Some("closed = true"),
+        "path.closed",
+        &["the axis takes no other key"],
+    );
+}

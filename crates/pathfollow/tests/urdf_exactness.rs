@@ -1,0 +1,150 @@
+//! The exactness witness of the controller issue on the Panda from URDF (issue 7): on a
+//! perfect model the continuous closed loop is the designed linear system — ξ1 follows
+//! s² + k_d s + k_p off the path, η2 the PI design — while (4.18)–(4.19) move the four
+//! redundant joints; started on the path, it stays on it.
+
+use pathfollow::control::continuous::simulate_continuous;
+use pathfollow::control::outer::{SpeedProfile, TangentialLaw, TransversalLaw};
+use pathfollow::control::redundancy::{BiasSettings, RedundancySettings};
+use pathfollow::control::{ControllerSettings, PathFollower};
+use pathfollow::path::spline::Spline;
+use pathfollow::path::{Curve, FramedPath, Vector};
+use pathfollow::scenario::panda::{arm, closed_path, input_weights, start_configuration, waypoints};
+use pathfollow::system::uncertainty::Plant;
+use pathfollow::system::{ArmModel, EulerLagrange, KinematicsTerms, MechanicalModel};
+
+const KP: f64 = 16.0;
+const KD: f64 = 8.0;
+const SPEED: f64 = 0.1;
+
+fn settings(limits: &pathfollow::system::Limits) -> ControllerSettings {
+    ControllerSettings {
+        tangential: TangentialLaw::SpeedPi {
+            kp: 4.0,
+            ki: 4.0,
+            reference: SpeedProfile::Constant { speed: SPEED },
+        },
+        transversal: TransversalLaw::Pd {
+            kp: vec![KP; 2],
+            kd: vec![KD; 2],
+        },
+        redundancy: RedundancySettings {
+            bias: BiasSettings::JointLimits,
+            weights: input_weights(limits),
+            ..Default::default()
+        },
+        saturate: false,
+    }
+}
+
+type Follower = PathFollower<3, EulerLagrange<ArmModel>, FramedPath<3, Spline<3>>>;
+
+fn start(s0: f64, offset: Vector<3>, tangent_speed: f64) -> (Follower, Plant<ArmModel>, Vec<f64>) {
+    let panda = arm().expect("Panda");
+    let model = panda.model.clone();
+    let path = closed_path(&waypoints()).expect("path");
+    let (k, l) = path.arclength().locate(path.curve(), s0);
+    let mut d = [Vector::<3>::zeros(); 2];
+    path.curve().eval(k, l, &mut d);
+    let y0 = d[0] + offset;
+    let q0 = start_configuration(&model, y0.as_slice(), &panda.mid_configuration()).expect("IK");
+    let mut ws = model.workspace();
+    let mut kin = KinematicsTerms::zeros(3, 7);
+    model
+        .kinematics_terms(&mut ws, &q0, &[0.0; 7], &mut kin)
+        .expect("kinematics");
+    let j = &kin.jacobian;
+    let e1 = d[1].normalize() * tangent_speed;
+    let qd0 = j.transpose()
+        * (j * j.transpose()).try_inverse().expect("regular J")
+        * nalgebra::DVector::from_column_slice(e1.as_slice());
+    let limits = model.limits().clone();
+    let controller = PathFollower::new(
+        EulerLagrange::new(model.clone()),
+        path,
+        &settings(&limits),
+        &limits,
+        7,
+    )
+    .expect("controller");
+    let plant = Plant::perfect(model);
+    let x0 = plant
+        .initial_state(&q0, qd0.as_slice())
+        .expect("x0")
+        .as_slice()
+        .to_vec();
+    (controller, plant, x0)
+}
+
+fn designed_xi(x0: f64, v0: f64, t: f64) -> f64 {
+    let w = KD / 2.0;
+    assert!((w * w - KP).abs() < 1e-12);
+    (x0 + (v0 + w * x0) * t) * (-w * t).exp()
+}
+
+#[test]
+fn panda_xi_follows_the_designed_linear_response_off_the_path() {
+    let (mut controller, plant, x0) = start(0.3, Vector::<3>::new(0.004, -0.006, 0.008), 0.05);
+    let samples = simulate_continuous(&mut controller, &plant, &x0, 2.0, 1e-4, 10).expect("closed loop");
+    let first = &samples[0].report.tube;
+    for axis in 1..=2 {
+        let (x0, v0) = (first.yhat[axis], first.yhat_dot[axis]);
+        assert!(
+            x0.abs() > 1e-4,
+            "the start must be off the path on axis {axis}: ξ1 = {x0}"
+        );
+        let scale = samples
+            .iter()
+            .fold(0.0f64, |m, s| m.max(designed_xi(x0, v0, s.t).abs()));
+        let worst = samples.iter().fold(0.0f64, |m, s| {
+            m.max((s.report.tube.yhat[axis] - designed_xi(x0, v0, s.t)).abs())
+        });
+        println!(
+            "Panda axis {axis}: max |ξ1 − designed| / max|ξ1| = {:.3e} over {} samples",
+            worst / scale,
+            samples.len()
+        );
+        assert!(
+            worst / scale < 1e-6,
+            "axis {axis}: ξ1 departs from the design by {:e}",
+            worst / scale
+        );
+    }
+    let e0 = SPEED - first.yhat_dot[0];
+    assert!(e0.abs() > 0.01);
+    let worst = samples.iter().fold(0.0f64, |m, s| {
+        let designed = SPEED - e0 * (1.0 - 2.0 * s.t) * (-2.0 * s.t).exp();
+        m.max((s.report.tube.yhat_dot[0] - designed).abs())
+    });
+    println!("Panda η2: max |η2 − PI design| = {worst:.3e} m/s (initial error {e0:.3} m/s)");
+    assert!(
+        worst < 1e-6 * e0.abs(),
+        "η2 departs from the PI design by {worst:e}"
+    );
+    // The redundant joints moved: the bias is active (the joint-space motion is not the
+    // minimum-norm one).
+    let q_first = &samples[0].x[..7];
+    let q_last = &samples.last().expect("samples").x[..7];
+    let moved = q_first
+        .iter()
+        .zip(q_last)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(moved > 0.01, "joints moved only {moved} rad");
+}
+
+#[test]
+fn panda_started_on_the_path_stays_on_it() {
+    let (mut controller, plant, x0) = start(0.1, Vector::<3>::zeros(), SPEED);
+    let samples = simulate_continuous(&mut controller, &plant, &x0, 4.0, 2e-4, 10).expect("closed loop");
+    let worst = samples
+        .iter()
+        .fold(0.0f64, |m, s| m.max(s.report.tube.projection.distance));
+    println!("Panda invariance: max cross-track error over 4 s = {worst:.3e} m");
+    assert!(worst < 1e-9, "left the path by {worst:e} m");
+    let last = samples.last().expect("samples").report.tube;
+    assert!(
+        last.yhat[0] > 0.1 + 0.3,
+        "it must move along the path (η1 = {})",
+        last.yhat[0]
+    );
+}
