@@ -12,6 +12,7 @@ use clap::{Parser, Subcommand};
 
 mod output;
 mod path_cmd;
+mod report_out;
 mod run_cmd;
 
 /// Robust spline path following for redundant mechanical systems.

@@ -139,7 +139,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&name));
     // A summary from an earlier run must not outlive an interrupted new one.
-    for old in ["summary.json", "PARTIAL"] {
+    for old in ["summary.json", "report.html", "PARTIAL"] {
         match std::fs::remove_file(dir.join(old)) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
                 return Err(e).with_context(|| format!("removing the old {}/{old}", dir.display()));
@@ -148,10 +148,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
     }
     install_sigint();
-    let mut summary = match scenario.spec.analysis {
+    let (mut summary, outcome) = match scenario.spec.analysis {
         Some(a) => match a.kind {
-            AnalysisKind::ConvexityWindow => run_s4()?,
-            AnalysisKind::ZeroDynamicsPortrait => run_s6(&dir)?,
+            AnalysisKind::ConvexityWindow => (run_s4()?, None),
+            AnalysisKind::ZeroDynamicsPortrait => (run_s6(&dir)?, None),
         },
         None => simulate(&scenario, &dir)?,
     };
@@ -170,7 +170,17 @@ pub fn run(args: &RunArgs) -> Result<()> {
         map.insert("version".into(), env!("CARGO_PKG_VERSION").into());
         map.insert("spec".into(), serde_json::to_value(&scenario.spec)?);
     }
-    // The summary last: its presence means the run completed.
+    // The figures and report.html, then the summary last: its presence means the run
+    // completed.
+    if let Some(outcome) = &outcome
+        && let Some(files) = crate::report_out::write(&scenario, outcome, &summary, &dir)?
+    {
+        println!(
+            "wrote {} figures (PNG and SVG) and {}",
+            files.plots.len() / 2,
+            files.html.display()
+        );
+    }
     write_atomic(
         &dir.join("summary.json"),
         (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
@@ -224,7 +234,7 @@ fn safe_speed(loaded: &LoadedPath, period: f64) -> f64 {
     with_curve!(loaded, |c| one(c, period))
 }
 
-fn simulate(scenario: &Scenario, dir: &Path) -> Result<serde_json::Value> {
+fn simulate(scenario: &Scenario, dir: &Path) -> Result<(serde_json::Value, Option<Outcome>)> {
     let name = &scenario.spec.scenario.name;
     let steps = runner::steps(scenario);
     let sim = scenario
@@ -295,7 +305,7 @@ fn simulate(scenario: &Scenario, dir: &Path) -> Result<serde_json::Value> {
         Err(e) => return Err(e).with_context(|| format!("running {name}")),
     };
     if CANCEL.load(Ordering::SeqCst) {
-        return Ok(serde_json::Value::Null);
+        return Ok((serde_json::Value::Null, None));
     }
     let outputs = scenario.spec.outputs.clone().unwrap_or_default();
     let mut written = Vec::new();
@@ -319,7 +329,7 @@ fn simulate(scenario: &Scenario, dir: &Path) -> Result<serde_json::Value> {
     if !written.is_empty() {
         println!("wrote {}/{{{}}}", dir.display(), written.join(", "));
     }
-    Ok(serde_json::json!({
+    let summary = serde_json::json!({
         "convergence_rule": format!(
             "after convergence = t ≥ {} s (outputs.settle_time of the scenario)",
             outputs.settle_time
@@ -328,7 +338,8 @@ fn simulate(scenario: &Scenario, dir: &Path) -> Result<serde_json::Value> {
         "extras": outcome.extras,
         "path_length": outcome.path_length,
         "control_steps": outcome.log.len(),
-    }))
+    });
+    Ok((summary, Some(outcome)))
 }
 
 fn print_summary(name: &str, o: &Outcome) {

@@ -112,7 +112,7 @@ fn unknown_keys_name_the_nearest_valid_key() {
         "controler",
         &["did you mean `controller`?"],
     );
-    let t = edit("rho = 3.0", "rhoo = 3.0");
+    let t = edit("rho = 1.0", "rhoo = 1.0");
     refuses(
         &t,
         Some("rhoo"),
@@ -287,7 +287,7 @@ fn inconsistent_dimensions() {
         "controller.redundancy.weights",
         &["2 weights", "4 inputs"],
     );
-    let t = edit("kp = [150.0, 150.0]", "kp = [150.0]");
+    let t = edit("kp = [1200.0, 1200.0]", "kp = [1200.0]");
     refuses(
         &t,
         Some("[controller.transversal]"),
@@ -312,7 +312,7 @@ fn inconsistent_dimensions() {
 
 #[test]
 fn non_hurwitz_gains() {
-    let t = edit("ki = [2000.0, 2000.0]", "ki = [5000.0, 5000.0]");
+    let t = edit("ki = [8000.0, 8000.0]", "ki = [80000.0, 80000.0]");
     refuses(
         &t,
         Some("[controller.transversal]"),
@@ -330,7 +330,7 @@ fn non_hurwitz_gains() {
 
 #[test]
 fn syntax_missing_keys_and_misplaced_tables() {
-    let t = edit("kd = [25.0, 25.0]", "kd = [25.0, 25.0");
+    let t = edit("kd = [60.0, 60.0]", "kd = [60.0, 60.0");
     let o = {
         let dir = tempfile::tempdir().expect("tempdir");
         run_file(dir.path(), &t)
@@ -338,7 +338,7 @@ fn syntax_missing_keys_and_misplaced_tables() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     // The parser notices the unclosed array where the next line starts.
-    let line = line_of(&t, "kd = [25.0, 25.0") + 1;
+    let line = line_of(&t, "kd = [60.0, 60.0") + 1;
     assert!(err.contains(&format!("bad.toml:{line}:1:")), "{err}");
     assert!(err.contains("`controller.transversal.kd`"), "the key: {err}");
     assert!(err.contains("expected `,`"), "{err}");

@@ -62,6 +62,15 @@ fn check(low: &S3Run, high: &S3Run, steady_rms_bound: f64) {
         );
         assert!(r.measures.laps > 1.0, "{range:?}: {} laps", r.measures.laps);
         assert_eq!(r.measures.joint_limit_violations_after, 0);
+        // No chattering (thesis, Figure 4.13): the second-difference RMS of every input
+        // after convergence stays below 0.5 % duty. The former tuning (ρ/μ = 1000 s⁻²)
+        // oscillated at the sampling rate by 3–4 % duty.
+        let chatter = &r.measures.input_chatter_after;
+        println!("{range:?}: input chatter after convergence {chatter:.3?} % duty");
+        assert!(
+            chatter.iter().all(|c| *c < 0.5),
+            "{range:?}: inputs chatter: {chatter:?} % duty"
+        );
     }
 }
 

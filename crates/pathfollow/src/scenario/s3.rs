@@ -120,18 +120,19 @@ pub fn settings(wrist: WristRange) -> ControllerSettings {
                 rise_time: 1.0,
             },
         },
-        // K = (150, 25), ρ = 3 m/s², μ = 3 mm and the integral k_i = 2000 (s³ + 25s² +
-        // 150s + 2000: poles ≈ −22.3, −1.35 ± 9.37i): the best of a sweep on this plant
-        // (k_p 25–150, ρ 0–10, μ 2–5 mm, k_i 0–2000). Without the integral the robust law
-        // alone settles at 6–8 mm: the perturbation (gravity, motor-constant and hold
-        // errors) varies slowly along the path and sits inside (3.20)'s boundary layer.
+        // (s + 20)³: K = (1200, 60), k_i = 8000, with the robust term ρ = 1 m/s² in a
+        // boundary layer μ = 10 mm. The boundary layer acts as a gain ρ/μ; above ≈ 130 s⁻²
+        // the 20 ms hold turns it into a period-two limit cycle (the former ρ = 3, μ = 3 mm
+        // chattered by 3–4 % duty on every input). Poles faster than ≈ (s + 28)³ chatter
+        // too (aT ≈ 0.6). Sweep on this plant: (s+14)³ 0.51 mm, (s+20)³ 0.20 mm, (s+24)³
+        // 0.12 mm steady RMS; the former tuning 1.00 mm.
         transversal: TransversalLaw::Robust {
-            kp: vec![150.0; 2],
-            kd: vec![25.0; 2],
-            rho: 3.0,
-            mu: 0.003,
+            kp: vec![1200.0; 2],
+            kd: vec![60.0; 2],
+            rho: 1.0,
+            mu: 0.01,
             k0: Vec::new(),
-            ki: vec![2000.0; 2],
+            ki: vec![8000.0; 2],
             q: Vec::new(),
             k1: Vec::new(),
         },

@@ -110,6 +110,11 @@ pub struct Measures {
     pub damped_steps: usize,
     /// Compute time of the control step, when measured.
     pub step_time: Option<TimeStats>,
+    /// Input chatter after convergence, per input: the RMS of (u_k − 2u_{k−1} + u_{k−2})/4
+    /// for t ≥ settle time, in input units. A period-two oscillation of amplitude A gives
+    /// A; a smooth input gives ≈ T²|ü|/4, i.e. nearly zero. The thesis claims its inputs
+    /// do not chatter (Figure 4.13); this is the number that says so.
+    pub input_chatter_after: Vec<f64>,
 }
 
 /// Inputs of [`measure`] besides the log.
@@ -201,5 +206,28 @@ pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &M
         segment_switches: switches.iter().sum(),
         damped_steps: damped.iter().filter(|d| **d > 0.5).count(),
         step_time: s.step_times.and_then(TimeStats::of),
+        input_chatter_after: input_chatter(log, s.settle_time),
     }
+}
+
+/// Per input, the RMS of the second difference (u_k − 2u_{k−1} + u_{k−2})/4 of the
+/// applied input over the steps with t ≥ `settle`.
+fn input_chatter(log: &Log, settle: f64) -> Vec<f64> {
+    let m = log.input_dim;
+    let mut sum = vec![0.0; m];
+    let mut n = 0usize;
+    for k in 2..log.len() {
+        if log.time[k] < settle {
+            continue;
+        }
+        let (a, b, c) = (log.input(k), log.input(k - 1), log.input(k - 2));
+        for i in 0..m {
+            let d = 0.25 * (a[i] - 2.0 * b[i] + c[i]);
+            sum[i] += d * d;
+        }
+        n += 1;
+    }
+    sum.iter()
+        .map(|s| if n > 0 { (s / n as f64).sqrt() } else { f64::NAN })
+        .collect()
 }
