@@ -10,10 +10,14 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod compare_cmd;
 mod output;
 mod path_cmd;
 mod report_out;
+mod resolve;
 mod run_cmd;
+mod sweep;
+mod sweep_cmd;
 
 /// Robust spline path following for redundant mechanical systems.
 #[derive(Debug, Parser)]
@@ -48,6 +52,48 @@ enum Command {
     },
     /// The built-in scenarios with a line each and the thesis figure they reproduce.
     List,
+    /// Run several scenarios (or controller variants) and overlay them with a table of
+    /// their measures (Figures 3.2, 3.3, 3.5 style).
+    Compare {
+        /// Built-in names or scenario files (at least two).
+        #[arg(required = true, num_args = 2..)]
+        scenarios: Vec<String>,
+        /// Output directory (default: out/compare).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override every scenario's simulated time (s).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Plot the cross-track distance on a log scale.
+        #[arg(long)]
+        log: bool,
+    },
+    /// Monte Carlo over the scenario's plant uncertainty ranges on all cores; resumable.
+    Sweep {
+        /// A built-in name or a scenario file.
+        scenario: String,
+        /// Number of samples N.
+        #[arg(long)]
+        samples: usize,
+        /// The sweep's seed S (sample i draws its plant with a seed made of S and i).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output directory (default: out/sweep-<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override the simulated time (s).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Success threshold on the cross-track RMS after convergence (m).
+        #[arg(long, default_value_t = 0.002)]
+        criterion_rms: f64,
+        /// Mass and inertia factor range LO,HI (e.g. 0.7,1.3 for ±30 %).
+        #[arg(long, value_parser = sweep_cmd::parse_range, allow_hyphen_values = true)]
+        mass_range: Option<[f64; 2]>,
+        /// Motor-constant factor range LO,HI (e.g. 0.8,1.2 for ±20 %).
+        #[arg(long, value_parser = sweep_cmd::parse_range, allow_hyphen_values = true)]
+        motor_range: Option<[f64; 2]>,
+    },
 }
 
 #[derive(Debug, Subcommand)]
@@ -114,10 +160,40 @@ fn main() -> ExitCode {
             ScenarioCommand::Schema => run_cmd::schema(),
         },
         Command::List => run_cmd::list(),
+        Command::Compare {
+            scenarios,
+            out,
+            duration,
+            log,
+        } => compare_cmd::compare(&compare_cmd::CompareArgs {
+            scenarios,
+            out,
+            duration,
+            log_scale: log,
+        }),
+        Command::Sweep {
+            scenario,
+            samples,
+            seed,
+            out,
+            duration,
+            criterion_rms,
+            mass_range,
+            motor_range,
+        } => sweep_cmd::sweep(&sweep_cmd::SweepArgs {
+            scenario,
+            samples,
+            seed,
+            out,
+            duration,
+            criterion_rms,
+            mass_range,
+            motor_range,
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) if e.is::<run_cmd::Interrupted>() => ExitCode::from(130),
+        Err(e) if e.is::<resolve::Interrupted>() => ExitCode::from(130),
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

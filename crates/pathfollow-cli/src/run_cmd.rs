@@ -22,7 +22,7 @@ use pathfollow::path::any::AnyCurve;
 use pathfollow::path::convexity::{ConvexityTest, path_window};
 use pathfollow::path::file::{CurveByDimension, LoadedPath};
 use pathfollow::path::projection::ProjectionSettings;
-use pathfollow::scenario::load::{Scenario, check, load_file};
+use pathfollow::scenario::load::Scenario;
 use pathfollow::scenario::runner::{self, Outcome, RunHooks};
 use pathfollow::scenario::spec::AnalysisKind;
 use pathfollow::scenario::{ScenarioError, builtin};
@@ -30,21 +30,7 @@ use pathfollow::sim::Log;
 
 use crate::output::write_atomic;
 use crate::path_cmd::{frame_choice, sample_csv};
-
-/// Set by the SIGINT handler; polled by the simulation loop once per control step.
-static CANCEL: AtomicBool = AtomicBool::new(false);
-
-/// The error `main` turns into exit code 130.
-#[derive(Debug)]
-pub struct Interrupted;
-
-impl std::fmt::Display for Interrupted {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "interrupted")
-    }
-}
-
-impl std::error::Error for Interrupted {}
+use crate::resolve::{CANCEL, Interrupted, install_sigint, recheck, resolve};
 
 /// What `run` was asked.
 #[derive(Debug, Clone, Default)]
@@ -81,37 +67,6 @@ fn timeseries_csv(log: &Log) -> String {
     out
 }
 
-/// Resolves the argument: a built-in name, else a file.
-fn resolve(arg: Option<&str>) -> Result<(Scenario, Option<PathBuf>)> {
-    let name = arg.unwrap_or(builtin::DEFAULT);
-    if let Some(b) = builtin::find(name) {
-        return Ok((b.load()?, None));
-    }
-    let file = Path::new(name);
-    if file.is_file() {
-        let base = file.parent().map(Path::to_path_buf).unwrap_or_default();
-        return Ok((load_file(file)?, Some(base)));
-    }
-    let list: Vec<&str> = builtin::BUILTINS.iter().map(|b| b.name).collect();
-    if name.ends_with(".toml") {
-        bail!("scenario file {name} not found");
-    }
-    bail!(
-        "unknown scenario `{name}`: built in are {}, or give a scenario file (FILE.toml)",
-        list.join(", ")
-    )
-}
-
-fn install_sigint() {
-    // A second SIGINT while an analysis (which does not poll the flag) runs ends the
-    // process at once; no summary has been written then either.
-    let _ = ctrlc::set_handler(|| {
-        if CANCEL.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-    });
-}
-
 fn write_partial(dir: &Path, what: &str) -> Result<()> {
     write_atomic(
         &dir.join("PARTIAL"),
@@ -130,8 +85,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             );
         };
         sim.duration = d;
-        scenario = check(scenario.spec.clone(), &scenario.source, base.as_deref())
-            .map_err(|i| anyhow!("--duration {d}: `{}`: {}", i.key, i.message))?;
+        scenario = recheck(&scenario, base.as_deref(), &format!("--duration {d}"))?;
     }
     let name = scenario.spec.scenario.name.clone();
     let dir = args

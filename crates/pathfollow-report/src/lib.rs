@@ -22,7 +22,9 @@
 pub mod atomic;
 pub mod font;
 pub mod from_log;
+pub mod histogram;
 mod html;
+pub mod overlay;
 mod plots;
 mod record;
 pub mod s3;
