@@ -86,6 +86,7 @@ fn non_hurwitz_gains_are_refused_naming_the_law_and_axis() {
         ki: vec![200.0],
         q: Vec::new(),
         k1: Vec::new(),
+        integral_window: None,
     })
     .err()
     .expect("k_d k_p < k_i is not Hurwitz");

@@ -81,6 +81,14 @@ fn trajectory_tracking_cuts_across_while_path_following_does_not() {
         assert!(rms < 0.02, "{name} does not settle: steady RMS {rms} m");
         assert_eq!(r.run.measures.joint_limit_violations, 0, "{name}");
     }
+    // Path following does not chatter: second-difference RMS of every input after
+    // convergence below 0.5 % duty (the former gains K = (1, 100), ρ/μ = 12000: up to 10 %).
+    let chatter = &pf.run.measures.input_chatter_after;
+    println!("S2 path following: input chatter after convergence {chatter:.3?} % duty");
+    assert!(
+        chatter.iter().all(|c| *c < 0.5),
+        "inputs chatter: {chatter:?} % duty"
+    );
 }
 
 fn reference() -> CpmPathReference<pathfollow::path::analytic::Ellipse<4>> {

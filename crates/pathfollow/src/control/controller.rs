@@ -305,7 +305,9 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         if integral.is_none() {
             if let Some(t0) = self.previous_time {
                 for j in 0..axes {
-                    self.xi_integral[j] += self.xi[j] * (t - t0);
+                    if self.transversal.integrates(self.xi[j]) {
+                        self.xi_integral[j] += self.xi[j] * (t - t0);
+                    }
                 }
             }
             self.previous_time = Some(t);

@@ -207,6 +207,11 @@ pub enum TransversalLaw {
         /// at most one of `q` and `k1`).
         #[serde(default)]
         k1: Vec<[f64; 2]>,
+        /// Conditional integration (anti-windup; not in the thesis): ∫ξ1^j advances only
+        /// while |ξ1^j| < `integral_window` (m), so that a large initial error does not
+        /// wind the integral up during the approach. Default: always integrate.
+        #[serde(default)]
+        integral_window: Option<f64>,
     },
 }
 
@@ -230,6 +235,8 @@ pub struct TransversalGains {
     robust: Option<(Vec<[f64; 2]>, f64)>,
     /// Integral gains per axis (zeros: none).
     ki: Vec<f64>,
+    /// |ξ1| below which the integral advances (∞: always).
+    integral_window: f64,
 }
 
 impl TransversalLaw {
@@ -256,6 +263,7 @@ impl TransversalLaw {
                 kd: kd.clone(),
                 robust: None,
                 ki: vec![0.0; axes],
+                integral_window: f64::INFINITY,
             }),
             TransversalLaw::Robust {
                 rho,
@@ -264,8 +272,16 @@ impl TransversalLaw {
                 ki,
                 q,
                 k1,
+                integral_window,
                 ..
             } => {
+                let window = integral_window.unwrap_or(f64::INFINITY);
+                if window.is_nan() || window <= 0.0 {
+                    return Err(ControlError::InvalidSetting {
+                        name: "transversal.integral_window",
+                        reason: format!("the integration window must be > 0 m, got {window}"),
+                    });
+                }
                 let direction = match (q.is_empty(), k1.is_empty()) {
                     (true, true) => Direction::Lyapunov(None),
                     (false, true) => Direction::Lyapunov(Some(q)),
@@ -307,7 +323,9 @@ impl TransversalLaw {
                         });
                     }
                 }
-                build_robust(axes, kp, kd, *rho, *mu, k0, ki, direction)
+                let mut gains = build_robust(axes, kp, kd, *rho, *mu, k0, ki, direction)?;
+                gains.integral_window = window;
+                Ok(gains)
             }
         }
     }
@@ -403,6 +421,7 @@ fn build_robust(
         kd: d_all,
         robust: Some((k1, mu)),
         ki,
+        integral_window: f64::INFINITY,
     })
 }
 
@@ -428,6 +447,11 @@ impl TransversalGains {
     /// Number of axes P − 1.
     pub fn axes(&self) -> usize {
         self.kp.len()
+    }
+
+    /// Whether the integral of ξ1 advances at this ξ1 (conditional integration).
+    pub fn integrates(&self, xi1: f64) -> bool {
+        xi1.abs() < self.integral_window
     }
 
     /// Whether the law has integral action.
@@ -537,6 +561,26 @@ mod tests {
             ki: Vec::new(),
             q,
             k1,
+            integral_window: None,
+        }
+    }
+
+    #[test]
+    fn the_integral_advances_only_inside_its_window() {
+        let mut law = shaped(Vec::new(), Vec::new());
+        assert!(law.build(2).expect("gains").integrates(1e3), "no window: always");
+        if let TransversalLaw::Robust { integral_window, .. } = &mut law {
+            *integral_window = Some(0.005);
+        }
+        let g = law.build(2).expect("gains");
+        assert!(g.integrates(0.004) && g.integrates(-0.004));
+        assert!(!g.integrates(0.006) && !g.integrates(-0.006));
+        for bad in [0.0, -1.0, f64::NAN] {
+            if let TransversalLaw::Robust { integral_window, .. } = &mut law {
+                *integral_window = Some(bad);
+            }
+            let err = law.build(2).expect_err("a window must be > 0");
+            assert!(err.to_string().contains("integral_window"), "{err}");
         }
     }
 
@@ -626,6 +670,7 @@ mod tests {
             ki: Vec::new(),
             q: vec![[1.0, 1.0]],
             k1: Vec::new(),
+            integral_window: None,
         };
         assert_eq!(robust.transversal.build(1).unwrap(), explicit.build(1).unwrap());
         let weighted: S = toml::from_str(

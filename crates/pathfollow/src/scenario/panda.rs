@@ -142,6 +142,7 @@ pub fn settings(bias: BiasSettings) -> ControllerSettings {
             ki: vec![4000.0; 2],
             q: Vec::new(),
             k1: Vec::new(),
+            integral_window: None,
         },
         redundancy: RedundancySettings {
             bias,

@@ -147,6 +147,9 @@ pub struct FollowerGains {
     pub pi_ki: f64,
     /// Rise time of the smooth start of η2_ref from rest (s).
     pub rise_time: f64,
+    /// Conditional integration: ∫ξ1 advances only while |ξ1| is below this (m); `None`:
+    /// always ([`TransversalLaw::Robust`]'s `integral_window`).
+    pub integral_window: Option<f64>,
 }
 
 impl Default for FollowerGains {
@@ -175,11 +178,30 @@ impl Default for FollowerGains {
             pi_kp: 40.0,
             pi_ki: 400.0,
             rise_time: 1.0,
+            integral_window: None,
         }
     }
 }
 
 impl FollowerGains {
+    /// S2's gains: (s + 16)³ per axis — K = (768, 48), k_i = 4096 — with (3.20) at ρ = 1,
+    /// μ = 0.01 and the integral advancing only within 5 mm of the path, so that S2's
+    /// large start (58 mm) does not wind it up (without the window the approach overshoots
+    /// to 94 mm with (s + 20)³). The former S2 gains, [`FollowerGains::default`] (K = (1,
+    /// 100), ρ/μ = 12000), chattered by up to 10 % duty: k_d T = 2 at 20 ms.
+    pub fn s2() -> Self {
+        FollowerGains {
+            kp: [768.0; 3],
+            kd: [48.0; 3],
+            rho: 1.0,
+            mu: 0.01,
+            ki: [4096.0; 3],
+            q: None,
+            integral_window: Some(0.005),
+            ..Self::default()
+        }
+    }
+
     /// S1's tuned gains ([`S1Options::new`]). K: k_p = 1875, k_d = 75 and the integral
     /// k_i = 15625 on every axis (each axis closes to s³ + 75s² + 1875s + 15625 = (s + 25)³: well damped, and 25 rad/s is well
     /// inside what the 20 ms loop tolerates); (3.20): ρ = 20, μ = 0.005 with the direction
@@ -210,6 +232,7 @@ impl FollowerGains {
             pi_kp: 40.0,
             pi_ki: 400.0,
             rise_time: 1.0,
+            integral_window: None,
         }
     }
 
@@ -236,6 +259,7 @@ impl FollowerGains {
                     ki: self.ki.to_vec(),
                     q: self.q.map_or_else(Vec::new, |q| q.to_vec()),
                     k1: Vec::new(),
+                    integral_window: self.integral_window,
                 }
             } else {
                 TransversalLaw::Pd { kp, kd }

@@ -4,7 +4,7 @@
 //! runs on the same plant from the same start:
 //!
 //! * [`S2Variant::PathFollowing`]: the robust path follower of S1 (PI (3.17) on η2, the
-//!   robust law (3.20) on ξ) with [`FollowerGains::default`](super::s1::FollowerGains) (S1 itself uses `FollowerGains::s1`, whose integral winds up from S2's large start);
+//!   robust law (3.20) on ξ) with [`FollowerGains::s2`](super::s1::FollowerGains::s2): (s + 16)³ with an integral that advances only within 5 mm of the path (S1's `FollowerGains::s1` integral would wind up from S2's large start);
 //! * [`S2Variant::TrajectoryTracking`]: the independent-joint PID of §3.3
 //!   ([`TrajectoryPid`]) on inverse-kinematics references with λ̇ = η2_ref/r.
 //!
@@ -80,7 +80,7 @@ impl S2Options {
     pub fn new(variant: S2Variant) -> Self {
         S2Options {
             variant,
-            gains: FollowerGains::default(),
+            gains: FollowerGains::s2(),
             pid: None,
             model_error: ModelError::default(),
             encoders: true,

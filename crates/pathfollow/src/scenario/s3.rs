@@ -135,6 +135,7 @@ pub fn settings(wrist: WristRange) -> ControllerSettings {
             ki: vec![8000.0; 2],
             q: Vec::new(),
             k1: Vec::new(),
+            integral_window: None,
         },
         redundancy: RedundancySettings {
             bias: BiasSettings::PreferredRanges {

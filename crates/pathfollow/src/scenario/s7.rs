@@ -180,6 +180,7 @@ pub fn settings(waist: f64, weights: Vec<f64>) -> ControllerSettings {
             ki: vec![2000.0; 2],
             q: Vec::new(),
             k1: Vec::new(),
+            integral_window: None,
         },
         redundancy: RedundancySettings {
             weights,
