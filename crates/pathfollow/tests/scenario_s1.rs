@@ -62,4 +62,12 @@ fn robust_steady_rms_is_below_one_millimetre() {
     let (_, robust) = runs();
     let rms = robust.measures.cross_track.rms_after;
     assert!(rms < 1e-3, "robust steady RMS {:.3} mm ≥ 1 mm", rms * 1e3);
+    // Without chattering: the second-difference RMS of every input after convergence
+    // stays below 0.5 % duty (μ = 5 mm gave 0.63 %).
+    let chatter = &robust.measures.input_chatter_after;
+    println!("S1 robust: input chatter after convergence {chatter:.3?} % duty");
+    assert!(
+        chatter.iter().all(|c| *c < 0.5),
+        "inputs chatter: {chatter:?} % duty"
+    );
 }

@@ -14,9 +14,10 @@
 //!
 //! What the runs show (tests/scenario_s1.rs prints them): with S1's gains
 //! ([`FollowerGains::s1`]: K = (1875, 75) per axis, the integral k_i = 15625, (3.20) with
-//! ρ = 20, μ = 0.005 and its direction shaped by Q = diag(10 k_p, 1)) the PD alone leaves
+//! ρ = 20, μ = 0.01 and its direction shaped by Q = diag(10 k_p, 1)) the PD alone leaves
 //! ≈ 3.1 mm steady RMS in R^4 (0.59 mm for the wrist position alone; the angle with the
-//! ground dominates) and the robust law ≈ 0.43 mm (0.08 mm position), a ratio ≈ 7. The
+//! ground dominates) and the robust law ≈ 0.46 mm, a ratio ≈ 6.8 (μ = 0.005 gave 0.43 mm
+//! but chattered by 0.63 % duty; μ = 0.01 stays below 0.15 %). The
 //! integral does most of it: no static law on ξ reaches 1 mm in the 20 ms loop (the best
 //! robust law without integral, ≈ 1.4 mm at k_p = 3200, against ≈ 1.8 mm for the PD
 //! alone), and (s + 25)³ with ρ = 0 gives 0.52 mm; the shaped robust term takes it to
@@ -204,7 +205,7 @@ impl FollowerGains {
 
     /// S1's tuned gains ([`S1Options::new`]). K: k_p = 1875, k_d = 75 and the integral
     /// k_i = 15625 on every axis (each axis closes to s³ + 75s² + 1875s + 15625 = (s + 25)³: well damped, and 25 rad/s is well
-    /// inside what the 20 ms loop tolerates); (3.20): ρ = 20, μ = 0.005 with the direction
+    /// inside what the 20 ms loop tolerates); (3.20): ρ = 20, μ = 0.01 with the direction
     /// shaped by Q = diag(10 k_p, 1) per axis; PI (3.17): k_p = 40, k_i = 400 (critically
     /// damped at 20 rad/s); η2_ref rises over 1 s.
     ///
@@ -216,7 +217,9 @@ impl FollowerGains {
     /// best robust law without integral, k_p = 3200, 1.38 mm, where the PD alone gives
     /// ≈ 1.8 mm); the integral removes the slowly varying perturbation (gravity and motor
     /// constant errors) and the shaped robust term takes the rest: 0.52 mm with ρ = 0,
-    /// 0.43 mm with ρ = 20, μ = 0.005 (the PD alone with this K: 3.1 mm).
+    /// 0.43 mm with ρ = 20, μ = 0.005 (the PD alone with this K: 3.1 mm) — but that
+    /// boundary layer (ρ/μ = 4000 s⁻²) chatters by 0.63 % duty in the 20 ms hold, so μ =
+    /// 0.01: 0.46 mm, chatter ≤ 0.15 % (ρ = 10, μ = 0.005: 0.46 mm, 0.20 %).
     ///
     /// Not S2's: from S2's start several centimetres off the circle the integral winds up
     /// and the arm swings out (max distance 136 mm from 58 mm), so S2 keeps
@@ -226,7 +229,7 @@ impl FollowerGains {
             kp: [1875.0; 3],
             kd: [75.0; 3],
             rho: 20.0,
-            mu: 0.005,
+            mu: 0.01,
             ki: [15625.0; 3],
             q: Some([[18750.0, 1.0]; 3]),
             pi_kp: 40.0,
