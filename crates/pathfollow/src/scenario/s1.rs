@@ -23,7 +23,8 @@
 //! alone), and (s + 25)³ with ρ = 0 gives 0.52 mm; the shaped robust term takes it to
 //! 0.43 mm, while the Q = I direction (almost pure velocity feedback for this K) chatters
 //! to 6.2 mm. The thesis-style gains of [`FollowerGains::default`] (K = (1, 100),
-//! ρ = 120, μ = 0.01, no integral; S2's) give 2.3 mm against ≈ 400 mm for the PD alone.
+//! ρ = 120, μ = 0.01, no integral; S2's before [`FollowerGains::s2`]) give 2.3 mm against
+//! ≈ 400 mm for the PD alone.
 //!
 //! The runs themselves are the files `crates/pathfollow/scenarios/s1.toml` and
 //! `s1-pd.toml` (`pathfollow scenario show S1`): [`run`] writes the options into the
@@ -154,8 +155,9 @@ pub struct FollowerGains {
 }
 
 impl Default for FollowerGains {
-    /// S2's gains (and S1's before [`FollowerGains::s1`]; S1 with them: 2.3 mm robust
-    /// against 400 mm for the PD alone). K: k_p = 1, k_d = 100 on every axis; (3.20): ρ = 120, μ = 0.01; PI (3.17):
+    /// The thesis-style gains, S1's and S2's before [`FollowerGains::s1`] and
+    /// [`FollowerGains::s2`] (S1 with them: 2.3 mm robust against 400 mm for the PD alone;
+    /// they chatter in the 20 ms loop: k_d T = 2). K: k_p = 1, k_d = 100 on every axis; (3.20): ρ = 120, μ = 0.01; PI (3.17):
     /// k_p = 40, k_i = 400 (critically damped at 20 rad/s); η2_ref rises over 1 s.
     ///
     /// Why K is weak in position and strong in damping: the robust term of
@@ -222,8 +224,8 @@ impl FollowerGains {
     /// 0.01: 0.46 mm, chatter ≤ 0.15 % (ρ = 10, μ = 0.005: 0.46 mm, 0.20 %).
     ///
     /// Not S2's: from S2's start several centimetres off the circle the integral winds up
-    /// and the arm swings out (max distance 136 mm from 58 mm), so S2 keeps
-    /// [`FollowerGains::default`].
+    /// and the arm swings out (max distance 136 mm from 58 mm), so S2 has its own
+    /// [`FollowerGains::s2`] with a conditional integral.
     pub fn s1() -> Self {
         FollowerGains {
             kp: [1875.0; 3],
