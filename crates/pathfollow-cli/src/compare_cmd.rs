@@ -9,13 +9,10 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use pathfollow::path::file::CurveByDimension;
-use pathfollow::path::projection::global_search;
-use pathfollow::path::{Curve, Vector};
 use pathfollow::scenario::ScenarioError;
 use pathfollow::scenario::load::Scenario;
 use pathfollow::scenario::runner::{self, Outcome, RunHooks};
-use pathfollow::sim::Log;
-use pathfollow::sim::metrics::{MEASURE_SAMPLES, Measures};
+use pathfollow::sim::metrics::{Measures, cross_track_distances};
 use pathfollow_report::from_log::path_polyline;
 use pathfollow_report::overlay::{self, OverlayRun};
 use rayon::prelude::*;
@@ -114,16 +111,6 @@ fn table_markdown(rows: &[(String, String, Measures)]) -> String {
     out
 }
 
-/// The distance of each logged output to the path, as the §5 measures compute it.
-fn distances<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C) -> Vec<f64> {
-    (0..log.len())
-        .map(|k| {
-            let y = Vector::<P>::from_column_slice(&log.output(k)[..P]);
-            global_search(curve, &y, MEASURE_SAMPLES).distance
-        })
-        .collect()
-}
-
 /// What the overlays draw of one run.
 fn overlay_run(label: &str, scenario: &Scenario, o: &Outcome) -> OverlayRun {
     let log = &o.log;
@@ -138,7 +125,7 @@ fn overlay_run(label: &str, scenario: &Scenario, o: &Outcome) -> OverlayRun {
         ($c:expr, $p:literal) => {{
             let (pts, closed) = path_polyline($c, 64);
             let d = if log.output_dim >= $p {
-                distances::<$p, _>(log, $c)
+                cross_track_distances::<$p, _>(log, $c)
             } else {
                 Vec::new()
             };

@@ -25,10 +25,8 @@ use super::ScenarioError;
 use super::plants::ModelError;
 use super::s1::{CircleSpec, FollowerGains, SPEED, ScenarioRun, apply_common, scenario_run};
 use crate::control::baseline::PidSettings;
-use crate::path::Vector;
-use crate::path::projection::global_search;
 use crate::sim::Log;
-use crate::sim::metrics::MEASURE_SAMPLES;
+use crate::sim::metrics::cross_track_distances;
 
 /// The S2 circle: r = 0.1, o_c = (0, 0.5, 0.1), Y_c1 = (1, 0, 0), Y_c2 = (0, 1, 0), ψ = 0.
 pub const CIRCLE: CircleSpec = CircleSpec {
@@ -129,13 +127,7 @@ impl S2Run {
 
 /// The distance from each logged output to `circle` (the §5 cross-track series).
 pub fn distance_series(log: &Log, circle: &CircleSpec) -> Result<Vec<f64>, ScenarioError> {
-    let curve = circle.curve()?;
-    Ok((0..log.len())
-        .map(|k| {
-            let y = Vector::<4>::from_column_slice(&log.output(k)[..4]);
-            global_search(&curve, &y, MEASURE_SAMPLES).distance
-        })
-        .collect())
+    Ok(cross_track_distances::<4, _>(log, &circle.curve()?))
 }
 
 /// The scenario file of S2 with `options`: the built-in S2 (path following) or S2-pid

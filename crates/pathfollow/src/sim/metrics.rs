@@ -136,16 +136,22 @@ fn channel(log: &Log, name: &str) -> Option<Vec<f64>> {
     log.channel(name)
 }
 
-/// Computes the §5 measures of `log` against `curve` (the path in R^P).
-pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &MeasureSettings) -> Measures {
-    let n = log.len();
-    let t = &log.time;
-    let distance: Vec<f64> = (0..n)
+/// The true distance from the logged output of every step to `curve`, by the dense
+/// global search of the §5 measures (independent of the controller's projection).
+pub fn cross_track_distances<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C) -> Vec<f64> {
+    (0..log.len())
         .map(|k| {
             let y = Vector::<P>::from_column_slice(&log.output(k)[..P]);
             global_search(curve, &y, MEASURE_SAMPLES).distance
         })
-        .collect();
+        .collect()
+}
+
+/// Computes the §5 measures of `log` against `curve` (the path in R^P).
+pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &MeasureSettings) -> Measures {
+    let n = log.len();
+    let t = &log.time;
+    let distance = cross_track_distances(log, curve);
     let xi = (1..P)
         .filter_map(|j| channel(log, &format!("xi1_{j}")).map(|x| Stats::of(t, &x, s.settle_time)))
         .collect();
