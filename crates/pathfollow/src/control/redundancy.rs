@@ -99,24 +99,29 @@ pub struct Resolution {
     pub constrained: Option<ConstrainedOutcome>,
 }
 
-impl Redundancy {
-    /// Builds (4.17)–(4.19) for a system with `dof` joints, whose inputs obey `limits`.
-    pub fn new(settings: &RedundancySettings, dof: usize, limits: &Limits) -> Result<Self, ControlError> {
-        let m = limits.u_min.len();
-        let ranges: Vec<Option<BiasCoordinate>> = (0..m)
-            .map(|i| {
-                (i < dof
-                    && i < limits.q_min.len()
-                    && limits.q_min[i].is_finite()
-                    && limits.q_max[i].is_finite())
+/// The bias coordinates of an arm: input i drives joint i when i < `dof` and the joint
+/// has finite limits (4.18); every other input has r_i = 0.
+pub fn joint_coordinates(dof: usize, limits: &Limits) -> Vec<Option<BiasCoordinate>> {
+    (0..limits.u_min.len())
+        .map(|i| {
+            (i < dof && i < limits.q_min.len() && limits.q_min[i].is_finite() && limits.q_max[i].is_finite())
                 .then(|| BiasCoordinate {
                     state: i,
                     min: limits.q_min[i],
                     max: limits.q_max[i],
                 })
-            })
-            .collect();
-        Self::build(settings, &ranges, limits, |j| {
+        })
+        .collect()
+}
+
+impl Redundancy {
+    /// Builds (4.17)–(4.19) for a system with `dof` joints, whose inputs obey `limits`:
+    /// input i drives joint i (i < N) when that joint has finite limits (4.18), and has
+    /// r_i = 0 otherwise. A preferred range may name any joint with an input of its own,
+    /// also one without finite limits (it then gives that joint its bias).
+    pub fn new(settings: &RedundancySettings, dof: usize, limits: &Limits) -> Result<Self, ControlError> {
+        let m = limits.u_min.len();
+        Self::build(settings, &joint_coordinates(dof, limits), limits, |j| {
             if j >= m.min(dof) {
                 return Err(format!(
                     "joint {j} does not exist or has no input of its own (N = {dof}, m = {m})"

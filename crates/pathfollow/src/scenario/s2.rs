@@ -6,7 +6,7 @@
 //! * [`S2Variant::PathFollowing`]: the robust path follower of S1 (PI (3.17) on η2, the
 //!   robust law (3.20) on ξ) with [`FollowerGains::s2`](super::s1::FollowerGains::s2): (s + 16)³ with an integral that advances only within 5 mm of the path (S1's `FollowerGains::s1` integral would wind up from S2's large start);
 //! * [`S2Variant::TrajectoryTracking`]: the independent-joint PID of §3.3
-//!   ([`TrajectoryPid`]) on inverse-kinematics references with λ̇ = η2_ref/r.
+//!   ([`TrajectoryPid`](crate::control::baseline::TrajectoryPid)) on inverse-kinematics references with λ̇ = η2_ref/r.
 //!
 //! The start: the reference of trajectory tracking begins where the parametrization
 //! (3.10) begins, λ(0) = 0 (σ(0) = o_c + rY_c1 = (0.1, 0.5, 0.1)), as a time-parametrized

@@ -200,16 +200,13 @@ impl<M: MechanicalModel> PhysicalPlant for EulerLagrange<M> {
         SystemError::check_dim("state x", 2 * n, x.len())?;
         SystemError::check_dim("output y", self.model.output_dim(), y.len())?;
         let (q, qd) = x.split_at(n);
-        self.model.kinematics_terms(&mut ws.model, q, qd, &mut ws.kin)?;
-        y.copy_from_slice(ws.kin.y.as_slice());
-        Ok(())
+        self.model.output_into(&mut ws.model, &mut ws.kin, q, qd, y)
     }
 
     fn mechanical_energy(&self, ws: &mut Self::Workspace, x: &[f64]) -> Result<f64, SystemError> {
         let n = self.model.dof();
         SystemError::check_dim("state x", 2 * n, x.len())?;
         let (q, qd) = x.split_at(n);
-        let k = self.model.kinetic_energy(&mut ws.model, &mut ws.terms, q, qd)?;
-        Ok(k + self.model.potential_energy(&mut ws.model, q)?)
+        MechanicalModel::total_energy(&self.model, &mut ws.model, &mut ws.terms, q, qd)
     }
 }

@@ -119,4 +119,30 @@ pub trait MechanicalModel: Send + Sync {
         }
         Ok(0.5 * e)
     }
+
+    /// Mechanical energy ½ q̇ᵀM(q)q̇ + 𝒫(q) (what the plants' energy witnesses check).
+    fn total_energy(
+        &self,
+        ws: &mut Self::Workspace,
+        terms: &mut DynamicsTerms,
+        q: &[f64],
+        qd: &[f64],
+    ) -> Result<f64, SystemError> {
+        let k = self.kinetic_energy(ws, terms, q, qd)?;
+        Ok(k + self.potential_energy(ws, q)?)
+    }
+
+    /// The output y = h(q) written into `y`, through [`Self::kinematics_terms`].
+    fn output_into(
+        &self,
+        ws: &mut Self::Workspace,
+        kin: &mut KinematicsTerms,
+        q: &[f64],
+        qd: &[f64],
+        y: &mut [f64],
+    ) -> Result<(), SystemError> {
+        self.kinematics_terms(ws, q, qd, kin)?;
+        y.copy_from_slice(kin.y.as_slice());
+        Ok(())
+    }
 }

@@ -724,7 +724,6 @@ impl<A: MechanicalModel> PhysicalPlant for MobileManipulator<A> {
         let l = self.layout();
         let q = &x[..self.n];
         let qd = &x[l.joint_velocity()..l.joint_velocity() + self.n];
-        let k = self.arm.kinetic_energy(&mut ws.arm, &mut ws.terms, q, qd)?;
-        Ok(k + self.arm.potential_energy(&mut ws.arm, q)?)
+        MechanicalModel::total_energy(&self.arm, &mut ws.arm, &mut ws.terms, q, qd)
     }
 }

@@ -182,16 +182,13 @@ impl<M: MechanicalModel> PhysicalPlant for Plant<M> {
         SystemError::check_dim("state x", self.state_dim(), x.len())?;
         SystemError::check_dim("output y", self.model.output_dim(), y.len())?;
         self.model
-            .kinematics_terms(&mut ws.model, &x[..n], &x[n..2 * n], &mut ws.kin)?;
-        y.copy_from_slice(ws.kin.y.as_slice());
-        Ok(())
+            .output_into(&mut ws.model, &mut ws.kin, &x[..n], &x[n..2 * n], y)
     }
 
     fn mechanical_energy(&self, ws: &mut Self::Workspace, x: &[f64]) -> Result<f64, SystemError> {
         let n = self.model.dof();
         SystemError::check_dim("state x", self.state_dim(), x.len())?;
         let (q, qd) = (&x[..n], &x[n..2 * n]);
-        let k = self.model.kinetic_energy(&mut ws.model, &mut ws.terms, q, qd)?;
-        Ok(k + self.model.potential_energy(&mut ws.model, q)?)
+        MechanicalModel::total_energy(&self.model, &mut ws.model, &mut ws.terms, q, qd)
     }
 }
