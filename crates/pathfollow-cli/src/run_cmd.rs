@@ -196,6 +196,9 @@ fn simulate(scenario: &Scenario, dir: &Path) -> Result<(serde_json::Value, Optio
         .simulation
         .as_ref()
         .context("a simulation scenario has [simulation]")?;
+    for w in &scenario.warnings {
+        eprintln!("warning: {w}");
+    }
     eprintln!(
         "running {name}: {} s of simulated time at a {} s control period ({steps} steps) …",
         sim.duration, sim.period
@@ -319,6 +322,28 @@ fn print_summary(name: &str, o: &Outcome) {
             "{name}: wrist position alone: max {:.2} mm, steady RMS {:.3} mm",
             p.max * 1e3,
             p.rms_after * 1e3
+        );
+    }
+    if let Some(m) = &o.extras.mobile {
+        let lap = |f: fn(&pathfollow::scenario::mobile_measures::LapBounds) -> f64| {
+            m.per_lap
+                .iter()
+                .map(|b| format!("{:.3}", f(b)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        println!(
+            "{name}: base heading change {:.2} rad; per lap |θ − θ0| max [{}] rad, |γ_b| max [{}], base distance from the path's centre max [{}] m; \
+             steering max {:.1}° ({} steps at a stop); {} reversals while the tool moves forward; waist within 10° of preferred {:.1} % of steps (median deviation {:.2}°)",
+            m.heading_change,
+            lap(|b| b.heading),
+            lap(|b| b.base_velocity),
+            lap(|b| b.base_distance),
+            m.steering_max.to_degrees(),
+            m.steering_saturated_steps,
+            m.reversals,
+            m.waist_within_10deg * 100.0,
+            m.waist_median_deviation.to_degrees()
         );
     }
     if let Some(b) = &o.extras.blocks {

@@ -82,12 +82,13 @@ fn span(v: &[f64]) -> [f64; 2] {
 fn apply_ranges(spec: &mut ScenarioSpec, mass: Option<[f64; 2]>, motor: Option<[f64; 2]>) -> Result<String> {
     let name = spec.scenario.name.clone();
     let overridden = mass.is_some() || motor.is_some();
-    let (mut scaling, effects, seed, note) = match spec.plant.take() {
+    let (mut scaling, effects, seed, base, note) = match spec.plant.take() {
         Some(PlantSpec::Ranges {
             scaling,
             effects,
             seed,
-        }) => (scaling, effects, seed, String::new()),
+            base,
+        }) => (scaling, effects, seed, base, String::new()),
         other if !overridden => {
             let kind = match other {
                 Some(PlantSpec::Explicit { .. }) => "explicit",
@@ -103,9 +104,20 @@ fn apply_ranges(spec: &mut ScenarioSpec, mass: Option<[f64; 2]>, motor: Option<[
             ScalingRangesSpec::default(),
             EffectRangesSpec::default(),
             0,
+            None,
             String::from(" (the perfect plant otherwise)"),
         ),
-        Some(PlantSpec::Explicit { scaling, effects }) => {
+        Some(PlantSpec::Explicit {
+            scaling,
+            effects,
+            base,
+        }) => {
+            if scaling.alternating_error.is_some() {
+                bail!(
+                    "scenario `{name}` has an alternating inertial error (plant.scaling.alternating_error), \
+                     which ranges cannot express: write a scenario file with [plant] kind = \"ranges\""
+                );
+            }
             let f = |x: f64| [x, x];
             (
                 ScalingRangesSpec {
@@ -123,6 +135,7 @@ fn apply_ranges(spec: &mut ScenarioSpec, mass: Option<[f64; 2]>, motor: Option<[
                     lag: effects.lag.as_deref().map(span),
                 },
                 0,
+                base,
                 String::from(
                     " (the explicit plant's other factors fixed; its per-joint effects drawn per joint \
                      from [min, max] over the joints)",
@@ -155,6 +168,7 @@ fn apply_ranges(spec: &mut ScenarioSpec, mass: Option<[f64; 2]>, motor: Option<[
         scaling,
         effects,
         seed,
+        base,
     });
     Ok(line)
 }

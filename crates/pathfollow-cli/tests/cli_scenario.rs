@@ -23,7 +23,29 @@ fn ok(args: &[&str]) -> Output {
     o
 }
 
-const BUILTINS: &[&str] = &["S1", "S1-pd", "S2", "S2-pid", "S3", "S3-high", "S4", "S5", "S6"];
+const BUILTINS: &[&str] = &[
+    "S1",
+    "S1-pd",
+    "S2",
+    "S2-pid",
+    "S3",
+    "S3-high",
+    "S4",
+    "S5",
+    "S6",
+    "S7",
+    "S7-rho0",
+    "S7-error",
+    "S8",
+    "S9-90",
+    "S9-160",
+    "Panda",
+    "UR5",
+    "UR5-husky",
+];
+
+/// The mobile manipulators among the built-ins (Chapter 5).
+const MOBILE: &[&str] = &["S7", "S7-rho0", "S7-error", "S8", "S9-90", "S9-160", "UR5-husky"];
 
 fn summary(dir: &Path) -> serde_json::Value {
     let mut v: serde_json::Value =
@@ -50,8 +72,14 @@ fn every_builtin_round_trips_through_its_shown_file() {
             tmp.path().join(format!("{name}-file")),
         );
         let analysis = matches!(*name, "S4" | "S6");
-        // Short runs keep the test fast; S1/S2 settle at 5/6 s, S3 at 8 s, S5 at 20 s.
-        let duration = if *name == "S5" { "21" } else { "10" };
+        // Short runs keep the test fast; S1/S2 settle at 5/6 s, S3 at 8 s, S5 at 20 s,
+        // S7-S9 and UR5-husky at 20 s, Panda and UR5 (2 ms period) at 3 s.
+        let duration = match *name {
+            "S5" => "21",
+            "Panda" | "UR5" => "4",
+            n if MOBILE.contains(&n) => "22",
+            _ => "10",
+        };
         let mut args_a = vec!["run", name, "--out", a.to_str().expect("utf-8")];
         let file_arg = file.to_str().expect("utf-8");
         let mut args_b = vec!["run", file_arg, "--out", b.to_str().expect("utf-8")];
@@ -80,6 +108,33 @@ fn every_builtin_round_trips_through_its_shown_file() {
         if *name != "S5" && !analysis {
             let rms = sa["measures"]["cross_track"]["rms_after"].as_f64().expect("rms");
             assert!(rms.is_finite() && rms > 0.0, "{name}: steady RMS {rms}");
+            // The figures and the playback exist for every arm, fixed or mobile.
+            for f in [
+                "output_3d.png",
+                "top_view.svg",
+                "joint_angles.png",
+                "inputs.svg",
+                "report.html",
+            ] {
+                assert!(a.join(f).is_file(), "{name}: no {f}");
+            }
+        }
+        if MOBILE.contains(name) {
+            // summary.json carries the mobile measures; report.html plays back the base.
+            let m = &sa["extras"]["mobile"];
+            assert!(
+                m["heading_change"].as_f64().is_some_and(f64::is_finite),
+                "{name}: {m}"
+            );
+            assert!(m["per_lap"].as_array().is_some_and(|l| !l.is_empty()), "{name}");
+            assert!(m["reversals"].is_u64() && m["steering_max"].is_f64(), "{name}");
+            let html = std::fs::read_to_string(a.join("report.html")).expect("report.html");
+            assert!(
+                html.contains("\"footprint\":[[") && !html.contains("\"base\":null"),
+                "{name}: no base in the playback"
+            );
+            let warned = sa["extras"]["warnings"].as_array().is_some_and(|w| !w.is_empty());
+            assert_eq!(warned, *name == "S7-rho0", "{name}: warnings {}", sa["extras"]);
         }
     }
 }
@@ -139,11 +194,22 @@ fn the_schema_describes_the_file_format() {
         "simulation",
         "outputs",
         "analysis",
+        "vehicle",
     ] {
         assert!(props.contains_key(key), "schema lacks {key}");
     }
     assert_eq!(v["additionalProperties"], false, "unknown keys are refused");
-    assert!(String::from_utf8_lossy(&out).contains("speed_pi"));
+    let text = String::from_utf8_lossy(&out);
+    for v in [
+        "speed_pi",
+        "urdf",
+        "dc_voltage",
+        "base_near_path",
+        "two_steering",
+        "alternating_error",
+    ] {
+        assert!(text.contains(v), "schema lacks {v}");
+    }
     let o = run(&["scenario", "show", "S42"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown scenario `S42`"));

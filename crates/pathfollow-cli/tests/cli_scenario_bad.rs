@@ -20,6 +20,18 @@ fn s3_text() -> String {
     String::from_utf8(o.stdout).expect("utf-8")
 }
 
+/// The built-in `name`'s file with `from` replaced by `to` (which must occur).
+fn edit_of(name: &str, from: &str, to: &str) -> String {
+    let o = bin()
+        .args(["scenario", "show", name])
+        .output()
+        .expect("run pathfollow");
+    assert!(o.status.success());
+    let s = String::from_utf8(o.stdout).expect("utf-8");
+    assert!(s.contains(from), "the {name} file no longer contains {from:?}");
+    s.replacen(from, to, 1)
+}
+
 /// S3 with `from` replaced by `to` (which must occur).
 fn edit(from: &str, to: &str) -> String {
     let s = s3_text();
@@ -36,6 +48,14 @@ fn line_of(text: &str, marker: &str) -> usize {
 }
 
 fn run_file(dir: &Path, text: &str) -> Output {
+    run_file_with(dir, text, &[])
+}
+
+/// Writes `extra` files (name, content) next to bad.toml, then runs it.
+fn run_file_with(dir: &Path, text: &str, extra: &[(&str, &str)]) -> Output {
+    for (name, content) in extra {
+        std::fs::write(dir.join(name), content).expect("write");
+    }
     let file = dir.join("bad.toml");
     std::fs::write(&file, text).expect("write");
     let out = dir.join("out");
@@ -53,8 +73,13 @@ fn run_file(dir: &Path, text: &str) -> Output {
 /// Runs `text`: must fail with exit code 1, name `bad.toml:LINE:` (LINE of `marker`
 /// when given), the key, and contain every needle; nothing is written.
 fn refuses(text: &str, marker: Option<&str>, key: &str, needles: &[&str]) {
+    refuses_with(text, &[], marker, key, needles)
+}
+
+/// [`refuses`] with `extra` files next to the scenario file.
+fn refuses_with(text: &str, extra: &[(&str, &str)], marker: Option<&str>, key: &str, needles: &[&str]) {
     let dir = tempfile::tempdir().expect("tempdir");
-    let o = run_file(dir.path(), text);
+    let o = run_file_with(dir.path(), text, extra);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "exit code (a panic is 101): {err}");
     assert!(!err.contains("panicked"), "panic: {err}");
@@ -118,6 +143,23 @@ fn unknown_keys_name_the_nearest_valid_key() {
         Some("rhoo"),
         "controller.transversal.rhoo",
         &["did you mean `rho`?"],
+    );
+}
+
+#[test]
+fn a_duplicate_key_is_named_at_its_second_occurrence() {
+    let t = edit("period = 0.02", "period = 0.02\nperiod = 0.01");
+    refuses(&t, Some("period = 0.01"), "simulation.period", &["duplicate key"]);
+    let t = edit_of(
+        "S8",
+        "mount_offset = [1.0, 0.0]",
+        "mount_offset = [1.0, 0.0]\nmount_offset = [0.0, 0.0]",
+    );
+    refuses(
+        &t,
+        Some("mount_offset = [0.0, 0.0]"),
+        "vehicle.mount_offset",
+        &["duplicate key"],
     );
 }
 
@@ -357,5 +399,252 @@ fn syntax_missing_keys_and_misplaced_tables() {
         Some("closed = true"),
         "path.closed",
         &["the axis takes no other key"],
+    );
+}
+
+/// A scenario with the one-joint arm of `one.urdf` (the first error is the robot's).
+const ONE_ROBOT: &str = "[scenario]\nname = \"one\"\n\n[robot]\nmodel = \"urdf\"\nfile = \"one.urdf\"\n";
+
+/// A one-joint arm: too few degrees of freedom for p = 3 on a car (N + δ_b = 2).
+const ONE_JOINT: &str = r#"<robot name="one">
+  <link name="base"/>
+  <link name="arm"><inertial><origin xyz="0.2 0 0"/><mass value="1"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="pan" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="0 0 0.3"/>
+    <axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="10" velocity="2"/></joint>
+</robot>
+"#;
+
+#[test]
+fn urdf_arms_missing_or_malformed_files_and_unknown_names() {
+    let t = edit_of("Panda", "urdf = \"panda\"", "file = \"arms/nothere.urdf\"");
+    refuses(
+        &t,
+        Some("file = \"arms/nothere.urdf\""),
+        "robot.file",
+        &["nothere.urdf not found", "relative to the scenario file"],
+    );
+    // Malformed XML: urdf-rs names what it could not read.
+    let t = edit_of("UR5", "urdf = \"ur5\"", "file = \"broken.urdf\"");
+    refuses_with(
+        &t,
+        &[(
+            "broken.urdf",
+            "<robot name=\"x\"><link name=\"a\"><inertial><mass/></inertial></link>",
+        )],
+        Some("file = \"broken.urdf\""),
+        "robot.file",
+        &["malformed URDF"],
+    );
+    // A joint referring to a link that is not there: the element is named.
+    let bad_link = ONE_JOINT.replace("<child link=\"arm\"/>", "<child link=\"amr\"/>");
+    let t = ONE_ROBOT;
+    refuses_with(
+        t,
+        &[("one.urdf", bad_link.as_str())],
+        Some("file = \"one.urdf\""),
+        "robot.file",
+        &["URDF joint `pan`", "child link `amr` does not exist"],
+    );
+    let t = edit_of(
+        "Panda",
+        "tip_link = \"panda_hand_tcp\"",
+        "tip_link = \"panda_hand_tpc\"",
+    );
+    refuses(
+        &t,
+        Some("tip_link"),
+        "robot.tip_link",
+        &[
+            "`panda_hand_tpc`: does not exist",
+            "did you mean `panda_hand_tcp`?",
+        ],
+    );
+    let t = edit_of("Panda", "panda_finger_joint1 = 0.02", "panda_fingerjoint1 = 0.02");
+    refuses(
+        &t,
+        Some("locked = {"),
+        "robot.locked.panda_fingerjoint1",
+        &[
+            "does not exist in the URDF",
+            "did you mean `panda_finger_joint1`?",
+        ],
+    );
+    let t = edit_of(
+        "Panda",
+        "\"panda_joint7\"]",
+        "\"panda_joint7\", \"panda_finger_joint1\"]",
+    );
+    refuses(
+        &t,
+        Some("\"panda_finger_joint1\"]"),
+        "robot.drives[1].joints[3]",
+        &["`panda_finger_joint1` is locked"],
+    );
+    let t = edit_of("Panda", "gear_ratio = 50.0", "gear_ratio = -50.0");
+    refuses(
+        &t,
+        Some("gear_ratio = -50.0"),
+        "robot.drives[1].gear_ratio",
+        &["must be finite and > 0, got -50"],
+    );
+}
+
+#[test]
+fn urdf_arm_ranges_and_starts_are_checked_against_the_urdf_limits() {
+    // The UR5's elbow is limited to ±π by its URDF.
+    let t = edit_of("UR5", "[2, 1.0, 2.2],", "[2, 1.0, 4.2],");
+    refuses(
+        &t,
+        Some("[2, 1.0, 4.2]"),
+        "controller.redundancy.bias.ranges[2]",
+        &["preferred range [1, 4.2] of joint 2 is outside its limits [-3.1416, 3.1416] rad"],
+    );
+    let t = edit_of(
+        "Panda",
+        "offset = [-0.01, 0.01, -0.015]",
+        "offset = [2.0, 0.01, -0.015]",
+    );
+    refuses(&t, None, "simulation.initial", &["out of the arm's reach"]);
+}
+
+#[test]
+fn vehicles_fail_with_the_key_at_fault() {
+    // Dexterity (Assumption 2.2.1): N + δ_b = 1 + 1 < p = 3.
+    let t = format!("{ONE_ROBOT}\n[vehicle]\nkind = \"car_like\"\np = 3\n");
+    refuses_with(
+        &t,
+        &[("one.urdf", ONE_JOINT)],
+        Some("p = 3"),
+        "vehicle.p",
+        &["dexterity (Assumption 2.2.1) fails: N + δ_b = 1 + 1 < p = 3"],
+    );
+    let t = edit_of("S7", "kind = \"unicycle\"", "kind = \"unicyle\"");
+    refuses(
+        &t,
+        Some("kind = \"unicyle\""),
+        "vehicle.kind",
+        &["unknown variant `unicyle`", "did you mean `unicycle`?"],
+    );
+    let t = edit_of("S7", "kind = \"unicycle\"", "kind = \"unicycle\"\nlength = 1.0");
+    refuses(
+        &t,
+        Some("length = 1.0"),
+        "vehicle.length",
+        &["applies to car_like and two_steering only"],
+    );
+    let t = edit_of(
+        "S8",
+        "steering_stops = true",
+        "steering_stops = true\nsteer_min = [-60.0]\nsteer_max = [60.0]",
+    );
+    refuses(
+        &t,
+        Some("steer_max = [60.0]"),
+        "vehicle.steer_max[0]",
+        &["inside (−π/2, π/2) rad", "did you give degrees?"],
+    );
+    let t = edit_of("S7", "rho = -10.0", "rho = nan");
+    refuses(&t, Some("rho = nan"), "vehicle.rho", &["ρ = NaN is not finite"]);
+    let t = format!(
+        "{}\n[vehicle]\nkind = \"unicycle\"\n",
+        &s3_text().replacen(
+            "model = \"cpm\"\noutput = \"tool_point\"   # P = 3",
+            "model = \"planar\"",
+            1
+        )
+    );
+    refuses(
+        &t,
+        Some("[vehicle]"),
+        "vehicle",
+        &["mounts the CPM (tool_point) or a URDF arm, not `planar`"],
+    );
+    let t = edit_of("S7", "\np = 3", "\np = 4");
+    refuses(&t, Some("p = 4"), "vehicle.p", &["must be 2 or 3"]);
+    // The CPM's wrist_pose (P = 4) does not mount.
+    let t = edit_of("S7", "output = \"tool_point\"", "output = \"wrist_pose\"");
+    refuses(
+        &t,
+        Some("[vehicle]"),
+        "vehicle",
+        &["mounts the CPM with output = \"tool_point\""],
+    );
+}
+
+#[test]
+fn mobile_dimensions_are_checked_against_the_mobile_input_count() {
+    // u = (4 duty cycles, u_b of the unicycle's δ_b = 2): six weights.
+    let t = edit_of(
+        "S7",
+        "weights = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]",
+        "weights = [1.0, 1.0, 1.0, 1.0, 1.0]",
+    );
+    refuses(
+        &t,
+        Some("weights = ["),
+        "controller.redundancy.weights",
+        &["has 5 weights, the robot has 6 inputs"],
+    );
+    let t = edit_of(
+        "S7",
+        "kind = \"perfect\"",
+        "kind = \"explicit\"\nbase = { lag = [0.05] }",
+    );
+    refuses(
+        &t,
+        Some("base = { lag"),
+        "plant.base.lag",
+        &["has 1 entries, the vehicle has δ_b = 2 base velocities"],
+    );
+    let t = edit_of(
+        "S7",
+        "sensors = { model = \"exact\" }",
+        "sensors = { model = \"exact\", position_noise = [0.0, 0.0, 0.0, 0.0, 0.001, 0.001] }",
+    );
+    refuses(
+        &t,
+        Some("sensors = {"),
+        "simulation.sensors.position_noise",
+        &["has 6 entries, the mobile manipulator has N + 3 + δ_s = 7 coordinates"],
+    );
+    let t = edit_of(
+        "S7",
+        "azimuth = 0.17453292519943295",
+        "azimuth = 0.17453292519943295\ngamma = [0.1]",
+    );
+    refuses(
+        &t,
+        Some("gamma = [0.1]"),
+        "simulation.initial.gamma",
+        &["has 1 entries, the vehicle has δ_b = 2"],
+    );
+    // The base effects belong to a base.
+    let t = edit(
+        "deadband = [1.0, 1.0, 1.0, 1.0]  # % duty cycle",
+        "deadband = [1.0, 1.0, 1.0, 1.0]\n\n[plant.base]\nlag = [0.05, 0.05]",
+    );
+    refuses(
+        &t,
+        Some("[plant.base]"),
+        "plant.base",
+        &["applies to mobile manipulators only"],
+    );
+    // A fixed-base start on a mobile manipulator.
+    let s7 = edit_of("S7", "kind = \"base_near_path\"", "kind = \"base_near_path\"");
+    let (from, to) = (
+        s7.find("kind = \"base_near_path\"").expect("start"),
+        s7.find("[outputs]").expect("outputs"),
+    );
+    let t = format!(
+        "{}kind = \"joints\"\nq = [0.1, 0.5, -1.0, 0.3]\n\n{}",
+        &s7[..from],
+        &s7[to..]
+    );
+    refuses(
+        &t,
+        Some("kind = \"joints\""),
+        "simulation.initial.kind",
+        &["a mobile manipulator starts with kind = \"mobile\" (explicit) or \"base_near_path\""],
     );
 }

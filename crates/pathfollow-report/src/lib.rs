@@ -22,6 +22,7 @@
 pub mod atomic;
 pub mod font;
 pub mod from_log;
+pub mod from_scenario;
 pub mod histogram;
 mod html;
 pub mod overlay;

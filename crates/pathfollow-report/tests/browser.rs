@@ -137,3 +137,41 @@ fn report_of_a_mobile_manipulator_works_in_headless_chromium() {
         assert_report_works(&v, common::STEPS);
     }
 }
+
+/// A real mobile manipulator: the built-in S7 file (12 s) through the scenario runner
+/// and `from_scenario::record`, as `pathfollow run S7` writes it: arm and base played
+/// back together.
+#[test]
+fn report_of_a_real_s7_run_works_in_headless_chromium() {
+    use pathfollow::scenario::{builtin, load, runner};
+    let mut spec = builtin::find("S7").expect("S7").load().expect("load").spec;
+    spec.simulation.as_mut().expect("simulation").duration = 12.0;
+    spec.outputs.as_mut().expect("outputs").settle_time = 6.0;
+    let s = load::from_spec(&spec, None).expect("check");
+    let o = runner::run(&s, runner::RunHooks::default()).expect("S7 runs");
+    let summary = serde_json::json!({
+        "measures": o.measures,
+        "extras": o.extras,
+        "control_steps": o.log.len(),
+    });
+    let record =
+        pathfollow_report::from_scenario::record(&s, &o, &summary, ReportOptions::default().max_frames)
+            .expect("record")
+            .expect("an arm and a path");
+    let scene = record.scene.as_ref().expect("scene");
+    assert!(
+        scene.frames.iter().all(|f| f.base.is_some()),
+        "every frame has the base"
+    );
+    assert_eq!(scene.footprint.len(), 4, "the base's footprint");
+    // The base moves: its first and last snapshots are apart.
+    let (a, b) = (
+        scene.frames[0].base.expect("base"),
+        scene.frames.last().expect("frame").base.expect("base"),
+    );
+    assert!((a.x - b.x).hypot(a.y - b.y) > 0.2, "{a:?} → {b:?}");
+    let frames = scene.frames.len();
+    if let Some(v) = check(&record, "s7") {
+        assert_report_works(&v, frames);
+    }
+}

@@ -463,6 +463,7 @@ fn a_ranges_plant_is_drawn_from_its_seed() {
             },
             effects: EffectRangesSpec::default(),
             seed,
+            base: None,
         });
         let sim = spec.simulation.as_mut().expect("simulation");
         sim.duration = 2.0;

@@ -1,7 +1,8 @@
 //! The Panda scenario (issue 7): steady cross-track RMS below 1 mm under ±20 % inertial
 //! error, inside every joint limit from the URDF.
 
-use pathfollow::scenario::panda::{ArmRunOptions, run};
+use pathfollow::scenario::panda::{self, ArmRunOptions, run};
+use pathfollow::system::MechanicalModel;
 
 #[test]
 fn panda_follows_its_path_under_inertial_error_inside_the_joint_limits() {
@@ -37,5 +38,13 @@ fn panda_follows_its_path_under_inertial_error_inside_the_joint_limits() {
         assert_eq!(m.joint_limit_violations, 0, "joint limits violated");
         assert!(worst_margin > 0.0);
         assert!(m.laps > 0.5, "it must travel along the path: {} laps", m.laps);
+        // No chattering: the second-difference RMS of every input stays below 0.5 % of
+        // its bound (ρ/μ = 2000 s⁻² chattered by up to 1 V of 17 V at the 2 ms hold).
+        let arm = panda::arm().expect("Panda");
+        let u_max = &arm.model.limits().u_max;
+        for (i, (c, u)) in m.input_chatter_after.iter().zip(u_max).enumerate() {
+            assert!(*c < 0.005 * u, "input {i} chatters: {c} V of {u} V");
+        }
+        println!("input chatter after convergence {:?} V", m.input_chatter_after);
     }
 }

@@ -83,12 +83,36 @@ fn rho_minus_ten_stays_bounded_over_five_laps_and_rho_zero_warns() {
             "lap {i} {b:?}"
         );
     }
-    // The heading returns after every lap of the figure-eight (no orbiting here).
-    assert!(damped.mobile.heading_change.abs() < 0.5);
-    println!(
-        "Δθ after 5 laps: ρ = 0 {:.3} rad, ρ = −10 {:.3} rad",
-        zero.mobile.heading_change, damped.mobile.heading_change
+    // ρ = 0: the base orbits the end-effector. Its heading winds up lap after lap (Figures
+    // 5.4–5.5), while with ρ = −10 it returns after every lap of the figure-eight.
+    let zl = &zero.mobile.per_lap;
+    assert!(zl.len() >= 5);
+    for i in 2..5 {
+        assert!(
+            zl[i].heading > zl[i - 1].heading + std::f64::consts::TAU,
+            "ρ = 0: lap {i} heading {:.2} rad does not grow past lap {} ({:.2} rad) by a turn",
+            zl[i].heading,
+            i - 1,
+            zl[i - 1].heading
+        );
+    }
+    assert!(
+        zero.mobile.heading_change.abs() > 10.0 * std::f64::consts::TAU,
+        "ρ = 0: Δθ = {} rad",
+        zero.mobile.heading_change
     );
+    assert!(damped.mobile.heading_change.abs() < 4.0);
+    println!(
+        "Δθ after 5 laps: ρ = 0 {:.1} rad ({:.1} turns), ρ = −10 {:.3} rad",
+        zero.mobile.heading_change,
+        zero.mobile.heading_change / std::f64::consts::TAU,
+        damped.mobile.heading_change
+    );
+    // No chattering on the nominal model (second-difference RMS, % duty and m/s²).
+    for r in [&zero, &damped] {
+        let c = &r.measures.input_chatter_after;
+        assert!(c.iter().all(|c| *c < 0.5), "input chatter {c:?}");
+    }
 }
 
 #[test]

@@ -52,6 +52,42 @@ pub const BUILTINS: &[Builtin] = &[
         name: "S6",
         text: include_str!("../../scenarios/s6.toml"),
     },
+    Builtin {
+        name: "S7",
+        text: include_str!("../../scenarios/s7.toml"),
+    },
+    Builtin {
+        name: "S7-rho0",
+        text: include_str!("../../scenarios/s7-rho0.toml"),
+    },
+    Builtin {
+        name: "S7-error",
+        text: include_str!("../../scenarios/s7-error.toml"),
+    },
+    Builtin {
+        name: "S8",
+        text: include_str!("../../scenarios/s8.toml"),
+    },
+    Builtin {
+        name: "S9-90",
+        text: include_str!("../../scenarios/s9-90.toml"),
+    },
+    Builtin {
+        name: "S9-160",
+        text: include_str!("../../scenarios/s9-160.toml"),
+    },
+    Builtin {
+        name: "Panda",
+        text: include_str!("../../scenarios/panda.toml"),
+    },
+    Builtin {
+        name: "UR5",
+        text: include_str!("../../scenarios/ur5.toml"),
+    },
+    Builtin {
+        name: "UR5-husky",
+        text: include_str!("../../scenarios/ur5-husky.toml"),
+    },
 ];
 
 /// The default scenario of `pathfollow run`.

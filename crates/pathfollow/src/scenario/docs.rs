@@ -21,6 +21,15 @@ and key. Tables whose rows show `kind`, `model`, `law`, `profile` or `method` ar
 alternatives chosen by that key. An `[analysis]` file (S4, S6) has no other table but
 `[scenario]`.
 
+Robots: the built-in CPM-like arm, the planar arm, the two blocks, or any arm from URDF
+(`model = \"urdf\"`: a shipped `urdf = \"panda\"` or `\"ur5\"`, or `file` relative to the
+scenario file; tip link and offset, locked joints, per-joint torque or geared DC voltage
+drives). A `[vehicle]` table mounts the CPM (tool point) or a URDF arm on a wheeled base
+(unicycle, car-like, omnidirectional, two-steering; Chapter 5): the dynamic extension's
+ρ (5.1), p, the mounting; its real-base effects go in `[plant.base]`, odometry noise in
+`[simulation.sensors]` (N + 3 + δ_s readings), the start in `[simulation.initial]` with
+`kind = \"base_near_path\"` (S7's) or `\"mobile\"` (explicit).
+
 Gains of the controller follow the thesis: tangential PI (3.17) `speed_pi` or PD
 `position_pd`; transversal `pd` or robust (3.20) `robust`, with P − 1 entries per gain
 list; redundancy (4.17)–(4.19) with the bias (4.18).
@@ -187,6 +196,11 @@ fn section(root: &Value, heading: &str, v: &Value, out: &mut String) {
         ));
         if is_table(root, p) {
             subs.push((k.clone(), p));
+        } else if let Some(items) = strip_null(root, p).get("items")
+            && is_table(root, items)
+        {
+            // An array of tables ([[robot.drives]]): one section for its entries.
+            subs.push((format!("{k}[]"), items));
         }
     }
     out.push('\n');

@@ -12,13 +12,16 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 use toml::de::{DeTable, DeValue};
 
+use super::models;
 use super::spec::{
     ControllerKind, CpmOutputName, InitialSpec, IntegratorSpec, PathKind, PlantSpec, RobotSpec, ScenarioSpec,
-    SensorModel, TubeKind,
+    SensorModel, TubeKind, VelocityName,
 };
 use crate::control::redundancy::BiasSettings;
 use crate::path::file::{CurveByDimension, FrameName, LoadedPath};
+use crate::system::mobile::{MobileLayout, MobileSettings};
 use crate::system::params::{BlocksParams, CpmParams, PlanarParams};
+use crate::system::urdf::UrdfArm;
 use crate::system::{CpmArm, CpmOutput, MechanicalModel, TwoBlocks, planar_arm};
 
 /// A scenario-file error: where, which key, what.
@@ -49,7 +52,8 @@ pub struct Issue {
     pub message: String,
 }
 
-fn issue(key: impl Into<String>, message: impl Into<String>) -> Issue {
+/// An [`Issue`] at `key`.
+pub(crate) fn issue(key: impl Into<String>, message: impl Into<String>) -> Issue {
     Issue {
         key: key.into(),
         message: message.into(),
@@ -65,8 +69,13 @@ pub struct Scenario {
     pub source: String,
     /// The path (none for analyses and the axis).
     pub path: Option<LoadedPath>,
-    /// The initial state x(0) = (q, q̇) (empty for analyses).
+    /// The initial state x(0) = (q, q̇) (empty for analyses); for a mobile manipulator
+    /// the model state (q, x_b, θ, σ | q̇, γ_b, 0) of `pathfollow::system::mobile`.
     pub x0: Vec<f64>,
+    /// The URDF arm of `model = "urdf"`, loaded (and checked) once.
+    pub urdf: Option<UrdfArm>,
+    /// Warnings of the model (ρ ≥ 0 in the dynamic extension (5.1)).
+    pub warnings: Vec<String>,
 }
 
 /// Reads and checks a scenario file (paths in it are relative to its directory).
@@ -89,7 +98,19 @@ pub fn parse(file: &str, src: &str, base: Option<&Path>) -> Result<Scenario, Spe
     let doc = DeTable::parse(src).map_err(|e| {
         // Name the key the syntax error is in, from what parses around it.
         let (partial, _) = DeTable::parse_recoverable(src);
-        let key = e.span().map(|s| key_at(&partial, &s).0).unwrap_or_default();
+        let mut key = e.span().map(|s| key_at(&partial, &s).0).unwrap_or_default();
+        // A duplicate key's span is the second occurrence, which the partial table does
+        // not hold: name it from the text, in the table of the key before it.
+        if let Some(name) = e.span().and_then(|s| src.get(s)).filter(|t| {
+            e.message().contains("duplicate key")
+                && !t.is_empty()
+                && t.chars().all(|c| c.is_alphanumeric() || c == '_' || c == '-')
+        }) {
+            key = match key.rsplit_once('.') {
+                Some((table, _)) => format!("{table}.{name}"),
+                None => name.to_string(),
+            };
+        }
         let (line, column) = line_col(src, e.span());
         SpecError {
             file: file.to_string(),
@@ -335,7 +356,9 @@ fn explain(
     (table_key, message.to_string(), Some(span))
 }
 
-/// The pieces of the robot the checks need.
+/// The pieces of the robot the checks need. For a mobile manipulator `p`, `dof`,
+/// `inputs` and the limits are the whole system's (configuration block of
+/// N + 3 + δ_s coordinates; u = (u_arm, u_b, γ_s)), `arm_dof` and `arm_inputs` the arm's.
 struct RobotFacts {
     p: usize,
     dof: usize,
@@ -343,6 +366,17 @@ struct RobotFacts {
     q_min: Vec<f64>,
     q_max: Vec<f64>,
     cpm: Option<CpmArm>,
+    urdf: Option<UrdfArm>,
+    arm_dof: usize,
+    arm_inputs: usize,
+    mobile: Option<MobileFacts>,
+}
+
+/// What mounting the arm on the vehicle gave.
+struct MobileFacts {
+    layout: MobileLayout,
+    settings: MobileSettings,
+    warnings: Vec<String>,
 }
 
 /// The CPM's parameters with the file's overrides.
@@ -453,7 +487,65 @@ fn finite_all(key: &str, v: &[f64]) -> Result<(), Issue> {
     }
 }
 
-fn robot_facts(robot: &RobotSpec) -> Result<RobotFacts, Issue> {
+fn robot_facts(spec: &ScenarioSpec, base: Option<&Path>) -> Result<RobotFacts, Issue> {
+    let Some(robot) = &spec.robot else {
+        return Err(issue(
+            "robot",
+            "missing: a simulation needs a [robot] table (or give [analysis])",
+        ));
+    };
+    let mut facts = arm_facts(robot, base)?;
+    let Some(v) = &spec.vehicle else {
+        return Ok(facts);
+    };
+    fn mounted<A: MechanicalModel>(
+        arm: A,
+        v: &super::spec::VehicleSpec,
+        facts: &mut RobotFacts,
+    ) -> Result<(), Issue> {
+        let sys = models::mount(arm, v)?;
+        let limits = sys.limits().clone();
+        facts.p = v.p;
+        facts.dof = sys.layout().config_dim();
+        facts.inputs = limits.u_min.len();
+        facts.q_min = limits.q_min;
+        facts.q_max = limits.q_max;
+        facts.mobile = Some(MobileFacts {
+            layout: sys.layout(),
+            settings: sys.settings().clone(),
+            warnings: sys.warnings().iter().map(|w| w.to_string()).collect(),
+        });
+        Ok(())
+    }
+    match (&facts.cpm, &facts.urdf) {
+        (Some(arm), _) => {
+            if facts.p != 3 {
+                return Err(issue(
+                    "vehicle",
+                    "mounts the CPM with output = \"tool_point\" (P = 3) or a URDF arm",
+                ));
+            }
+            let arm = arm.clone();
+            mounted(arm, v, &mut facts)?;
+        }
+        (None, Some(u)) => {
+            let model = u.model.clone();
+            mounted(model, v, &mut facts)?;
+        }
+        (None, None) => {
+            return Err(issue(
+                "vehicle",
+                format!(
+                    "mounts the CPM (tool_point) or a URDF arm, not `{}`",
+                    robot.model_name()
+                ),
+            ));
+        }
+    }
+    Ok(facts)
+}
+
+fn arm_facts(robot: &RobotSpec, base: Option<&Path>) -> Result<RobotFacts, Issue> {
     let unit_hint = |lo: f64, hi: f64| {
         if lo.abs() > std::f64::consts::TAU || hi.abs() > std::f64::consts::TAU {
             " (angles are in radians: did you give degrees?)"
@@ -507,6 +599,10 @@ fn robot_facts(robot: &RobotSpec) -> Result<RobotFacts, Issue> {
                 q_min: limits.q_min,
                 q_max: limits.q_max,
                 cpm: Some(arm),
+                urdf: None,
+                arm_dof: 4,
+                arm_inputs: 4,
+                mobile: None,
             })
         }
         RobotSpec::Planar { .. } => {
@@ -531,6 +627,10 @@ fn robot_facts(robot: &RobotSpec) -> Result<RobotFacts, Issue> {
                 q_min: limits.q_min,
                 q_max: limits.q_max,
                 cpm: None,
+                urdf: None,
+                arm_dof: p.links,
+                arm_inputs: p.links,
+                mobile: None,
             })
         }
         RobotSpec::TwoBlocks {
@@ -563,6 +663,36 @@ fn robot_facts(robot: &RobotSpec) -> Result<RobotFacts, Issue> {
                 q_min: vec![x1_limits[0], f64::NEG_INFINITY],
                 q_max: vec![x1_limits[1], f64::INFINITY],
                 cpm: None,
+                urdf: None,
+                arm_dof: 2,
+                arm_inputs: 2,
+                mobile: None,
+            })
+        }
+        RobotSpec::Urdf { .. } => {
+            let arm = models::load_urdf(robot, base)?;
+            let limits = arm.model.limits().clone();
+            let (n, m) = (arm.model.dof(), arm.model.input_dim());
+            if arm.model.output_dim() != 3 {
+                return Err(issue(
+                    "robot",
+                    format!(
+                        "the URDF arm's output has {} coordinates, not 3",
+                        arm.model.output_dim()
+                    ),
+                ));
+            }
+            Ok(RobotFacts {
+                p: 3,
+                dof: n,
+                inputs: m,
+                q_min: limits.q_min,
+                q_max: limits.q_max,
+                cpm: None,
+                urdf: Some(arm),
+                arm_dof: n,
+                arm_inputs: m,
+                mobile: None,
             })
         }
     }
@@ -584,10 +714,55 @@ fn positive(key: &str, v: f64) -> Result<(), Issue> {
     }
 }
 
+fn check_base_effects(base: Option<&super::spec::BaseEffectsSpec>, r: &RobotFacts) -> Result<(), Issue> {
+    let Some(b) = base else { return Ok(()) };
+    let Some(m) = &r.mobile else {
+        return Err(issue(
+            "plant.base",
+            "applies to mobile manipulators only (give a [vehicle] table)",
+        ));
+    };
+    if let Some(lag) = &b.lag {
+        if lag.len() != m.layout.mobility {
+            return Err(issue(
+                "plant.base.lag",
+                format!(
+                    "has {} entries, the vehicle has δ_b = {} base velocities",
+                    lag.len(),
+                    m.layout.mobility
+                ),
+            ));
+        }
+        for (i, x) in lag.iter().enumerate() {
+            positive(&format!("plant.base.lag[{i}]"), *x)?;
+        }
+    }
+    Ok(())
+}
+
 fn check_plant(plant: &PlantSpec, r: &RobotFacts) -> Result<(), Issue> {
     match plant {
         PlantSpec::Perfect => Ok(()),
-        PlantSpec::Explicit { scaling, effects } => {
+        PlantSpec::Explicit {
+            scaling,
+            effects,
+            base,
+        } => {
+            check_base_effects(base.as_ref(), r)?;
+            if let Some(e) = scaling.alternating_error {
+                if !(e.is_finite() && (0.0..1.0).contains(&e)) {
+                    return Err(issue(
+                        "plant.scaling.alternating_error",
+                        format!("must be in [0, 1) (a relative error), got {e}"),
+                    ));
+                }
+                if scaling.mass != 1.0 || scaling.inertia != 1.0 {
+                    return Err(issue(
+                        "plant.scaling.alternating_error",
+                        "replaces the mass and inertia factors: leave `mass` and `inertia` at 1",
+                    ));
+                }
+            }
             for (k, v) in [
                 ("mass", scaling.mass),
                 ("inertia", scaling.inertia),
@@ -598,15 +773,16 @@ fn check_plant(plant: &PlantSpec, r: &RobotFacts) -> Result<(), Issue> {
             ] {
                 nonnegative(&format!("plant.scaling.{k}"), v)?;
             }
+            let arm = if r.mobile.is_some() { "arm" } else { "robot" };
             for (k, v, n, what) in [
-                ("viscous", &effects.viscous, r.dof, "joints"),
-                ("coulomb", &effects.coulomb, r.dof, "joints"),
-                ("deadband", &effects.deadband, r.inputs, "inputs"),
+                ("viscous", &effects.viscous, r.arm_dof, "joints"),
+                ("coulomb", &effects.coulomb, r.arm_dof, "joints"),
+                ("deadband", &effects.deadband, r.arm_inputs, "inputs"),
             ] {
                 if !v.is_empty() && v.len() != n {
                     return Err(issue(
                         format!("plant.effects.{k}"),
-                        format!("has {} entries, the robot has {n} {what}", v.len()),
+                        format!("has {} entries, the {arm} has {n} {what}", v.len()),
                     ));
                 }
                 for (i, x) in v.iter().enumerate() {
@@ -614,10 +790,10 @@ fn check_plant(plant: &PlantSpec, r: &RobotFacts) -> Result<(), Issue> {
                 }
             }
             if let Some(lag) = &effects.lag {
-                if lag.len() != r.inputs {
+                if lag.len() != r.arm_inputs {
                     return Err(issue(
                         "plant.effects.lag",
-                        format!("has {} entries, the robot has {} inputs", lag.len(), r.inputs),
+                        format!("has {} entries, the {arm} has {} inputs", lag.len(), r.arm_inputs),
                     ));
                 }
                 for (i, x) in lag.iter().enumerate() {
@@ -629,7 +805,13 @@ fn check_plant(plant: &PlantSpec, r: &RobotFacts) -> Result<(), Issue> {
             }
             Ok(())
         }
-        PlantSpec::Ranges { scaling, effects, .. } => {
+        PlantSpec::Ranges {
+            scaling,
+            effects,
+            base,
+            ..
+        } => {
+            check_base_effects(base.as_ref(), r)?;
             let mut all = vec![
                 ("scaling.mass", scaling.mass),
                 ("scaling.inertia", scaling.inertia),
@@ -959,6 +1141,223 @@ fn path_point(path: &LoadedPath, segment: usize, lambda: f64) -> Result<Vec<f64>
     }
 }
 
+/// A URDF arm's configuration with its tool at `target` (world frame of the arm's base),
+/// by [`super::panda::start_configuration`] from `guess` (default mid-range), inside the
+/// joint limits.
+fn urdf_ik(r: &RobotFacts, target: &[f64], guess: Option<&[f64]>) -> Result<Vec<f64>, Issue> {
+    let Some(arm) = &r.urdf else {
+        return Err(issue("simulation.initial.guess", "applies to URDF arms"));
+    };
+    let n = arm.model.dof();
+    let guess = match guess {
+        Some(g) => {
+            if g.len() != n {
+                return Err(issue(
+                    "simulation.initial.guess",
+                    format!("has {} entries, the arm has {n} joints", g.len()),
+                ));
+            }
+            finite_all("simulation.initial.guess", g)?;
+            g.to_vec()
+        }
+        None => arm.mid_configuration(),
+    };
+    let q = super::panda::start_configuration(&arm.model, target, &guess).map_err(|e| {
+        issue(
+            "simulation.initial",
+            format!("the start {target:?} is out of the arm's reach: {e}"),
+        )
+    })?;
+    let limits = arm.model.limits();
+    for (i, v) in q.iter().enumerate() {
+        if *v < limits.q_min[i] || *v > limits.q_max[i] {
+            return Err(issue(
+                "simulation.initial.guess",
+                format!(
+                    "the inverse kinematics from this guess ends outside joint {i}'s limits (q[{i}] = {v:.4} ∉ [{:.4}, {:.4}]); give another guess",
+                    limits.q_min[i], limits.q_max[i]
+                ),
+            ));
+        }
+    }
+    Ok(q)
+}
+
+/// σ(segment, λ) and dσ/dλ of a path in R³.
+fn path_jet3(path: &LoadedPath, segment: usize, lambda: f64) -> Result<[crate::path::Vector<3>; 2], Issue> {
+    use crate::path::Curve;
+    let CurveByDimension::P3(c) = &path.curve else {
+        return Err(issue(
+            "simulation.initial.kind",
+            "base_near_path needs a path in R³ (vehicle.p = 3)",
+        ));
+    };
+    if segment >= c.segment_count() {
+        return Err(issue(
+            "simulation.initial.segment",
+            format!(
+                "the path has {} segments, got segment {segment}",
+                c.segment_count()
+            ),
+        ));
+    }
+    let mut d = [crate::path::Vector::<3>::zeros(); 2];
+    c.eval(segment, lambda, &mut d);
+    Ok(d)
+}
+
+/// The initial state of a mobile manipulator: the model state (q, x_b, θ, σ | q̇, γ_b, 0).
+fn check_initial_mobile(
+    spec: &ScenarioSpec,
+    r: &RobotFacts,
+    m: &MobileFacts,
+    path: Option<&LoadedPath>,
+) -> Result<Vec<f64>, Issue> {
+    let Some(sim) = &spec.simulation else {
+        return Err(issue(
+            "simulation",
+            "missing: a simulation needs a [simulation] table",
+        ));
+    };
+    let l = m.layout;
+    let (n, db, ds) = (l.dof, l.mobility, l.steerability);
+    let sized = |key: &str, v: &[f64], len: usize, what: &str| -> Result<(), Issue> {
+        if v.len() != len {
+            return Err(issue(
+                format!("simulation.initial.{key}"),
+                format!("has {} entries, {what} {len}", v.len()),
+            ));
+        }
+        finite_all(&format!("simulation.initial.{key}"), v)
+    };
+    let inside = |key: &str, v: &[f64], offset: usize| -> Result<(), Issue> {
+        for (i, x) in v.iter().enumerate() {
+            let (lo, hi) = (r.q_min[offset + i], r.q_max[offset + i]);
+            if *x < lo || *x > hi {
+                let hint = if x.abs() > std::f64::consts::TAU {
+                    " (angles are in radians: did you give degrees?)"
+                } else {
+                    ""
+                };
+                return Err(issue(
+                    format!("simulation.initial.{key}[{i}]"),
+                    format!("{x} is outside the limits [{lo:.4}, {hi:.4}]{hint}"),
+                ));
+            }
+        }
+        Ok(())
+    };
+    let (q, pose, steer, qd, gamma) = match &sim.initial {
+        InitialSpec::Mobile {
+            q,
+            base,
+            steering,
+            qdot,
+            gamma,
+        } => {
+            sized("q", q, n, "the arm has N =")?;
+            inside("q", q, 0)?;
+            finite_all("simulation.initial.base", base)?;
+            let steer = steering.clone().unwrap_or_else(|| vec![0.0; ds]);
+            sized("steering", &steer, ds, "the vehicle has δ_s =")?;
+            inside("steering", &steer, l.steering())?;
+            let qd = qdot.clone().unwrap_or_else(|| vec![0.0; n]);
+            sized("qdot", &qd, n, "the arm has N =")?;
+            let g = gamma.clone().unwrap_or_else(|| vec![0.0; db]);
+            sized("gamma", &g, db, "the vehicle has δ_b =")?;
+            (q.clone(), *base, steer, qd, g)
+        }
+        InitialSpec::BaseNearPath {
+            segment,
+            lambda,
+            normal_offset,
+            azimuth,
+            reach,
+            wrist,
+            guess,
+            gamma,
+        } => {
+            let Some(path) = path else {
+                return Err(issue(
+                    "simulation.initial.kind",
+                    "base_near_path needs a curve path",
+                ));
+            };
+            finite_all("simulation.initial", &[*lambda, *normal_offset, *azimuth, *reach])?;
+            if *reach <= 0.0 {
+                return Err(issue(
+                    "simulation.initial.reach",
+                    format!("must be > 0 m, got {reach}"),
+                ));
+            }
+            let d = path_jet3(path, *segment, *lambda)?;
+            let t = d[1].normalize();
+            if !t.iter().all(|v| v.is_finite()) || t[0].hypot(t[1]) < 1e-9 {
+                return Err(issue(
+                    "simulation.initial.lambda",
+                    "the path's tangent there is vertical or zero: the base cannot face along it",
+                ));
+            }
+            let normal = crate::path::Vector::<3>::new(-t[1], t[0], 0.0);
+            let y0 = d[0] + normal * *normal_offset;
+            let h = [reach * azimuth.cos(), reach * azimuth.sin(), y0[2]];
+            let q = match (&r.cpm, wrist, guess) {
+                (Some(arm), Some(q4), None) => {
+                    if *q4 < r.q_min[3] || *q4 > r.q_max[3] {
+                        return Err(issue(
+                            "simulation.initial.wrist",
+                            format!(
+                                "q₄ = {q4} is outside the wrist's limits [{:.4}, {:.4}] rad",
+                                r.q_min[3], r.q_max[3]
+                            ),
+                        ));
+                    }
+                    arm.tool_ik_wrist_joint(&h, *q4, true)
+                        .ok_or_else(|| {
+                            issue(
+                                "simulation.initial.reach",
+                                format!("the tool at {h:?} in the arm's frame is out of reach (no inverse kinematics)"),
+                            )
+                        })?
+                        .to_vec()
+                }
+                (Some(_), None, _) => {
+                    return Err(issue(
+                        "simulation.initial.wrist",
+                        "missing: the CPM's start needs the wrist joint q₄ (rad) for the inverse kinematics",
+                    ));
+                }
+                (Some(_), Some(_), Some(_)) => {
+                    return Err(issue("simulation.initial.guess", "applies to URDF arms"));
+                }
+                (None, Some(_), _) => {
+                    return Err(issue("simulation.initial.wrist", "applies to the CPM"));
+                }
+                (None, None, g) => urdf_ik(r, &h, g.as_deref())?,
+            };
+            let theta = t[1].atan2(t[0]);
+            let pose = models::base_for_tool(&m.settings, [y0[0], y0[1]], theta, &h);
+            let g = gamma.clone().unwrap_or_else(|| vec![0.0; db]);
+            sized("gamma", &g, db, "the vehicle has δ_b =")?;
+            (q, pose, vec![0.0; ds], vec![0.0; n], g)
+        }
+        _ => {
+            return Err(issue(
+                "simulation.initial.kind",
+                "a mobile manipulator starts with kind = \"mobile\" (explicit) or \"base_near_path\"",
+            ));
+        }
+    };
+    let d = l.config_dim();
+    let mut x = vec![0.0; 2 * d];
+    x[..n].copy_from_slice(&q);
+    x[l.base()..l.base() + 3].copy_from_slice(&pose);
+    x[l.steering()..l.steering() + ds].copy_from_slice(&steer);
+    x[l.joint_velocity()..l.joint_velocity() + n].copy_from_slice(&qd);
+    x[l.base_velocity()..l.base_velocity() + db].copy_from_slice(&gamma);
+    Ok(x)
+}
+
 fn check_initial(spec: &ScenarioSpec, r: &RobotFacts, path: Option<&LoadedPath>) -> Result<Vec<f64>, Issue> {
     let Some(sim) = &spec.simulation else {
         return Err(issue(
@@ -1013,15 +1412,55 @@ fn check_initial(spec: &ScenarioSpec, r: &RobotFacts, path: Option<&LoadedPath>)
             finite_all("simulation.initial.qdot", &qd)?;
             (q.clone(), qd)
         }
+        InitialSpec::BaseNearPath { .. } | InitialSpec::Mobile { .. } => {
+            return Err(issue(
+                "simulation.initial.kind",
+                "starts a mobile manipulator: give a [vehicle] table, or kind = \"joints\" or \"near_path\"",
+            ));
+        }
+        InitialSpec::NearPath {
+            segment,
+            lambda,
+            offset,
+            guess,
+            ..
+        } if r.urdf.is_some() => {
+            let Some(path) = path else {
+                return Err(issue("simulation.initial.kind", "near_path needs a curve path"));
+            };
+            if offset.len() != r.p {
+                return Err(issue(
+                    "simulation.initial.offset",
+                    format!("has {} entries, the output has P = {}", offset.len(), r.p),
+                ));
+            }
+            finite_all("simulation.initial.offset", offset)?;
+            if !lambda.is_finite() {
+                return Err(issue("simulation.initial.lambda", "must be finite"));
+            }
+            let mut y = path_point(path, *segment, *lambda)?;
+            for (y, o) in y.iter_mut().zip(offset) {
+                *y += o;
+            }
+            let q = urdf_ik(r, &y, guess.as_deref())?;
+            (q, vec![0.0; r.dof])
+        }
         InitialSpec::NearPath {
             segment,
             lambda,
             offset,
             wrist,
+            guess,
         } => {
             let Some(arm) = &r.cpm else {
                 return Err(not_cpm("near_path"));
             };
+            if guess.is_some() {
+                return Err(issue(
+                    "simulation.initial.guess",
+                    "applies to URDF arms (the CPM's inverse kinematics is closed-form)",
+                ));
+            }
             let Some(path) = path else {
                 return Err(issue("simulation.initial.kind", "near_path needs a curve path"));
             };
@@ -1172,14 +1611,41 @@ fn check_simulation(spec: &ScenarioSpec, r: &RobotFacts) -> Result<(), Issue> {
         ));
     }
     let noise = &sim.sensors.position_noise;
+    for (i, s) in noise.iter().enumerate() {
+        nonnegative(&format!("simulation.sensors.position_noise[{i}]"), *s)?;
+    }
+    let what = if r.mobile.is_some() {
+        "the mobile manipulator has N + 3 + δ_s ="
+    } else {
+        "the robot has"
+    };
     if !noise.is_empty() && noise.len() != r.dof {
         return Err(issue(
             "simulation.sensors.position_noise",
-            format!("has {} entries, the robot has {} joints", noise.len(), r.dof),
+            format!("has {} entries, {what} {} coordinates", noise.len(), r.dof),
         ));
     }
-    for (i, s) in noise.iter().enumerate() {
-        nonnegative(&format!("simulation.sensors.position_noise[{i}]"), *s)?;
+    let vnoise = &sim.sensors.velocity_noise;
+    if !vnoise.is_empty() {
+        if vnoise.len() != r.dof {
+            return Err(issue(
+                "simulation.sensors.velocity_noise",
+                format!("has {} entries, {what} {} coordinates", vnoise.len(), r.dof),
+            ));
+        }
+        let exact = match sim.sensors.velocity {
+            Some(v) => v == VelocityName::Exact,
+            None => sim.sensors.model == SensorModel::Exact,
+        };
+        if !exact {
+            return Err(issue(
+                "simulation.sensors.velocity_noise",
+                "applies to exact velocities (velocity = \"exact\"), not first-order differences",
+            ));
+        }
+        for (i, s) in vnoise.iter().enumerate() {
+            nonnegative(&format!("simulation.sensors.velocity_noise[{i}]"), *s)?;
+        }
     }
     if let Some(o) = &spec.outputs {
         nonnegative("outputs.settle_time", o.settle_time)?;
@@ -1209,6 +1675,7 @@ pub fn check(spec: ScenarioSpec, file: &str, base: Option<&Path>) -> Result<Scen
     if spec.analysis.is_some() {
         for (k, set) in [
             ("robot", spec.robot.is_some()),
+            ("vehicle", spec.vehicle.is_some()),
             ("plant", spec.plant.is_some()),
             ("path", spec.path.is_some()),
             ("controller", spec.controller.is_some()),
@@ -1224,27 +1691,33 @@ pub fn check(spec: ScenarioSpec, file: &str, base: Option<&Path>) -> Result<Scen
             source: file.to_string(),
             path: None,
             x0: Vec::new(),
+            urdf: None,
+            warnings: Vec::new(),
         });
     }
-    let Some(robot) = &spec.robot else {
-        return Err(issue(
-            "robot",
-            "missing: a simulation needs a [robot] table (or give [analysis])",
-        ));
-    };
-    let facts = robot_facts(robot)?;
+    let facts = robot_facts(&spec, base)?;
     if let Some(p) = &spec.plant {
         check_plant(p, &facts)?;
     }
     let path = check_path(&spec, file, base, &facts)?;
     check_controller(&spec, &facts, path.as_ref())?;
     check_simulation(&spec, &facts)?;
-    let x0 = check_initial(&spec, &facts, path.as_ref())?;
+    let x0 = match &facts.mobile {
+        Some(m) => check_initial_mobile(&spec, &facts, m, path.as_ref())?,
+        None => check_initial(&spec, &facts, path.as_ref())?,
+    };
+    let warnings = facts
+        .mobile
+        .as_ref()
+        .map(|m| m.warnings.clone())
+        .unwrap_or_default();
     Ok(Scenario {
         spec,
         source: file.to_string(),
         path,
         x0,
+        urdf: facts.urdf,
+        warnings,
     })
 }
 

@@ -132,12 +132,14 @@ pub fn settings(bias: BiasSettings) -> ControllerSettings {
             },
         },
         // s³ + 40s² + 400s + 4000 on each transversal axis (poles ≈ −31.2, −4.4 ± 10.4i),
-        // ρ = 2 m/s² inside a 1 mm boundary layer.
+        // ρ = 1 m/s² inside a 10 mm boundary layer. The former ρ = 2 m/s², μ = 1 mm
+        // (ρ/μ = 2000 s⁻²) chattered by up to 1 V at the 2 ms hold and gave 0.23 mm
+        // instead of 0.022 mm.
         transversal: TransversalLaw::Robust {
             kp: vec![400.0; 2],
             kd: vec![40.0; 2],
-            rho: 2.0,
-            mu: 0.001,
+            rho: 1.0,
+            mu: 0.01,
             k0: Vec::new(),
             ki: vec![4000.0; 2],
             q: Vec::new(),

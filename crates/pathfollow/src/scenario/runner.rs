@@ -1,6 +1,8 @@
 //! The one runner of every simulated scenario: a checked [`Scenario`] (from a file or a
 //! built-in's embedded file) → model, plant, path, controller → the sampled-data loop →
-//! the SPEC-NOTES §5 measures.
+//! the SPEC-NOTES §5 measures. Fixed-base arms (CPM, planar, two blocks, URDF) and mobile
+//! manipulators (the CPM or a URDF arm on any vehicle, Chapter 5) run through the same
+//! generic [`PathFollower`]; a mobile run adds the [`MobileMeasures`] to its extras.
 //!
 //! Progress and interruption: [`RunHooks`] holds an optional step counter (for a
 //! progress bar) and an optional cancel flag (set by a SIGINT handler). Both are atomics
@@ -15,11 +17,16 @@ use serde::Serialize;
 
 use super::ScenarioError;
 use super::load::{Scenario, blocks_params, cpm_params, planar_params};
+pub use super::mobile_measures::MobileMeasures;
+use super::mobile_measures::{MobileMeasureSettings, mobile_measures, planar_centroid};
+use super::models;
 use super::spec::{
-    ControllerKind, ControllerSpec, InitialSpec, IntegratorSpec, PlantSpec, RobotSpec, SensorModel, TubeKind,
+    ControllerKind, ControllerSpec, IntegratorSpec, PlantSpec, RobotSpec, SensorModel, SensorsSpec, TubeKind,
+    VelocityName,
 };
 use crate::control::baseline::{CpmPathReference, PidSettings, TrajectoryPid};
 use crate::control::outer::{PositionProfile, SpeedProfile, TangentialLaw};
+use crate::control::redundancy::BiasSettings;
 use crate::control::{ControllerSettings, PathFollower};
 use crate::path::analytic::Ellipse;
 use crate::path::any::AnyCurve;
@@ -34,7 +41,10 @@ use crate::sim::{
     Controller, ControllerError, IntegratorConfig, Log, Measurement, SensorConfig, SimConfig, Simulator,
     Timed,
 };
+use crate::sim::{JointSensor, VelocitySource};
+use crate::system::mobile::{BaseEffects, MobileLayout, MobilePlant};
 use crate::system::uncertainty::{DEFAULT_COULOMB_SMOOTHING, EffectRanges, ScalingRanges, UncertaintyRanges};
+use crate::system::{ArmModel, PhysicalPlant};
 use crate::system::{
     CpmArm, CpmOutput, EulerLagrange, Limits, MechanicalModel, Perturbable, Plant, PlantEffects, Scaling,
     TwoBlocks, planar_arm,
@@ -59,6 +69,13 @@ pub struct Extras {
     pub position_cross_track: Option<Stats>,
     /// Two blocks (Example 3): where the redundant block settles.
     pub blocks: Option<BlocksOutcome>,
+    /// Mobile manipulators (Chapter 5): heading change, per-lap bounds of the internal
+    /// states, steering, reversals and the waist's deviation from its preferred angle.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mobile: Option<MobileMeasures>,
+    /// Warnings of the model (ρ ≥ 0 in (5.1): unbounded internal dynamics).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// Example 3's figures: x₁ against the equilibrium of the zero dynamics.
@@ -140,10 +157,18 @@ pub fn make_plant<M: Perturbable + Clone>(
     let (dof, inputs) = (nominal.dof(), nominal.input_dim());
     Ok(match spec {
         None | Some(PlantSpec::Perfect) => Plant::perfect(nominal.clone()),
-        Some(PlantSpec::Explicit { scaling, effects }) => {
+        Some(PlantSpec::Explicit { scaling, effects, .. }) => {
             let mut s = Scaling::identity(bodies, transmissions);
             s.mass.fill(scaling.mass);
             s.inertia.fill(scaling.inertia);
+            if let Some(e) = scaling.alternating_error {
+                // As `panda::inertial_error`: 1 + e on even bodies, 1 − e on odd ones.
+                for i in 0..bodies {
+                    let f = if i % 2 == 0 { 1.0 + e } else { 1.0 - e };
+                    s.mass[i] = f;
+                    s.inertia[i] = f;
+                }
+            }
             s.com.fill(scaling.com);
             s.motor_gain.fill(scaling.motor_gain);
             s.motor_inertia.fill(scaling.motor_inertia);
@@ -162,6 +187,7 @@ pub fn make_plant<M: Perturbable + Clone>(
             scaling,
             effects,
             seed,
+            ..
         }) => {
             let r = |v: [f64; 2]| (v[0], v[1]);
             let ranges = UncertaintyRanges {
@@ -223,8 +249,49 @@ fn sensors_for(s: &Scenario, dof: usize, cpm: Option<&CpmArm>) -> Result<SensorC
             return Err(ScenarioError::Setup("cpm_encoders need the CPM robot".into()));
         }
     };
-    c.position_noise = sim.sensors.position_noise.clone();
-    c.seed = sim.sensors.seed;
+    apply_sensor_options(&mut c, &sim.sensors);
+    Ok(c)
+}
+
+/// Noise, seed and the velocity source of `[simulation.sensors]`.
+fn apply_sensor_options(c: &mut SensorConfig, spec: &SensorsSpec) {
+    c.position_noise = spec.position_noise.clone();
+    c.velocity_noise = spec.velocity_noise.clone();
+    c.seed = spec.seed;
+    match spec.velocity {
+        Some(VelocityName::Exact) => c.velocity = VelocitySource::Exact,
+        Some(VelocityName::Difference) => c.velocity = VelocitySource::FirstOrderDifference,
+        None => {}
+    }
+}
+
+/// Sensors of a mobile manipulator: the arm's (exact or the CPM's encoders), exact
+/// readings of the base pose, steering and base velocities, plus the file's noise
+/// (odometry on the base slots).
+fn mobile_sensors(
+    s: &Scenario,
+    layout: MobileLayout,
+    cpm: Option<&CpmArm>,
+) -> Result<SensorConfig, ScenarioError> {
+    let sim = s
+        .spec
+        .simulation
+        .as_ref()
+        .ok_or_else(|| ScenarioError::Setup("no [simulation] table".into()))?;
+    let d = layout.config_dim();
+    let mut c = match (sim.sensors.model, cpm) {
+        (SensorModel::Exact, _) => SensorConfig::exact(d),
+        (SensorModel::CpmEncoders, Some(arm)) => {
+            let mut c = SensorConfig::cpm_encoders(arm.model());
+            c.joints
+                .extend(std::iter::repeat_n(JointSensor::Exact, d - layout.dof));
+            c
+        }
+        (SensorModel::CpmEncoders, None) => {
+            return Err(ScenarioError::Setup("cpm_encoders need the CPM robot".into()));
+        }
+    };
+    apply_sensor_options(&mut c, &sim.sensors);
     Ok(c)
 }
 
@@ -249,24 +316,28 @@ fn settings(c: &ControllerSpec) -> Result<ControllerSettings, ScenarioError> {
     }
 }
 
-/// Runs `controller` on `plant` from the scenario's x(0), timed and monitored.
-fn simulate<M: MechanicalModel, C: Controller>(
+/// The plant state of an arm plant at the scenario's x(0) = (q, q̇).
+fn arm_x0<M: MechanicalModel>(s: &Scenario, plant: &Plant<M>) -> Result<Vec<f64>, ScenarioError> {
+    let h = s.x0.len() / 2;
+    Ok(plant.initial_state(&s.x0[..h], &s.x0[h..])?.as_slice().to_vec())
+}
+
+/// Runs `controller` on `plant` from the plant state `x0`, timed and monitored.
+fn simulate<P: PhysicalPlant, C: Controller>(
     s: &Scenario,
-    plant: Plant<M>,
+    plant: P,
+    x0: &[f64],
     sensors: SensorConfig,
     controller: C,
     hooks: RunHooks,
 ) -> Result<(Log, Vec<f64>), ScenarioError> {
     let (config, duration) = sim_config(s)?;
     let mut sim = Simulator::new(plant, sensors, config)?;
-    let x0 = sim
-        .plant()
-        .initial_state(&s.x0[..s.x0.len() / 2], &s.x0[s.x0.len() / 2..])?;
     let mut monitored = Monitored {
         inner: Timed::new(controller, sim.steps_for(duration)),
         hooks,
     };
-    match sim.run(&mut monitored, x0.as_slice(), duration) {
+    match sim.run(&mut monitored, x0, duration) {
         Ok(log) => Ok((log, monitored.inner.times)),
         Err(e) => {
             if hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
@@ -380,6 +451,8 @@ fn finish<const P: usize>(
             initial_cross_track,
             position_cross_track,
             blocks: None,
+            mobile: None,
+            warnings: s.warnings.clone(),
         },
         path_length: Some(length),
     }
@@ -407,7 +480,8 @@ where
             let path = FramedPath::new(curve.clone(), frame_choice(frame), ProjectionSettings::default())?;
             let length = path.length();
             let controller = PathFollower::new(EulerLagrange::new(model), path, &settings, &limits, dof)?;
-            let (log, times) = simulate(s, plant, sensors, controller, hooks)?;
+            let x0 = arm_x0(s, &plant)?;
+            let (log, times) = simulate(s, plant, &x0, sensors, controller, hooks)?;
             Ok(finish(s, log, &times, &curve, length, &limits))
         }
         TubeKind::LevelSet => {
@@ -426,10 +500,85 @@ where
             let level = LevelSetCircle::<P>::new(v3(center), radius, v3(a1), v3(a2), &center[3..])?;
             let length = level.length();
             let controller = PathFollower::new(EulerLagrange::new(model), level, &settings, &limits, dof)?;
-            let (log, times) = simulate(s, plant, sensors, controller, hooks)?;
+            let x0 = arm_x0(s, &plant)?;
+            let (log, times) = simulate(s, plant, &x0, sensors, controller, hooks)?;
             Ok(finish(s, log, &times, &curve, length, &limits))
         }
     }
+}
+
+/// Path following for the arm `arm` on the wheeled base of `[vehicle]` (Chapter 5): the
+/// same [`PathFollower`] on the split of [`crate::system::mobile::MobileManipulator`] (E6); the plant is the arm
+/// plant of `[plant]` on the base effects of `[plant.base]` and the vehicle's steering
+/// stops. The outcome carries the mobile measures ([`MobileMeasures`]), the waist (joint
+/// 0) measured against the centre of its preferred range (else of its limits), the base
+/// distance from the path's centroid.
+fn follow_mobile<const P: usize, A>(
+    s: &Scenario,
+    arm: A,
+    cpm: Option<&CpmArm>,
+    hooks: RunHooks,
+) -> Result<Outcome, ScenarioError>
+where
+    A: Perturbable + Clone,
+{
+    let v = s
+        .spec
+        .vehicle
+        .as_ref()
+        .ok_or_else(|| ScenarioError::Setup("no [vehicle] table".into()))?;
+    let sys = models::mount(arm.clone(), v)
+        .map_err(|i| ScenarioError::Setup(format!("`{}`: {}", i.key, i.message)))?;
+    let c = controller_spec(s)?;
+    if c.tube != TubeKind::Frame {
+        return Err(ScenarioError::Setup(
+            "a mobile manipulator follows the path's frame (tube = \"frame\")".into(),
+        ));
+    }
+    let settings = settings(c)?;
+    let layout = sys.layout();
+    let limits = sys.limits().clone();
+    let base = match &s.spec.plant {
+        Some(PlantSpec::Explicit { base, .. }) | Some(PlantSpec::Ranges { base, .. }) => {
+            base.clone().unwrap_or_default()
+        }
+        _ => Default::default(),
+    };
+    let effects = BaseEffects {
+        lag: base.lag,
+        wheel_limits: base.wheel_limits,
+        steering_stops: v.steering_stops,
+    };
+    let plant = MobilePlant::new(make_plant(&arm, s.spec.plant.as_ref())?, &sys, effects)?;
+    let x0 = plant.initial_state(&s.x0)?;
+    let sensors = mobile_sensors(s, layout, cpm)?;
+    let curve = curve::<P>(s)?;
+    let frame = s.path.as_ref().map_or(FrameName::Auto, |p| p.frame);
+    let path = FramedPath::new(curve.clone(), frame_choice(frame), ProjectionSettings::default())?;
+    let length = path.length();
+    let controller = PathFollower::new(sys, path, &settings, &limits, layout.config_dim())?;
+    let (log, times) = simulate(s, plant, &x0, sensors, controller, hooks)?;
+    let mut out = finish(s, log, &times, &curve, length, &limits);
+    let waist = match &c.redundancy.bias {
+        BiasSettings::PreferredRanges { ranges } => {
+            ranges.iter().find(|r| r.0 == 0).map(|r| 0.5 * (r.1 + r.2))
+        }
+        _ => None,
+    }
+    .unwrap_or(0.5 * (limits.q_min[0] + limits.q_max[0]));
+    out.extras.mobile = Some(mobile_measures(
+        &out.log,
+        layout,
+        &limits.q_min,
+        &limits.q_max,
+        &MobileMeasureSettings {
+            settle_time: settle_time(s),
+            waist,
+            centre: planar_centroid(&curve, 64),
+            length,
+        },
+    ));
+    Ok(out)
 }
 
 /// §3.3's trajectory-tracking baseline on the CPM (P = 4).
@@ -446,7 +595,8 @@ fn track(s: &Scenario, arm: CpmArm, hooks: RunHooks) -> Result<Outcome, Scenario
     let reference = CpmPathReference::new(arm.clone(), curve.clone(), c.lambda0, rate, true)?;
     let limits = arm.limits().clone();
     let controller = TrajectoryPid::new(&pid, reference, &limits.u_min, &limits.u_max)?;
-    let (log, times) = simulate(s, plant, sensors, controller, hooks)?;
+    let x0 = arm_x0(s, &plant)?;
+    let (log, times) = simulate(s, plant, &x0, sensors, controller, hooks)?;
     let length = {
         let framed = FramedPath::new(curve.clone(), FrameChoice::Auto, ProjectionSettings::default())?;
         framed.length()
@@ -477,7 +627,8 @@ fn blocks(s: &Scenario, robot: &RobotSpec, hooks: RunHooks) -> Result<Outcome, S
     let plant = make_plant(&model, s.spec.plant.as_ref())?;
     let sensors = sensors_for(s, 2, None)?;
     let controller = PathFollower::new(EulerLagrange::new(model), Axis::default(), &settings, &limits, 2)?;
-    let (log, _) = simulate(s, plant, sensors, controller, hooks)?;
+    let x0 = arm_x0(s, &plant)?;
+    let (log, _) = simulate(s, plant, &x0, sensors, controller, hooks)?;
     let (lo, hi) = (x1_limits[0], x1_limits[1]);
     let (ulo, uhi) = (input_limits[0], input_limits[1]);
     let expected_x1 = uhi / (uhi - ulo) * (hi - lo) + lo;
@@ -493,6 +644,8 @@ fn blocks(s: &Scenario, robot: &RobotSpec, hooks: RunHooks) -> Result<Outcome, S
         extras: Extras {
             initial_cross_track: None,
             position_cross_track: None,
+            mobile: None,
+            warnings: Vec::new(),
             blocks: Some(BlocksOutcome {
                 expected_x1,
                 final_x1: xf[0],
@@ -524,14 +677,31 @@ pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
         return Err(ScenarioError::Setup("the scenario has no initial state".into()));
     }
     let c = controller_spec(s)?;
-    if !matches!(
-        s.spec.simulation.as_ref().map(|s| &s.initial),
-        Some(InitialSpec::Joints { .. })
-    ) && !matches!(robot, RobotSpec::Cpm { .. })
-    {
-        return Err(ScenarioError::Setup(
-            "only the CPM starts by inverse kinematics".into(),
-        ));
+    if s.spec.vehicle.is_some() {
+        let p = s.spec.vehicle.as_ref().map_or(3, |v| v.p);
+        return match robot {
+            RobotSpec::Cpm { .. } => {
+                let (params, output) =
+                    cpm_params(robot).ok_or_else(|| ScenarioError::Setup("not a CPM".into()))?;
+                let arm = CpmArm::new(params, output)?;
+                if p == 2 {
+                    follow_mobile::<2, _>(s, arm.clone(), Some(&arm), hooks)
+                } else {
+                    follow_mobile::<3, _>(s, arm.clone(), Some(&arm), hooks)
+                }
+            }
+            RobotSpec::Urdf { .. } => {
+                let arm = urdf_model(s)?;
+                if p == 2 {
+                    follow_mobile::<2, _>(s, arm, None, hooks)
+                } else {
+                    follow_mobile::<3, _>(s, arm, None, hooks)
+                }
+            }
+            _ => Err(ScenarioError::Setup(
+                "a [vehicle] mounts the CPM or a URDF arm".into(),
+            )),
+        };
     }
     match robot {
         RobotSpec::Cpm { .. } => {
@@ -554,5 +724,18 @@ pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
             follow::<2, _>(s, arm, sensors, hooks)
         }
         RobotSpec::TwoBlocks { .. } => blocks(s, robot, hooks),
+        RobotSpec::Urdf { .. } => {
+            let arm = urdf_model(s)?;
+            let sensors = sensors_for(s, arm.dof(), None)?;
+            follow::<3, _>(s, arm, sensors, hooks)
+        }
     }
+}
+
+/// The URDF arm the checks loaded.
+fn urdf_model(s: &Scenario) -> Result<ArmModel, ScenarioError> {
+    s.urdf
+        .as_ref()
+        .map(|u| u.model.clone())
+        .ok_or_else(|| ScenarioError::Setup("the URDF arm was not loaded (check the scenario first)".into()))
 }

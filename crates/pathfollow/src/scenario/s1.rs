@@ -344,6 +344,7 @@ impl ModelError {
                 deadband: self.deadband.to_vec(),
                 lag: None,
             },
+            base: None,
         }
     }
 }
@@ -403,6 +404,7 @@ pub fn scenario(options: &S1Options) -> Result<super::load::Scenario, ScenarioEr
             lambda: options.start_lambda,
             offset: options.start_offset.to_vec(),
             wrist: None,
+            guess: None,
         };
     }
     super::load::from_spec(&spec, None).map_err(|e| ScenarioError::Setup(e.to_string()))

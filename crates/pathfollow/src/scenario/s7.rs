@@ -39,6 +39,16 @@ pub const SPEED: f64 = 0.1;
 pub const PERIOD: f64 = 0.02;
 /// Mounting yaw of the arm on the base: the waist angle counts from the vehicle's right.
 pub const MOUNT_YAW: f64 = -90.0 * DEG;
+/// Where the arm sits on the Husky-like base (S7, S9): 12 cm behind the middle of the
+/// axle (the thesis does not say). With the waist near its preferred 10° the tool is then
+/// close to the axle line, where the base can turn about the tool without moving it: the
+/// internal motion that ρ = 0 leaves undamped and that makes the base orbit
+/// (Example 5). With the arm over the axle centre (tool 10 cm ahead of the axle line) the
+/// ρ = 0 run settles instead; at 10–11 cm behind, ρ = −10 also orbits or loses the path;
+/// from 14 cm on neither orbits (the base turns round once and follows). Measured with the
+/// gains of [`settings`] over 3 laps. So the orbit of Figures 5.3–5.5 needs this
+/// geometry; see `tests/scenario_s7.rs`.
+pub const HUSKY_MOUNT: [f64; 2] = [-0.12, 0.0];
 
 /// The S7–S9 waypoints: t_k = 2πk/12, (1.5 sin 2t_k, 1.5 + 1.4 sin t_k, 0.4).
 pub fn waypoints() -> Vec<Vector<3>> {
@@ -97,51 +107,14 @@ impl Default for MobileOptions {
             base_lag: 0.05,
             settle_time: 20.0,
             steering_stops: true,
-            mount_offset: [0.0, 0.0],
+            mount_offset: HUSKY_MOUNT,
             initial_gamma: [0.0; 3],
         }
     }
 }
 
-/// What the base and the arm did, beyond the §5 measures.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct MobileMeasures {
-    /// θ(end) − θ(0) (rad): the orbiting of ρ = 0 shows as growth.
-    pub heading_change: f64,
-    /// Per lap (by η1), the largest |θ − θ(0)|, |γ_b|, |q̇| and distance of the base from
-    /// the path's centre: bounded internal dynamics shows as no growth from lap to lap.
-    pub per_lap: Vec<LapBounds>,
-    /// Largest |σ| (rad) over the run (0 without steering).
-    pub steering_max: f64,
-    /// Steps with the steering at a stop (within 1e-6 rad).
-    pub steering_saturated_steps: usize,
-    /// Sign changes of the forward speed γ_b,1 (|γ| > 2 cm/s on both sides, so that
-    /// creeping through zero is not counted) after the settle time, while the
-    /// end-effector moves forward (η2 > 0).
-    pub reversals: usize,
-    /// Base positions (x_b at those times) where a reversal happened.
-    pub reversal_points: Vec<[f64; 2]>,
-    /// After the settle time: fraction of steps with the waist within 10° of its
-    /// preferred angle, and the median and largest deviation (rad).
-    pub waist_within_10deg: f64,
-    /// Median |q1 − preferred| after the settle time (rad).
-    pub waist_median_deviation: f64,
-    /// Largest |q1 − preferred| after the settle time (rad).
-    pub waist_max_deviation: f64,
-}
-
-/// Bounds of the internal states over one lap.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct LapBounds {
-    /// max |θ − θ(0)| (rad).
-    pub heading: f64,
-    /// max |γ_b| (m/s or rad/s).
-    pub base_velocity: f64,
-    /// max |q̇| (rad/s).
-    pub joint_velocity: f64,
-    /// max distance of the base from the path's centre (0, 1.5) (m).
-    pub base_distance: f64,
-}
+pub use super::mobile_measures::{LapBounds, MobileMeasures};
+use super::mobile_measures::{MobileMeasureSettings, mobile_measures};
 
 /// What an S7–S9 run returns.
 #[derive(Debug, Clone)]
@@ -159,7 +132,7 @@ pub struct MobileRun {
 }
 
 /// The controller settings of S7–S9: PI (3.17) on η2, robust (3.20) with integral action
-/// on ξ (the S3 gains), (5.25) with the joint-limit bias, the waist's preferred range and
+/// on ξ, (5.25) with the joint-limit bias, the waist's preferred range and
 /// the input weights `weights`.
 pub fn settings(waist: f64, weights: Vec<f64>) -> ControllerSettings {
     ControllerSettings {
@@ -171,13 +144,17 @@ pub fn settings(waist: f64, weights: Vec<f64>) -> ControllerSettings {
                 rise_time: 2.0,
             },
         },
+        // (s + 8)³ on each transversal axis with ρ = 1 m/s² in a 10 mm boundary layer.
+        // The former S3-style gains (K = (150, 25), ρ/μ = 1000 s⁻²) chattered by 3–13 %
+        // duty at the 20 ms hold even on the nominal model; (s + 10)³ and faster amplify
+        // the odometry noise of the model-error runs into > 0.5 % duty.
         transversal: TransversalLaw::Robust {
-            kp: vec![150.0; 2],
-            kd: vec![25.0; 2],
-            rho: 3.0,
-            mu: 0.003,
+            kp: vec![192.0; 2],
+            kd: vec![24.0; 2],
+            rho: 1.0,
+            mu: 0.01,
             k0: Vec::new(),
-            ki: vec![2000.0; 2],
+            ki: vec![512.0; 2],
             q: Vec::new(),
             k1: Vec::new(),
             integral_window: None,
@@ -193,9 +170,10 @@ pub fn settings(waist: f64, weights: Vec<f64>) -> ControllerSettings {
     }
 }
 
-/// The mobile manipulator of S7–S9: the CPM-like arm (tool point) on `vehicle`, p = 3.
+/// The mobile manipulator of S7 and S9: the CPM-like arm (tool point) on `vehicle` at
+/// [`HUSKY_MOUNT`], p = 3.
 pub fn system(vehicle: Vehicle, rho: f64) -> Result<MobileManipulator<CpmArm>, ScenarioError> {
-    system_mounted(vehicle, rho, [0.0, 0.0])
+    system_mounted(vehicle, rho, HUSKY_MOUNT)
 }
 
 /// [`system`] with the arm at `mount_offset` on the body.
@@ -239,20 +217,10 @@ pub fn initial_state(
         .tool_ik_wrist_joint(&h, 30.0 * DEG, true)
         .ok_or_else(|| ScenarioError::Setup("S7 start: no inverse kinematics for the tool".into()))?;
     let theta = t[1].atan2(t[0]);
-    // y₁₂ = R(θ)(R(φ)h₁₂ + p_m) + x_b.
-    let (sp, cp) = MOUNT_YAW.sin_cos();
-    let pm = sys.settings().mount_offset;
-    let hb = [cp * h[0] - sp * h[1] + pm[0], sp * h[0] + cp * h[1] + pm[1]];
-    let (s, c) = theta.sin_cos();
-    let xb = [y0[0] - (c * hb[0] - s * hb[1]), y0[1] - (s * hb[0] + c * hb[1])];
+    // y₁₂ = R(θ)(R(φ)h₁₂ + p_m) + x_b solved for x_b.
+    let pose = super::models::base_for_tool(sys.settings(), [y0[0], y0[1]], theta, &h);
     let steer = vec![0.0; sys.vehicle().steerability()];
-    Ok(sys.state(
-        &q0,
-        [xb[0], xb[1], theta],
-        &steer,
-        &[0.0; 4],
-        &vec![0.0; sys.vehicle().mobility()],
-    )?)
+    Ok(sys.state(&q0, pose, &steer, &[0.0; 4], &vec![0.0; sys.vehicle().mobility()])?)
 }
 
 /// The arm plant with the model error of S3 (masses +25 %, motor constants −15 %,
@@ -361,13 +329,18 @@ pub fn run_with_settings(
             step_times: Some(&timed.times),
         },
     );
+    // The S7 path's centre (0, 1.5) (its centroid: see mobile_measures' test).
     let mobile = mobile_measures(
         &log,
-        &sys,
+        sys.layout(),
         &limits.q_min,
         &limits.q_max,
-        TubeMap::length(&path),
-        &options,
+        &MobileMeasureSettings {
+            settle_time: options.settle_time,
+            waist: options.waist,
+            centre: [0.0, 1.5],
+            length: TubeMap::length(&path),
+        },
     );
     Ok(MobileRun {
         log,
@@ -376,102 +349,6 @@ pub fn run_with_settings(
         warnings,
         options,
     })
-}
-
-fn mobile_measures(
-    log: &Log,
-    sys: &MobileManipulator<CpmArm>,
-    q_min: &[f64],
-    q_max: &[f64],
-    length: f64,
-    options: &MobileOptions,
-) -> MobileMeasures {
-    let l = sys.layout();
-    let n = log.len();
-    let eta1 = log.channel("eta1").unwrap_or_default();
-    let eta2 = log.channel("eta2").unwrap_or_default();
-    let theta0 = log.state(0)[l.heading()];
-    let mut per_lap: Vec<LapBounds> = Vec::new();
-    let mut travelled = 0.0;
-    let (mut steering_max, mut saturated) = (0.0f64, 0usize);
-    let mut reversals = 0;
-    let mut reversal_points = Vec::new();
-    let mut last_sign = 0.0f64;
-    let mut waist_dev = Vec::new();
-    for k in 0..n {
-        let x = log.state(k);
-        if k > 0 && eta1.len() == n {
-            let mut d = eta1[k] - eta1[k - 1];
-            if d > 0.5 * length {
-                d -= length;
-            } else if d < -0.5 * length {
-                d += length;
-            }
-            travelled += d;
-        }
-        let lap = (travelled / length).floor().max(0.0) as usize;
-        while per_lap.len() <= lap {
-            per_lap.push(LapBounds {
-                heading: 0.0,
-                base_velocity: 0.0,
-                joint_velocity: 0.0,
-                base_distance: 0.0,
-            });
-        }
-        let b = &mut per_lap[lap];
-        b.heading = b.heading.max((x[l.heading()] - theta0).abs());
-        let bv = l.base_velocity();
-        for g in &x[bv..bv + l.mobility] {
-            b.base_velocity = b.base_velocity.max(g.abs());
-        }
-        let jv = l.joint_velocity();
-        for v in &x[jv..jv + l.dof] {
-            b.joint_velocity = b.joint_velocity.max(v.abs());
-        }
-        let (px, py) = (x[l.base()], x[l.base() + 1] - 1.5);
-        b.base_distance = b.base_distance.max((px * px + py * py).sqrt());
-        for j in 0..l.steerability {
-            let s = x[l.steering() + j];
-            steering_max = steering_max.max(s.abs());
-            let i = l.steering() + j;
-            if s >= q_max[i] - 1e-6 || s <= q_min[i] + 1e-6 {
-                saturated += 1;
-            }
-        }
-        let t = log.time[k];
-        if t >= options.settle_time {
-            let v = x[bv];
-            let forward = eta2.get(k).is_some_and(|e| *e > 0.0);
-            if v.abs() > 2e-2 {
-                let s = v.signum();
-                if last_sign != 0.0 && s != last_sign && forward {
-                    reversals += 1;
-                    reversal_points.push([x[l.base()], x[l.base() + 1]]);
-                }
-                last_sign = s;
-            }
-            waist_dev.push((x[0] - options.waist).abs());
-        }
-    }
-    let within = if waist_dev.is_empty() {
-        0.0
-    } else {
-        waist_dev.iter().filter(|d| **d <= 10.0 * DEG).count() as f64 / waist_dev.len() as f64
-    };
-    let max_dev = waist_dev.iter().copied().fold(0.0, f64::max);
-    waist_dev.sort_by(f64::total_cmp);
-    let median = waist_dev.get(waist_dev.len() / 2).copied().unwrap_or(0.0);
-    MobileMeasures {
-        heading_change: log.state(n.saturating_sub(1))[l.heading()] - theta0,
-        per_lap,
-        steering_max,
-        steering_saturated_steps: saturated,
-        reversals,
-        reversal_points,
-        waist_within_10deg: within,
-        waist_median_deviation: median,
-        waist_max_deviation: max_dev,
-    }
 }
 
 /// The S7 input weights W of (5.21): arm duty cycles 1, base accelerations 1.

@@ -10,6 +10,20 @@
 //! on the rear axle (the car's reference point, whose velocity is always along the body)
 //! the base cannot follow the tight ends of the figure-eight (radius of curvature 0.16 m)
 //! and the arm runs into its limits.
+//!
+//! What holds and what does not (S7's gains, one lap, `tests/scenario_s8.rs`):
+//! - Nominal: 0.015 mm steady RMS, steering ≤ 59.6°, no reversal after convergence: the
+//!   front-axle arm takes up the tight ends without the car backing.
+//! - With the arm's model error, the 50 ms base lag, the wheel limits and odometry noise
+//!   the car reverses (twice in the default run), but the run is fragile: at a lobe end the car stalls with its steering at the stop and γ_b,1 ≈ 0,
+//!   the arm near full reach and η2 about half its reference. Progress then needs a
+//!   backing manoeuvre, which the static resolution (5.25) does not plan; the PI
+//!   integral of (3.17) winds up and pushes through, with excursions of 20–300 mm. The
+//!   seed of the default run gives 4.0 mm; four of six other seeds lose the path. It is
+//!   the white noise on the base pose (1 mm, 0.5 mrad) that tips it: without it the three
+//!   failing seeds give 1.0–2.0 mm. Neither a smaller integral (it stalls for good), other W,
+//!   a weaker steering bias, the constrained QP nor other arm positions on the car fix
+//!   it.
 
 use super::ScenarioError;
 use super::s7::{MobileOptions, MobileRun, run_mobile};

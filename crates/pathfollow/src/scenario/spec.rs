@@ -7,8 +7,11 @@
 //! figure = "Figures 4.9-4.13"
 //!
 //! [robot]                       # the model the controller uses (Chapter 2)
-//! model = "cpm"                 # "cpm", "planar" or "two_blocks"
+//! model = "cpm"                 # "cpm", "planar", "two_blocks" or "urdf"
 //! output = "tool_point"         # cpm: "tool_point" (P = 3) or "wrist_pose" (P = 4)
+//!
+//! [vehicle]                     # optional: a wheeled base (Chapter 5)
+//! kind = "unicycle"             # "unicycle", "car_like", "omnidirectional", "two_steering"
 //!
 //! [plant]                       # how the simulated plant departs from the model
 //! kind = "explicit"             # "perfect", "explicit" or "ranges"
@@ -29,8 +32,12 @@
 //! Analyses that are not a closed-loop simulation (S4's convexity windows, S6's phase
 //! portrait of the zero dynamics) are files with an `[analysis]` table and no robot.
 //!
-//! Later work adds variants without changing these: `model = "urdf"` in [`RobotSpec`]
-//! and a `[vehicle]` table for mobile manipulators.
+//! Any arm from URDF is `model = "urdf"` in [`RobotSpec`] (a shipped URDF, "panda" or
+//! "ur5", or a file relative to the scenario file); a `[vehicle]` table ([`VehicleSpec`])
+//! mounts the arm on a wheeled base (Chapter 5: the mobile manipulator of
+//! `pathfollow::system::mobile`, with the dynamic extension (5.1)).
+
+use std::collections::BTreeMap;
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -51,6 +58,9 @@ pub struct ScenarioSpec {
     /// The robot model the controller uses.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<RobotSpec>,
+    /// A wheeled base the arm is mounted on (Chapter 5); absent: a fixed-base arm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle: Option<VehicleSpec>,
     /// The simulated plant's departure from the model (default: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plant: Option<PlantSpec>,
@@ -172,6 +182,177 @@ pub enum RobotSpec {
         /// Input limits [u_min, u_max] (N), both forces.
         input_limits: [f64; 2],
     },
+    /// Any arm from URDF (revolute, continuous, prismatic and fixed joints; fixed bodies
+    /// merged): rigid-body dynamics (2.2) with per-joint motor models; output the tip
+    /// point in the world frame (P = 3). Give exactly one of `urdf` and `file`.
+    Urdf {
+        /// A URDF shipped with the library (embedded: runs from anywhere).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        urdf: Option<ShippedUrdf>,
+        /// A URDF file, relative to the scenario file (meshes are not needed).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        file: Option<String>,
+        /// The link carrying the output point (default: the tip of the last movable body).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        tip_link: Option<String>,
+        /// The output point in the tip link's frame (m; default 0, 0, 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        tip_offset: Option<[f64; 3]>,
+        /// Joints locked at a value (rad or m), by URDF joint name: they become fixed.
+        #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+        locked: BTreeMap<String, f64>,
+        /// Motor models of some joints (the others: ideal torque sources bounded by the
+        /// URDF's `effort`).
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        drives: Vec<DriveSpec>,
+        /// Gravity along −z of the root link (m/s²; default 9.81).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gravity: Option<f64>,
+    },
+}
+
+/// URDFs shipped in the repository's `robots/` (with their licenses).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ShippedUrdf {
+    /// Franka Emika Panda (`robots/panda.urdf`, Apache-2.0): 7 arm joints and 2 fingers.
+    Panda,
+    /// Universal Robots UR5 (`robots/ur5.urdf`, BSD): 6 joints.
+    Ur5,
+}
+
+/// The motor model of some URDF joints (`pathfollow::system::MotorDrive`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DriveSpec {
+    /// The ideal torque source: u is the joint torque (N·m) or force (N), bounded by the
+    /// URDF's `effort`.
+    Torque {
+        /// The URDF joint names.
+        joints: Vec<String>,
+    },
+    /// A geared DC motor driven by its armature voltage u (V), the CPM's (2.5) for any
+    /// arm: A_ii = r K_t/R, back-EMF damping r² K_t K_b/R, armature r² J_m. Unbounded
+    /// `input_limit`: the bound that gives the URDF's effort limit, effort/A_ii.
+    DcVoltage {
+        /// The URDF joint names.
+        joints: Vec<String>,
+        /// Gear ratio r = q̇_motor/q̇ (> 0).
+        gear_ratio: f64,
+        /// Rotor inertia J_m on the motor side (kg·m²; default 5e-5).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rotor_inertia: Option<f64>,
+        /// Torque constant K_t (N·m/A; default 0.05).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        kt: Option<f64>,
+        /// Back-EMF constant K_b (V·s/rad; default 0.05).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        kb: Option<f64>,
+        /// Armature resistance R (Ω; default 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        resistance: Option<f64>,
+        /// Mechanical viscous friction on the joint side (N·m·s/rad; default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        viscous: Option<f64>,
+        /// Coulomb friction on the joint side (N·m; default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        coulomb: Option<f64>,
+        /// Bound |u| ≤ input_limit (V; default: effort/A_ii of the URDF).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        input_limit: Option<f64>,
+    },
+}
+
+impl DriveSpec {
+    /// The joints the drive applies to.
+    pub fn joints(&self) -> &[String] {
+        match self {
+            DriveSpec::Torque { joints } | DriveSpec::DcVoltage { joints, .. } => joints,
+        }
+    }
+}
+
+/// The wheel-configuration classes of §2.2.1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum VehicleKindName {
+    /// Differential drive / unicycle (2.16)–(2.18), δ_b = 2, δ_s = 0; defaults of a
+    /// Clearpath Husky (track 0.55 m, wheel radius 0.165 m, 1 m/s, 2 rad/s, wheels 9 rad/s).
+    Unicycle,
+    /// Car-like (Example 1, (2.11)–(2.14)), δ_b = 1, δ_s = 1; defaults of Example 6
+    /// (l = 1 m, track 0.6 m, wheel radius 0.15 m, ±60°, 1.5 rad/s, 1 m/s, wheels 10 rad/s).
+    CarLike,
+    /// Omnidirectional (mecanum), δ_b = 3; defaults half span 0.5 m, wheel radius 0.1 m,
+    /// 1 m/s, 1 m/s, 2 rad/s, wheels 20 rad/s.
+    Omnidirectional,
+    /// Two steering wheels at ±l/2, δ_b = 1, δ_s = 2; defaults l = 1 m, wheel radius
+    /// 0.15 m, ±60°, 1.5 rad/s, 1 m/s, wheels 10 rad/s.
+    TwoSteering,
+}
+
+/// `[vehicle]`: the wheeled base of a mobile manipulator (§2.2, Chapter 5). Unset keys
+/// keep the defaults of `kind`. The state is x = (q, x_b, y_b, θ, σ | q̇, γ_b, 0) and the
+/// input u = (u_arm, u_b, γ_s) (5.2)–(5.6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// The wheel-configuration class.
+    pub kind: VehicleKindName,
+    /// Unicycle, car-like: distance between the driven wheels (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub track: Option<f64>,
+    /// Wheel radius (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheel_radius: Option<f64>,
+    /// Car-like: length l between the axles; two-steering: between the steered wheels (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    /// Omnidirectional: half the wheelbase plus half the track (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_span: Option<f64>,
+    /// Bounds |γ_b,i| of the body velocities (δ_b entries; m/s or rad/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<Vec<f64>>,
+    /// Largest wheel angular speed (rad/s) of the real base.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheel_speed: Option<f64>,
+    /// Steering angle lower limits (δ_s entries; rad, inside (−π/2, π/2)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steer_min: Option<Vec<f64>>,
+    /// Steering angle upper limits (δ_s entries; rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steer_max: Option<Vec<f64>>,
+    /// Steering-rate bounds |γ_s,i| (δ_s entries; rad/s): inputs of (5.3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steer_rate: Option<Vec<f64>>,
+    /// ρ of the dynamic extension γ̇_b = ργ_b + u_b (5.1) (1/s; default −10). ρ ≥ 0 runs
+    /// with a warning: the internal dynamics (base heading) may grow without bound.
+    #[serde(default = "minus_ten")]
+    pub rho: f64,
+    /// Output dimension p of (2.15)/(5.5): 2 (the plane) or 3 (default).
+    #[serde(default = "three")]
+    pub p: usize,
+    /// Position p_m of the arm's base frame on the body (m; default 0, 0: the base's
+    /// reference point, the middle of the driven axle).
+    #[serde(default)]
+    pub mount_offset: [f64; 2],
+    /// Yaw φ of the arm's base frame on the body (rad; default 0).
+    #[serde(default)]
+    pub mount_yaw: f64,
+    /// Symmetric bounds on u_b (δ_b entries; m/s² or rad/s²; default 20 each).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_input_limit: Option<Vec<f64>>,
+    /// The plant's steering stops at its limits (σ̇ = 0 against a stop; default true).
+    #[serde(default = "yes")]
+    pub steering_stops: bool,
+}
+
+fn minus_ten() -> f64 {
+    -10.0
+}
+
+fn three() -> usize {
+    3
 }
 
 /// The CPM's outputs (2.4).
@@ -199,6 +380,9 @@ pub enum PlantSpec {
         /// Effects the model lacks.
         #[serde(default)]
         effects: EffectsSpec,
+        /// The real base of a mobile manipulator (lag, wheel-speed limits).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        base: Option<BaseEffectsSpec>,
     },
     /// One plant drawn uniformly from ranges (what a sweep samples, one seed per sample).
     Ranges {
@@ -211,6 +395,9 @@ pub enum PlantSpec {
         /// Seed of the draw (ChaCha8).
         #[serde(default)]
         seed: u64,
+        /// The real base of a mobile manipulator (lag, wheel-speed limits; not drawn).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        base: Option<BaseEffectsSpec>,
     },
 }
 
@@ -237,6 +424,11 @@ pub struct ScalingSpec {
     /// Factor on every motor damping B of (2.5) (or a torque joint's viscous friction).
     #[serde(default = "one")]
     pub damping: f64,
+    /// Alternating inertial error e: body i's mass and rotational inertia times 1 + e
+    /// for even i and 1 − e for odd i (0.2: the ±20 % of the URDF-arm scenarios); then
+    /// `mass` and `inertia` must stay 1. Absent: every body the same factor.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alternating_error: Option<f64>,
 }
 
 fn one() -> f64 {
@@ -252,8 +444,23 @@ impl Default for ScalingSpec {
             motor_gain: 1.0,
             motor_inertia: 1.0,
             damping: 1.0,
+            alternating_error: None,
         }
     }
+}
+
+/// `[plant.base]`: what a real wheeled base adds to the kinematic model (2.8)–(2.9),
+/// (5.1) (`pathfollow::system::mobile::BaseEffects`); mobile manipulators only.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BaseEffectsSpec {
+    /// Time constants τ (s) of the base's own velocity loop, one per γ_b component;
+    /// absent: the base follows its command instantly.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lag: Option<Vec<f64>>,
+    /// Scale the base velocity down to the wheel-speed and body-velocity limits.
+    #[serde(default)]
+    pub wheel_limits: bool,
 }
 
 /// Effects the model lacks; empty lists mean none.
@@ -548,11 +755,32 @@ pub struct SensorsSpec {
     #[serde(default)]
     pub model: SensorModel,
     /// Standard deviation of Gaussian noise per joint reading (rad or m); empty: none.
+    /// A mobile manipulator has N + 3 + δ_s readings: the arm joints, the base pose
+    /// (x_b, y_b, θ: odometry) and the steering angles.
     #[serde(default)]
     pub position_noise: Vec<f64>,
+    /// Where velocities come from (default: exact for `exact`, first-order differences
+    /// for `cpm_encoders`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<VelocityName>,
+    /// Standard deviation of Gaussian noise per exact velocity reading (rad/s or m/s; a
+    /// mobile manipulator: q̇, γ_b and padding, N + 3 + δ_s entries); empty: none. Needs
+    /// exact velocities.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub velocity_noise: Vec<f64>,
     /// Seed of the noise.
     #[serde(default)]
     pub seed: u64,
+}
+
+/// Velocity sources of the sensors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum VelocityName {
+    /// The true velocities (plus `velocity_noise`).
+    Exact,
+    /// (q_k − q_{k−1})/T from the measured positions, as the CPM does.
+    Difference,
 }
 
 /// Sensor models.
@@ -578,8 +806,9 @@ pub enum InitialSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         qdot: Option<Vec<f64>>,
     },
-    /// At rest where the output is σ(segment, λ) + offset, by closed-form inverse
-    /// kinematics (CPM only; elbow up).
+    /// At rest where the output is σ(segment, λ) + offset: the CPM by closed-form
+    /// inverse kinematics (elbow up, `wrist` given), a URDF arm by Newton steps of
+    /// minimum norm from `guess` (fixed-base arms).
     NearPath {
         /// Segment of the path.
         #[serde(default)]
@@ -592,6 +821,55 @@ pub enum InitialSpec {
         /// Tool-point output (P = 3): the wrist joint q₄ for the IK (rad).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         wrist: Option<f64>,
+        /// URDF arm: the IK's first guess (rad or m; default the mid-range configuration).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        guess: Option<Vec<f64>>,
+    },
+    /// Mobile manipulator, at rest near the path (S7's start): the tool
+    /// `normal_offset` off σ(segment, λ) along the path's horizontal normal, the base
+    /// facing along the path tangent, the arm's tool at horizontal distance `reach` in
+    /// direction `azimuth` of the arm's base frame at the path's height (CPM: closed-form
+    /// IK with `wrist`; URDF arm: Newton IK from `guess`); the base placed to match.
+    BaseNearPath {
+        /// Segment of the path.
+        #[serde(default)]
+        segment: usize,
+        /// λ on the segment.
+        #[serde(default)]
+        lambda: f64,
+        /// Tool offset from the path, left of the tangent in the horizontal plane (m).
+        #[serde(default)]
+        normal_offset: f64,
+        /// Direction of the tool in the arm's base frame (rad; for the CPM the waist).
+        azimuth: f64,
+        /// Horizontal distance of the tool from the arm's base (m).
+        reach: f64,
+        /// CPM: the wrist joint q₄ for the IK (rad).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        wrist: Option<f64>,
+        /// URDF arm: the IK's first guess (default the mid-range configuration).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        guess: Option<Vec<f64>>,
+        /// Initial base velocity γ_b(0) (δ_b entries; default 0): a kick of the internal
+        /// dynamics.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gamma: Option<Vec<f64>>,
+    },
+    /// Mobile manipulator, explicit: arm joints, base pose, steering and velocities.
+    Mobile {
+        /// Arm joints q(0) (rad or m).
+        q: Vec<f64>,
+        /// Base pose (x_b, y_b, θ) (m, m, rad).
+        base: [f64; 3],
+        /// Steering angles σ(0) (δ_s entries; rad; default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        steering: Option<Vec<f64>>,
+        /// q̇(0) (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        qdot: Option<Vec<f64>>,
+        /// γ_b(0) (δ_b entries; default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gamma: Option<Vec<f64>>,
     },
     /// At rest displaced from a circle's σ(λ) by `radial` (outwards) and `normal`
     /// (along Y_c1 × Y_c2) metres (CPM only; elbow up; circle paths).
@@ -648,6 +926,7 @@ impl RobotSpec {
             },
             RobotSpec::Planar { .. } => 2,
             RobotSpec::TwoBlocks { .. } => 1,
+            RobotSpec::Urdf { .. } => 3,
         }
     }
 
@@ -657,6 +936,7 @@ impl RobotSpec {
             RobotSpec::Cpm { .. } => "cpm",
             RobotSpec::Planar { .. } => "planar",
             RobotSpec::TwoBlocks { .. } => "two_blocks",
+            RobotSpec::Urdf { .. } => "urdf",
         }
     }
 }
