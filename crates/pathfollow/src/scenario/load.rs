@@ -1115,6 +1115,35 @@ fn check_controller(spec: &ScenarioSpec, r: &RobotFacts, path: Option<&LoadedPat
     Ok(())
 }
 
+/// The start target of `near_path`: σ(segment, λ) + offset, with the offset's length and
+/// finiteness checked against the output dimension `p`.
+fn near_path_target(
+    path: Option<&LoadedPath>,
+    segment: usize,
+    lambda: f64,
+    offset: &[f64],
+    p: usize,
+) -> Result<Vec<f64>, Issue> {
+    let Some(path) = path else {
+        return Err(issue("simulation.initial.kind", "near_path needs a curve path"));
+    };
+    if offset.len() != p {
+        return Err(issue(
+            "simulation.initial.offset",
+            format!("has {} entries, the output has P = {p}", offset.len()),
+        ));
+    }
+    finite_all("simulation.initial.offset", offset)?;
+    if !lambda.is_finite() {
+        return Err(issue("simulation.initial.lambda", "must be finite"));
+    }
+    let mut y = path_point(path, segment, lambda)?;
+    for (y, o) in y.iter_mut().zip(offset) {
+        *y += o;
+    }
+    Ok(y)
+}
+
 /// Where the path starts and how far, for the initial state.
 fn path_point(path: &LoadedPath, segment: usize, lambda: f64) -> Result<Vec<f64>, Issue> {
     use crate::path::Curve;
@@ -1425,23 +1454,7 @@ fn check_initial(spec: &ScenarioSpec, r: &RobotFacts, path: Option<&LoadedPath>)
             guess,
             ..
         } if r.urdf.is_some() => {
-            let Some(path) = path else {
-                return Err(issue("simulation.initial.kind", "near_path needs a curve path"));
-            };
-            if offset.len() != r.p {
-                return Err(issue(
-                    "simulation.initial.offset",
-                    format!("has {} entries, the output has P = {}", offset.len(), r.p),
-                ));
-            }
-            finite_all("simulation.initial.offset", offset)?;
-            if !lambda.is_finite() {
-                return Err(issue("simulation.initial.lambda", "must be finite"));
-            }
-            let mut y = path_point(path, *segment, *lambda)?;
-            for (y, o) in y.iter_mut().zip(offset) {
-                *y += o;
-            }
+            let y = near_path_target(path, *segment, *lambda, offset, r.p)?;
             let q = urdf_ik(r, &y, guess.as_deref())?;
             (q, vec![0.0; r.dof])
         }
@@ -1461,23 +1474,7 @@ fn check_initial(spec: &ScenarioSpec, r: &RobotFacts, path: Option<&LoadedPath>)
                     "applies to URDF arms (the CPM's inverse kinematics is closed-form)",
                 ));
             }
-            let Some(path) = path else {
-                return Err(issue("simulation.initial.kind", "near_path needs a curve path"));
-            };
-            if offset.len() != r.p {
-                return Err(issue(
-                    "simulation.initial.offset",
-                    format!("has {} entries, the output has P = {}", offset.len(), r.p),
-                ));
-            }
-            finite_all("simulation.initial.offset", offset)?;
-            if !lambda.is_finite() {
-                return Err(issue("simulation.initial.lambda", "must be finite"));
-            }
-            let mut y = path_point(path, *segment, *lambda)?;
-            for (y, o) in y.iter_mut().zip(offset) {
-                *y += o;
-            }
+            let y = near_path_target(path, *segment, *lambda, offset, r.p)?;
             let q = if r.p == 3 {
                 let Some(q4) = wrist else {
                     return Err(issue(
