@@ -55,14 +55,18 @@ fn the_mobile_files_reproduce_the_rust_builders() {
         settle_time: 20.0,
         ..Default::default()
     };
+    let backing = |rho: f64| MobileOptions {
+        initial_heading: s7::START_HEADING,
+        ..o(rho)
+    };
     let cases: Vec<(&str, s7::MobileRun)> = vec![
-        ("S7", s7::run(o(-10.0)).expect("s7")),
-        ("S7-rho0", s7::run(o(0.0)).expect("s7 rho 0")),
+        ("S7", s7::run(backing(-10.0)).expect("s7")),
+        ("S7-rho0", s7::run(backing(0.0)).expect("s7 rho 0")),
         (
             "S7-error",
             s7::run(MobileOptions {
                 model_error: true,
-                ..o(-10.0)
+                ..backing(-10.0)
             })
             .expect("s7 model error"),
         ),
@@ -165,11 +169,16 @@ fn every_vehicle_class_runs_from_a_file() {
         ("car_like", "mount_offset = [1.0, 0.0]", 6),
     ] {
         let text = base.replacen("kind = \"unicycle\"\n", &format!("kind = \"{kind}\"\n"), 1);
-        // The car carries the arm on its front axle (S8), the others where S7 has it.
+        // The car carries the arm on its front axle and starts facing along the path (S8);
+        // the others start as S7.
         let text = if extra.is_empty() {
             text
         } else {
-            text.replacen("mount_offset = [-0.12, 0.0]", extra, 1)
+            text.replacen("mount_offset = [-0.12, 0.0]", extra, 1).replacen(
+                "heading = 3.141592653589793",
+                "heading = 0.0",
+                1,
+            )
         };
         let weights = vec!["1.0"; inputs].join(", ");
         let text = text.replacen(

@@ -38,14 +38,14 @@ fn rho_minus_ten_stays_bounded_over_five_laps_and_rho_zero_warns() {
     let zero = run(MobileOptions {
         rho: 0.0,
         duration,
-        ..Default::default()
+        ..MobileOptions::s7()
     })
     .expect("S7 ρ = 0");
     print("S7 ρ = 0", &zero);
     let damped = run(MobileOptions {
         rho: -10.0,
         duration,
-        ..Default::default()
+        ..MobileOptions::s7()
     })
     .expect("S7 ρ = −10");
     print("S7 ρ = −10", &damped);
@@ -120,7 +120,7 @@ fn with_model_error_and_a_lagging_base_the_error_stays_below_5_mm() {
     let r = run(MobileOptions {
         model_error: true,
         duration: laps(1.0),
-        ..Default::default()
+        ..MobileOptions::s7()
     })
     .expect("S7 with error");
     print("S7 model error, base lag 50 ms", &r);

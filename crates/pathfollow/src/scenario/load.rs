@@ -1302,6 +1302,7 @@ fn check_initial_mobile(
             normal_offset,
             azimuth,
             reach,
+            heading,
             wrist,
             guess,
             gamma,
@@ -1312,7 +1313,11 @@ fn check_initial_mobile(
                     "base_near_path needs a curve path",
                 ));
             };
-            finite_all("simulation.initial", &[*lambda, *normal_offset, *azimuth, *reach])?;
+            let heading = heading.unwrap_or(0.0);
+            finite_all(
+                "simulation.initial",
+                &[*lambda, *normal_offset, *azimuth, *reach, heading],
+            )?;
             if *reach <= 0.0 {
                 return Err(issue(
                     "simulation.initial.reach",
@@ -1364,7 +1369,7 @@ fn check_initial_mobile(
                 }
                 (None, None, g) => urdf_ik(r, &h, g.as_deref())?,
             };
-            let theta = t[1].atan2(t[0]);
+            let theta = t[1].atan2(t[0]) + heading;
             let pose = models::base_for_tool(&m.settings, [y0[0], y0[1]], theta, &h);
             let g = gamma.clone().unwrap_or_else(|| vec![0.0; db]);
             sized("gamma", &g, db, "the vehicle has δ_b =")?;

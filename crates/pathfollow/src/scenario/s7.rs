@@ -46,9 +46,14 @@ pub const MOUNT_YAW: f64 = -90.0 * DEG;
 /// (Example 5). With the arm over the axle centre (tool 10 cm ahead of the axle line) the
 /// ρ = 0 run settles instead; at 10–11 cm behind, ρ = −10 also orbits or loses the path;
 /// from 14 cm on neither orbits (the base turns round once and follows). Measured with the
-/// gains of [`settings`] over 3 laps. So the orbit of Figures 5.3–5.5 needs this
+/// gains of [`settings`] over 3 laps, the base started facing along the path. So the orbit of Figures 5.3–5.5 needs this
 /// geometry; see `tests/scenario_s7.rs`.
 pub const HUSKY_MOUNT: [f64; 2] = [-0.12, 0.0];
+/// S7's initial base heading relative to the path tangent: π, the base backs along the
+/// path. With the arm behind the axle the tool then leads the motion, as it settles to
+/// anyway: started facing forward, the base turns about once in the first lap and the
+/// elbow passes its limit by 6° on the way (62 steps before convergence).
+pub const START_HEADING: f64 = std::f64::consts::PI;
 
 /// The S7–S9 waypoints: t_k = 2πk/12, (1.5 sin 2t_k, 1.5 + 1.4 sin t_k, 0.4).
 pub fn waypoints() -> Vec<Vector<3>> {
@@ -95,6 +100,9 @@ pub struct MobileOptions {
     /// Initial base velocity γ_b(0) (the first δ_b entries are used): a kick of the
     /// internal dynamics.
     pub initial_gamma: [f64; 3],
+    /// The base's initial heading relative to the path tangent (rad): 0 faces along the
+    /// path, π against it ([`START_HEADING`] for S7).
+    pub initial_heading: f64,
 }
 
 impl Default for MobileOptions {
@@ -109,6 +117,18 @@ impl Default for MobileOptions {
             steering_stops: true,
             mount_offset: HUSKY_MOUNT,
             initial_gamma: [0.0; 3],
+            initial_heading: 0.0,
+        }
+    }
+}
+
+impl MobileOptions {
+    /// S7's options: the defaults with the base backing along the path at the start
+    /// ([`START_HEADING`]).
+    pub fn s7() -> Self {
+        MobileOptions {
+            initial_heading: START_HEADING,
+            ..Default::default()
         }
     }
 }
@@ -199,11 +219,13 @@ pub fn system_mounted(
 }
 
 /// The start: the tool 3 cm off the path at its first point, the waist at its preferred
-/// angle, the arm reaching 0.6 m, the base at rest and facing along the path.
+/// angle, the arm reaching 0.6 m, the base at rest, its heading the path tangent's turned
+/// by `heading` (0: facing along the path).
 pub fn initial_state(
     sys: &MobileManipulator<CpmArm>,
     path: &FramedPath<3, Spline<3>>,
     waist: f64,
+    heading: f64,
 ) -> Result<Vec<f64>, ScenarioError> {
     let mut d = [Vector::<3>::zeros(); 2];
     path.curve().eval(0, 0.0, &mut d);
@@ -216,7 +238,7 @@ pub fn initial_state(
         .arm()
         .tool_ik_wrist_joint(&h, 30.0 * DEG, true)
         .ok_or_else(|| ScenarioError::Setup("S7 start: no inverse kinematics for the tool".into()))?;
-    let theta = t[1].atan2(t[0]);
+    let theta = t[1].atan2(t[0]) + heading;
     // y₁₂ = R(θ)(R(φ)h₁₂ + p_m) + x_b solved for x_b.
     let pose = super::models::base_for_tool(sys.settings(), [y0[0], y0[1]], theta, &h);
     let steer = vec![0.0; sys.vehicle().steerability()];
@@ -280,7 +302,7 @@ pub fn run_with_settings(
     let sys = system_mounted(vehicle, options.rho, options.mount_offset)?;
     let warnings = sys.warnings().iter().map(|w| w.to_string()).collect();
     let path = path()?;
-    let mut x0 = initial_state(&sys, &path, options.waist)?;
+    let mut x0 = initial_state(&sys, &path, options.waist, options.initial_heading)?;
     let lay = sys.layout();
     x0[lay.base_velocity()..lay.base_velocity() + lay.mobility]
         .copy_from_slice(&options.initial_gamma[..lay.mobility]);

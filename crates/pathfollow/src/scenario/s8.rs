@@ -13,7 +13,8 @@
 //!
 //! What holds and what does not (S7's gains, one lap, `tests/scenario_s8.rs`):
 //! - Nominal: 0.015 mm steady RMS, steering ≤ 59.6°, no reversal after convergence: the
-//!   front-axle arm takes up the tight ends without the car backing.
+//!   front-axle arm takes up the tight ends without the car backing, but at one lobe end
+//!   the elbow passes its −30° limit by up to 9.5° for 4.2 s (t = 107–111 s).
 //! - With the arm's model error, the 50 ms base lag, the wheel limits and odometry noise
 //!   the car reverses (twice in the default run), but the run is fragile: at a lobe end the car stalls with its steering at the stop and γ_b,1 ≈ 0,
 //!   the arm near full reach and η2 about half its reference. Progress then needs a

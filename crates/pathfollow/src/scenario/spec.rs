@@ -827,7 +827,7 @@ pub enum InitialSpec {
     },
     /// Mobile manipulator, at rest near the path (S7's start): the tool
     /// `normal_offset` off σ(segment, λ) along the path's horizontal normal, the base
-    /// facing along the path tangent, the arm's tool at horizontal distance `reach` in
+    /// facing along the path tangent turned by `heading`, the arm's tool at horizontal distance `reach` in
     /// direction `azimuth` of the arm's base frame at the path's height (CPM: closed-form
     /// IK with `wrist`; URDF arm: Newton IK from `guess`); the base placed to match.
     BaseNearPath {
@@ -844,6 +844,10 @@ pub enum InitialSpec {
         azimuth: f64,
         /// Horizontal distance of the tool from the arm's base (m).
         reach: f64,
+        /// The base's heading relative to the path tangent (rad; default 0: facing along
+        /// the path; π: facing against it, to back along the path).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        heading: Option<f64>,
         /// CPM: the wrist joint q₄ for the IK (rad).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         wrist: Option<f64>,
