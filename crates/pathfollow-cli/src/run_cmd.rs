@@ -27,6 +27,7 @@ use pathfollow::scenario::runner::{self, Outcome, RunHooks};
 use pathfollow::scenario::spec::AnalysisKind;
 use pathfollow::scenario::{ScenarioError, builtin};
 use pathfollow::sim::Log;
+use pathfollow_report::from_log::series_from_log;
 
 use crate::output::write_atomic;
 use crate::path_cmd::{frame_choice, sample_csv};
@@ -43,26 +44,32 @@ pub struct RunArgs {
     pub duration: Option<f64>,
 }
 
+/// `timeseries.csv`: the columns of [`series_from_log`] (one source for their names),
+/// time to 0.1 ms, inputs to 7 significant digits, states, outputs and the controller's
+/// channels to 10.
 fn timeseries_csv(log: &Log) -> String {
+    let series = series_from_log(log);
+    let is_input = |name: &str| {
+        let digits = name.strip_prefix("u_cmd").or_else(|| name.strip_prefix('u'));
+        digits.is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+    };
     let mut out = String::new();
-    let mut header = vec!["t".to_string()];
-    header.extend((0..log.dof).map(|i| format!("q{i}")));
-    header.extend((0..log.dof).map(|i| format!("qd{i}")));
-    header.extend((0..log.output_dim).map(|i| format!("y{i}")));
-    header.extend((0..log.input_dim).map(|i| format!("u_cmd{i}")));
-    header.extend((0..log.input_dim).map(|i| format!("u{i}")));
-    header.extend(log.channels.iter().cloned());
-    out.push_str(&header.join(","));
+    let names: Vec<&str> = series.columns.iter().map(|c| c.name.as_str()).collect();
+    out.push_str(&names.join(","));
     out.push('\n');
     for k in 0..log.len() {
-        let mut cells = vec![format!("{:.4}", log.time[k])];
-        let x = log.state(k);
-        cells.extend(x[..2 * log.dof].iter().map(|v| format!("{v:.9e}")));
-        cells.extend(log.output(k).iter().map(|v| format!("{v:.9e}")));
-        cells.extend(log.command(k).iter().map(|v| format!("{v:.6e}")));
-        cells.extend(log.input(k).iter().map(|v| format!("{v:.6e}")));
-        cells.extend(log.report(k).iter().map(|v| format!("{v:.9e}")));
-        let _ = writeln!(out, "{}", cells.join(","));
+        for (i, c) in series.columns.iter().enumerate() {
+            if i > 0 {
+                out.push(',');
+            }
+            let v = c.values[k];
+            let _ = match c.name.as_str() {
+                "t" => write!(out, "{v:.4}"),
+                name if is_input(name) => write!(out, "{v:.6e}"),
+                _ => write!(out, "{v:.9e}"),
+            };
+        }
+        out.push('\n');
     }
     out
 }
