@@ -240,6 +240,29 @@ pub struct TransversalGains {
 }
 
 impl TransversalLaw {
+    /// The robust law (3.20) with integral action and the same gains on each of `axes`
+    /// transversal axes: v = −k_p ξ1 − k_d ξ2 − k_i ∫ξ1 + the robust term (ρ, μ), with
+    /// the plain direction (no k0, Q or K1 shaping) and no integral window.
+    pub fn robust_with_integral(axes: usize, kp: f64, kd: f64, ki: f64, rho: f64, mu: f64) -> Self {
+        TransversalLaw::Robust {
+            kp: vec![kp; axes],
+            kd: vec![kd; axes],
+            rho,
+            mu,
+            k0: Vec::new(),
+            ki: vec![ki; axes],
+            q: Vec::new(),
+            k1: Vec::new(),
+            integral_window: None,
+        }
+    }
+
+    /// [`Self::robust_with_integral`] with the closed loop (s + a)³ on each axis:
+    /// k_p = 3a², k_d = 3a, k_i = a³.
+    pub fn robust_triple_pole(axes: usize, a: f64, rho: f64, mu: f64) -> Self {
+        Self::robust_with_integral(axes, 3.0 * a * a, 3.0 * a, a * a * a, rho, mu)
+    }
+
     /// Checks the gains for `axes` = P − 1 transversal axes and precomputes the law.
     pub fn build(&self, axes: usize) -> Result<TransversalGains, ControlError> {
         let (kp, kd) = match self {
@@ -535,6 +558,27 @@ impl TangentialLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_triple_pole_gains_place_every_root_at_minus_a() {
+        let a = 8.0;
+        let TransversalLaw::Robust { kp, kd, ki, .. } = TransversalLaw::robust_triple_pole(2, a, 1.0, 0.01)
+        else {
+            panic!("robust law expected");
+        };
+        // p(s) = s³ + k_d s² + k_p s + k_i and its first two derivatives vanish at s = −a.
+        let s = -a;
+        let (p, dp, ddp) = (
+            s * s * s + kd[0] * s * s + kp[0] * s + ki[0],
+            3.0 * s * s + 2.0 * kd[0] * s + kp[0],
+            6.0 * s + 2.0 * kd[0],
+        );
+        assert!(
+            p.abs() < 1e-9 && dp.abs() < 1e-9 && ddp.abs() < 1e-9,
+            "{p} {dp} {ddp}"
+        );
+        assert_eq!((kp.len(), kd.len(), ki.len()), (2, 2, 2));
+    }
 
     /// (A+BK)ᵀP + P(A+BK) + Q for one axis, A + BK = [[0, 1], [−k_p, −k_d]].
     fn residual(kp: f64, kd: f64, q: [f64; 2]) -> [[f64; 2]; 2] {

@@ -379,6 +379,12 @@ struct MobileFacts {
     warnings: Vec<String>,
 }
 
+/// `p.f = *f` for each named `Option` field `f` of the spec that is set: the file's
+/// overrides of a built-in model's defaults.
+macro_rules! override_set {
+    ($p:ident: $($f:ident),* $(,)?) => { $( if let Some(v) = $f { $p.$f = *v; } )* };
+}
+
 /// The CPM's parameters with the file's overrides.
 pub fn cpm_params(robot: &RobotSpec) -> Option<(CpmParams, CpmOutput)> {
     match robot {
@@ -390,18 +396,7 @@ pub fn cpm_params(robot: &RobotSpec) -> Option<(CpmParams, CpmOutput)> {
             gravity,
         } => {
             let mut p = CpmParams::default();
-            if let Some(v) = q_min {
-                p.q_min = *v;
-            }
-            if let Some(v) = q_max {
-                p.q_max = *v;
-            }
-            if let Some(v) = input_limit {
-                p.input_limit = *v;
-            }
-            if let Some(v) = gravity {
-                p.gravity = *v;
-            }
+            override_set!(p: q_min, q_max, input_limit, gravity);
             let out = match output {
                 CpmOutputName::ToolPoint => CpmOutput::ToolPoint,
                 CpmOutputName::WristPose => CpmOutput::WristPose,
@@ -427,11 +422,8 @@ pub fn planar_params(robot: &RobotSpec) -> Option<PlanarParams> {
             q_max,
         } => {
             let mut p = PlanarParams::default();
-            macro_rules! set {
-                ($($f:ident),*) => { $( if let Some(v) = $f { p.$f = *v; } )* };
-            }
-            set!(
-                links,
+            override_set!(
+                p: links,
                 length,
                 mass,
                 inertia,
@@ -459,15 +451,7 @@ pub fn blocks_params(robot: &RobotSpec) -> Option<BlocksParams> {
             input_limits,
         } => {
             let mut p = BlocksParams::default();
-            if let Some(v) = mass {
-                p.mass = *v;
-            }
-            if let Some(v) = friction {
-                p.friction = *v;
-            }
-            if let Some(v) = gain {
-                p.gain = *v;
-            }
+            override_set!(p: mass, friction, gain);
             p.q_min = x1_limits[0];
             p.q_max = x1_limits[1];
             p.force_limit = input_limits[0].abs().max(input_limits[1].abs());

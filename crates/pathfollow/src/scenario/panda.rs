@@ -135,17 +135,7 @@ pub fn settings(bias: BiasSettings) -> ControllerSettings {
         // ρ = 1 m/s² inside a 10 mm boundary layer. The former ρ = 2 m/s², μ = 1 mm
         // (ρ/μ = 2000 s⁻²) chattered by up to 1 V at the 2 ms hold and gave 0.23 mm
         // instead of 0.022 mm.
-        transversal: TransversalLaw::Robust {
-            kp: vec![400.0; 2],
-            kd: vec![40.0; 2],
-            rho: 1.0,
-            mu: 0.01,
-            k0: Vec::new(),
-            ki: vec![4000.0; 2],
-            q: Vec::new(),
-            k1: Vec::new(),
-            integral_window: None,
-        },
+        transversal: TransversalLaw::robust_with_integral(2, 400.0, 40.0, 4000.0, 1.0, 0.01),
         redundancy: RedundancySettings {
             bias,
             ..Default::default()

@@ -126,17 +126,7 @@ pub fn settings(wrist: WristRange) -> ControllerSettings {
         // chattered by 3–4 % duty on every input). Poles faster than ≈ (s + 28)³ chatter
         // too (aT ≈ 0.6). Sweep on this plant: (s+14)³ 0.51 mm, (s+20)³ 0.20 mm, (s+24)³
         // 0.12 mm steady RMS; the former tuning 1.00 mm.
-        transversal: TransversalLaw::Robust {
-            kp: vec![1200.0; 2],
-            kd: vec![60.0; 2],
-            rho: 1.0,
-            mu: 0.01,
-            k0: Vec::new(),
-            ki: vec![8000.0; 2],
-            q: Vec::new(),
-            k1: Vec::new(),
-            integral_window: None,
-        },
+        transversal: TransversalLaw::robust_triple_pole(2, 20.0, 1.0, 0.01),
         redundancy: RedundancySettings {
             bias: BiasSettings::PreferredRanges {
                 ranges: vec![(3, lo, hi)],

@@ -168,17 +168,7 @@ pub fn settings(waist: f64, weights: Vec<f64>) -> ControllerSettings {
         // The former S3-style gains (K = (150, 25), ρ/μ = 1000 s⁻²) chattered by 3–13 %
         // duty at the 20 ms hold even on the nominal model; (s + 10)³ and faster amplify
         // the odometry noise of the model-error runs into > 0.5 % duty.
-        transversal: TransversalLaw::Robust {
-            kp: vec![192.0; 2],
-            kd: vec![24.0; 2],
-            rho: 1.0,
-            mu: 0.01,
-            k0: Vec::new(),
-            ki: vec![512.0; 2],
-            q: Vec::new(),
-            k1: Vec::new(),
-            integral_window: None,
-        },
+        transversal: TransversalLaw::robust_triple_pole(2, 8.0, 1.0, 0.01),
         redundancy: RedundancySettings {
             weights,
             bias: BiasSettings::PreferredRanges {

@@ -42,6 +42,7 @@ use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use super::el::check_state_input;
 use super::linalg::{cholesky_in_place, cholesky_solve, cholesky_solve_matrix};
 use super::vehicle::Vehicle;
 use super::{
@@ -491,11 +492,8 @@ impl<A: MechanicalModel> DynamicalSystem for MobileManipulator<A> {
     ) -> Result<(), SystemError> {
         let l = self.layout();
         let nx = l.state_dim();
-        SystemError::check_dim("state x", nx, x.len())?;
-        SystemError::check_dim("input u", self.input_dim(), u.len())?;
+        check_state_input(x, nx, u, self.input_dim())?;
         SystemError::check_dim("state derivative ẋ", nx, xdot.len())?;
-        SystemError::check_finite("state x", x)?;
-        SystemError::check_finite("input u", u)?;
         let n = self.n;
         let q = &x[..n];
         let jv = l.joint_velocity();
