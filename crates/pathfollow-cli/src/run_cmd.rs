@@ -341,7 +341,7 @@ fn print_summary(name: &str, o: &Outcome) {
         };
         println!(
             "{name}: base heading change {:.2} rad; per lap |θ − θ0| max [{}] rad, |γ_b| max [{}], base distance from the path's centre max [{}] m; \
-             steering max {:.1}° ({} steps at a stop); {} reversals while the tool moves forward; waist within 10° of preferred {:.1} % of steps (median deviation {:.2}°)",
+             steering max {:.1}° ({} steps at a stop); {} reversals while the tool moves forward{}, backing {:.1} s; waist within 10° of preferred {:.1} % of steps (median deviation {:.2}°)",
             m.heading_change,
             lap(|b| b.heading),
             lap(|b| b.base_velocity),
@@ -349,6 +349,8 @@ fn print_summary(name: &str, o: &Outcome) {
             m.steering_max.to_degrees(),
             m.steering_saturated_steps,
             m.reversals,
+            reversal_times(&m.reversal_times),
+            m.backing_time,
             m.waist_within_10deg * 100.0,
             m.waist_median_deviation.to_degrees()
         );
@@ -461,4 +463,14 @@ pub fn schema() -> Result<()> {
         serde_json::to_string_pretty(&pathfollow::scenario::spec::json_schema())?
     );
     Ok(())
+}
+
+/// " (t = 12.0, 14.1 s)" for the reversal times, the first six; "" without reversals.
+fn reversal_times(times: &[f64]) -> String {
+    if times.is_empty() {
+        return String::new();
+    }
+    let shown: Vec<String> = times.iter().take(6).map(|t| format!("{t:.1}")).collect();
+    let more = if times.len() > 6 { ", …" } else { "" };
+    format!(" (t = {}{more} s)", shown.join(", "))
 }

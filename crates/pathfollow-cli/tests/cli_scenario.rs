@@ -37,6 +37,7 @@ const BUILTINS: &[&str] = &[
     "S7-rho0",
     "S7-error",
     "S8",
+    "S8-error",
     "S9-90",
     "S9-160",
     "Panda",
@@ -45,7 +46,16 @@ const BUILTINS: &[&str] = &[
 ];
 
 /// The mobile manipulators among the built-ins (Chapter 5).
-const MOBILE: &[&str] = &["S7", "S7-rho0", "S7-error", "S8", "S9-90", "S9-160", "UR5-husky"];
+const MOBILE: &[&str] = &[
+    "S7",
+    "S7-rho0",
+    "S7-error",
+    "S8",
+    "S8-error",
+    "S9-90",
+    "S9-160",
+    "UR5-husky",
+];
 
 fn summary(dir: &Path) -> serde_json::Value {
     let mut v: serde_json::Value =

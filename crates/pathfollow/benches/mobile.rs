@@ -16,7 +16,14 @@ use pathfollow::system::vehicle::Vehicle;
 fn bench(c: &mut Criterion) {
     let sys = s7::system(Vehicle::husky(), -10.0).expect("S7 system");
     let path = s7::path().expect("S7 path");
-    let mut x = s7::initial_state(&sys, &path, 10.0 * DEG, s7::START_HEADING).expect("S7 start");
+    let mut x = s7::initial_state(
+        &sys,
+        &path,
+        10.0 * DEG,
+        s7::START_HEADING,
+        &s7::PathStart::default(),
+    )
+    .expect("S7 start");
     let l = sys.layout();
     x[l.base_velocity()] = 0.05;
     x[l.base_velocity() + 1] = 0.02;

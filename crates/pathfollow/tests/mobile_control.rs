@@ -41,7 +41,8 @@ fn xi_follows_the_designed_response_on_a_perfect_mobile_model() {
     let sys = s7::system(Vehicle::husky(), -10.0).expect("system");
     let path = s7::path().expect("path");
     // The S7 start (3 cm off the path), base moving at 5 cm/s.
-    let mut x0 = s7::initial_state(&sys, &path, 10.0 * DEG, s7::START_HEADING).expect("x0");
+    let mut x0 =
+        s7::initial_state(&sys, &path, 10.0 * DEG, s7::START_HEADING, &Default::default()).expect("x0");
     let l = sys.layout();
     x0[l.base_velocity()] = 0.05;
     let limits = sys.limits().clone();

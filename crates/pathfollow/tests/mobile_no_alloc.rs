@@ -12,7 +12,7 @@ use pathfollow::system::vehicle::Vehicle;
 fn the_mobile_control_step_does_not_allocate() {
     let sys = s7::system(Vehicle::husky(), -10.0).expect("system");
     let path = s7::path().expect("path");
-    let x0 = s7::initial_state(&sys, &path, 10.0 * DEG, s7::START_HEADING).expect("x0");
+    let x0 = s7::initial_state(&sys, &path, 10.0 * DEG, s7::START_HEADING, &Default::default()).expect("x0");
     let l = sys.layout();
     let limits = sys.limits().clone();
     let mut states = Vec::with_capacity(2000);

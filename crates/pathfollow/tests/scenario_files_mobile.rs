@@ -1,5 +1,5 @@
 //! URDF arms and mobile manipulators as scenario files (issues 5–7): the built-in files
-//! S7, S7-rho0, S7-error, S8, S9-90, S9-160, Panda and UR5 reproduce their Rust builders
+//! S7, S7-rho0, S7-error, S8, S8-error, S9-90, S9-160, Panda and UR5 reproduce their Rust builders
 //! (`s7::run`, `s8::run`, `s9::run`, `panda::run`, `ur5::run`) through the one generic
 //! runner (cross-track RMS to 1e-12: the translation into files is exact); a URDF arm on
 //! a wheeled base (UR5-husky) follows its path; the other vehicle classes run from files;
@@ -70,7 +70,23 @@ fn the_mobile_files_reproduce_the_rust_builders() {
             })
             .expect("s7 model error"),
         ),
-        ("S8", s8::run(o(-10.0)).expect("s8")),
+        (
+            "S8",
+            s8::run(MobileOptions {
+                duration: d,
+                ..s8::options()
+            })
+            .expect("s8"),
+        ),
+        (
+            "S8-error",
+            s8::run(MobileOptions {
+                duration: d,
+                model_error: true,
+                ..s8::options()
+            })
+            .expect("s8 model error"),
+        ),
         ("S9-90", s9::run(s9::WAIST[0], o(-10.0)).expect("s9 90")),
         ("S9-160", s9::run(s9::WAIST[1], o(-10.0)).expect("s9 160")),
     ];
@@ -169,8 +185,8 @@ fn every_vehicle_class_runs_from_a_file() {
         ("car_like", "mount_offset = [1.0, 0.0]", 6),
     ] {
         let text = base.replacen("kind = \"unicycle\"\n", &format!("kind = \"{kind}\"\n"), 1);
-        // The car carries the arm on its front axle and starts facing along the path (S8);
-        // the others start as S7.
+        // The car keeps S7's right-facing arm, on its front axle and facing along the
+        // path: over these 30 s (the first lobe) it follows so; the others start as S7.
         let text = if extra.is_empty() {
             text
         } else {

@@ -1,20 +1,26 @@
 //! S8 (thesis Example 6): the S7 arm and path on a car-like base, l = 1 m, steering ±60°.
 //!
-//! Nominal: the end-effector follows within 1 mm with the steering inside ±60°. With the
-//! arm's model error, the lagging base and odometry noise the car reverses while the
-//! end-effector moves on, as the thesis reports; the cross-track error of that run is
-//! printed but not asserted: it depends on the noise draw, and so does the progress (see the S8 notes in
-//! `pathfollow::scenario::s8`).
+//! The car starts facing against the path, backs while the end-effector moves forward
+//! and then reverses to drive on (the manoeuvre the thesis reports). Nominal: the
+//! end-effector follows within 1 mm, the steering stays inside ±60° and no arm joint
+//! passes its limit. With the arm's model error, the lagging base and odometry noise:
+//! within 5 mm over two laps, and for other noise seeds too (see `pathfollow::scenario::s8`
+//! for why the arm faces ahead from the rear axle).
 
 use pathfollow::path::TubeMap;
+use pathfollow::scenario::builtin;
+use pathfollow::scenario::load::{self, from_spec};
+use pathfollow::scenario::runner::{self, RunHooks};
 use pathfollow::scenario::s7::{self, MobileOptions, MobileRun};
 use pathfollow::scenario::s8;
+use pathfollow::sim::Log;
 use pathfollow::system::params::DEG;
+use pathfollow::system::vehicle::Vehicle;
 
 fn print(label: &str, r: &MobileRun) {
     let m = &r.measures;
     println!(
-        "S8 {label}: cross-track RMS after {:.0} s = {:.3} mm (max {:.1} mm), laps {:.2}, steering max {:.2}°, steps at a steering stop {} of {}, reversals {} at {:?}, input chatter {:.3?}",
+        "S8 {label}: cross-track RMS after {:.0} s = {:.3} mm (max {:.1} mm), laps {:.2}, steering max {:.2}°, steps at a steering stop {} of {}, reversals {} at t = {:.1?} s, backing {:.1} s, input chatter {:.3?}",
         m.settle_time,
         m.cross_track.rms_after * 1e3,
         m.cross_track.max_after * 1e3,
@@ -23,41 +29,113 @@ fn print(label: &str, r: &MobileRun) {
         r.mobile.steering_saturated_steps,
         r.log.len(),
         r.mobile.reversals,
-        r.mobile.reversal_points.iter().take(6).collect::<Vec<_>>(),
+        r.mobile.reversal_times,
+        r.mobile.backing_time,
         m.input_chatter_after,
     );
 }
 
+/// The largest excess of an arm joint over its limits (rad) in the run; 0 inside.
+fn arm_limit_excess(log: &Log) -> f64 {
+    let sys = s7::system_mounted(Vehicle::example6_car(), -10.0, s8::MOUNT).expect("S8 system");
+    let (lo, hi) = (&sys.limits().q_min, &sys.limits().q_max);
+    let dof = sys.layout().dof;
+    (0..log.len())
+        .flat_map(|k| {
+            let x = log.state(k);
+            (0..dof).map(move |i| (lo[i] - x[i]).max(x[i] - hi[i]).max(0.0))
+        })
+        .fold(0.0, f64::max)
+}
+
+fn one_lap() -> f64 {
+    s7::path().expect("path").length() / s7::SPEED + 3.0
+}
+
 #[test]
-fn the_car_follows_with_its_steering_within_limits_and_reverses_with_a_real_base() {
-    let duration = s7::path().expect("path").length() / s7::SPEED + 3.0;
+fn the_car_backs_then_reverses_and_follows_within_its_steering_limits() {
     let nominal = s8::run(MobileOptions {
-        duration,
-        ..Default::default()
+        duration: one_lap(),
+        ..s8::options()
     })
     .expect("S8 nominal");
     print("nominal", &nominal);
-    let real = s8::run(MobileOptions {
-        duration,
-        model_error: true,
-        ..Default::default()
-    })
-    .expect("S8 with model error");
-    print("model error, base lag 50 ms, odometry noise", &real);
-    for r in [&nominal, &real] {
-        assert!(
-            r.mobile.steering_max <= 60.0 * DEG + 1e-3,
-            "steering {}",
-            r.mobile.steering_max
-        );
-    }
     let m = &nominal.measures;
     assert!(m.laps > 0.95, "laps {}", m.laps);
     assert!(m.cross_track.rms_after < 1e-3, "RMS {}", m.cross_track.rms_after);
+    assert!(
+        nominal.mobile.steering_max <= 60.0 * DEG + 1e-3,
+        "steering {}",
+        nominal.mobile.steering_max
+    );
+    let excess = arm_limit_excess(&nominal.log);
+    assert!(excess == 0.0, "an arm joint passes its limit by {excess} rad");
     assert!(
         m.input_chatter_after.iter().all(|c| *c < 0.5),
         "chatter {:?}",
         m.input_chatter_after
     );
-    assert!(real.mobile.reversals > 0, "the car must reverse at some point");
+    // The car faces against the path: it backs while the tool moves forward, then turns
+    // to drive forwards.
+    assert!(nominal.mobile.reversals > 0, "the car must reverse");
+    assert!(
+        nominal.mobile.backing_time > 2.0,
+        "backing {} s",
+        nominal.mobile.backing_time
+    );
+}
+
+#[test]
+fn with_model_error_and_a_real_base_the_car_follows_within_5_mm_for_two_laps() {
+    let real = s8::run(MobileOptions {
+        duration: 2.0 * one_lap(),
+        model_error: true,
+        ..s8::options()
+    })
+    .expect("S8 with model error");
+    print("model error, base lag 50 ms, odometry noise, two laps", &real);
+    let m = &real.measures;
+    assert!(m.laps > 1.95, "laps {}", m.laps);
+    assert!(m.cross_track.rms_after < 5e-3, "RMS {}", m.cross_track.rms_after);
+    assert!(
+        real.mobile.steering_max <= 60.0 * DEG + 1e-3,
+        "steering {}",
+        real.mobile.steering_max
+    );
+    assert!(real.mobile.reversals > 0, "the car must reverse");
+    let excess = arm_limit_excess(&real.log);
+    assert!(excess == 0.0, "an arm joint passes its limit by {excess} rad");
+}
+
+/// The S8-error file with other odometry-noise seeds: the result does not hang on one
+/// draw (it did with the arm facing right from the front axle).
+#[test]
+fn with_model_error_other_noise_seeds_follow_within_5_mm() {
+    let text = builtin::find("S8-error").expect("S8-error").text;
+    assert!(text.contains("seed = 7\n"));
+    let results: Vec<(u64, f64, f64)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = [1u64, 2, 3, 4]
+            .into_iter()
+            .map(|seed| {
+                let text = text.replacen("seed = 7\n", &format!("seed = {seed}\n"), 1);
+                scope.spawn(move || {
+                    let mut s = load::parse("s8-error.toml", &text, None).expect("parse");
+                    s.spec.simulation.as_mut().expect("simulation").duration = one_lap();
+                    let s = from_spec(&s.spec, None).expect("check");
+                    let o = runner::run(&s, RunHooks::default()).expect("run");
+                    let m = o.measures.expect("measures");
+                    (seed, m.cross_track.rms_after, m.laps)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().expect("thread")).collect()
+    });
+    for (seed, rms, laps) in results {
+        println!(
+            "S8-error seed {seed}: steady RMS {:.3} mm, laps {laps:.2}",
+            rms * 1e3
+        );
+        assert!(laps > 0.95, "seed {seed}: laps {laps}");
+        assert!(rms < 5e-3, "seed {seed}: RMS {rms}");
+    }
 }

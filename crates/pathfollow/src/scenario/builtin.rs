@@ -69,6 +69,10 @@ pub const BUILTINS: &[Builtin] = &[
         text: include_str!("../../scenarios/s8.toml"),
     },
     Builtin {
+        name: "S8-error",
+        text: include_str!("../../scenarios/s8-error.toml"),
+    },
+    Builtin {
         name: "S9-90",
         text: include_str!("../../scenarios/s9-90.toml"),
     },

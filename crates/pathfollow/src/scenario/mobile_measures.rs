@@ -26,11 +26,18 @@ pub struct MobileMeasures {
     /// Steps with the steering at a stop (within 1e-6 rad).
     pub steering_saturated_steps: usize,
     /// Sign changes of the forward speed γ_b,1 (|γ| > 2 cm/s on both sides, so that
-    /// creeping through zero is not counted) after the settle time, while the
-    /// end-effector moves forward (η2 > 0).
+    /// creeping through zero is not counted) over the whole run, while the end-effector
+    /// moves forward (η2 > 0). The whole run, not only after the settle time: a car
+    /// that starts facing the wrong way backs and then turns while the tool already
+    /// follows the path, which is the manoeuvre of Example 6.
     pub reversals: usize,
     /// Base positions (x_b at those times) where a reversal happened.
     pub reversal_points: Vec<[f64; 2]>,
+    /// Times (s) of the reversals.
+    pub reversal_times: Vec<f64>,
+    /// Time (s) the car travels backwards (γ_b,1 < −2 cm/s) while the end-effector moves
+    /// forward, over the whole run.
+    pub backing_time: f64,
     /// After the settle time: fraction of steps with the waist within 10° of its
     /// preferred angle, and the median and largest deviation (rad).
     pub waist_within_10deg: f64,
@@ -106,6 +113,8 @@ pub fn mobile_measures(
     let (mut steering_max, mut saturated) = (0.0f64, 0usize);
     let mut reversals = 0;
     let mut reversal_points = Vec::new();
+    let mut reversal_times = Vec::new();
+    let mut backing_time = 0.0;
     let mut last_sign = 0.0f64;
     let mut waist_dev = Vec::new();
     for k in 0..n {
@@ -152,17 +161,21 @@ pub fn mobile_measures(
             }
         }
         let t = log.time[k];
-        if t >= settings.settle_time {
-            let v = x[bv];
-            let forward = eta2.get(k).is_some_and(|e| *e > 0.0);
-            if v.abs() > 2e-2 {
-                let s = v.signum();
-                if last_sign != 0.0 && s != last_sign && forward {
-                    reversals += 1;
-                    reversal_points.push([x[l.base()], x[l.base() + 1]]);
-                }
-                last_sign = s;
+        let v = x[bv];
+        let forward = eta2.get(k).is_some_and(|e| *e > 0.0);
+        if v.abs() > 2e-2 {
+            let s = v.signum();
+            if last_sign != 0.0 && s != last_sign && forward {
+                reversals += 1;
+                reversal_points.push([x[l.base()], x[l.base() + 1]]);
+                reversal_times.push(t);
             }
+            last_sign = s;
+        }
+        if k > 0 && forward && v < -2e-2 {
+            backing_time += t - log.time[k - 1];
+        }
+        if t >= settings.settle_time {
             waist_dev.push((x[0] - settings.waist).abs());
         }
     }
@@ -185,6 +198,8 @@ pub fn mobile_measures(
         steering_saturated_steps: saturated,
         reversals,
         reversal_points,
+        reversal_times,
+        backing_time,
         waist_within_10deg: within,
         waist_median_deviation: median,
         waist_max_deviation: max_dev,

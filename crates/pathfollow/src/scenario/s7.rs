@@ -103,6 +103,31 @@ pub struct MobileOptions {
     /// The base's initial heading relative to the path tangent (rad): 0 faces along the
     /// path, π against it ([`START_HEADING`] for S7).
     pub initial_heading: f64,
+    /// Where on the path the tool starts.
+    pub start: PathStart,
+}
+
+/// Where the tool starts: `normal_offset` (m, left of the tangent in the horizontal plane)
+/// off the path point at (`segment`, `lambda`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PathStart {
+    /// Segment of the path.
+    pub segment: usize,
+    /// λ on the segment.
+    pub lambda: f64,
+    /// Offset from the path, left of the tangent (m).
+    pub normal_offset: f64,
+}
+
+impl Default for PathStart {
+    /// 3 cm left of the path's first point (S7, S9).
+    fn default() -> Self {
+        PathStart {
+            segment: 0,
+            lambda: 0.0,
+            normal_offset: 0.03,
+        }
+    }
 }
 
 impl Default for MobileOptions {
@@ -118,6 +143,7 @@ impl Default for MobileOptions {
             mount_offset: HUSKY_MOUNT,
             initial_gamma: [0.0; 3],
             initial_heading: 0.0,
+            start: PathStart::default(),
         }
     }
 }
@@ -208,20 +234,28 @@ pub fn system_mounted(
     .map_err(|e| ScenarioError::Setup(format!("mobile manipulator: {e}")))
 }
 
-/// The start: the tool 3 cm off the path at its first point, the waist at its preferred
-/// angle, the arm reaching 0.6 m, the base at rest, its heading the path tangent's turned
-/// by `heading` (0: facing along the path).
+/// The start: the tool at `start` off the path, the waist at its preferred angle, the arm
+/// reaching 0.6 m, the base at rest, its heading the path tangent's turned by `heading`
+/// (0: facing along the path).
 pub fn initial_state(
     sys: &MobileManipulator<CpmArm>,
     path: &FramedPath<3, Spline<3>>,
     waist: f64,
     heading: f64,
+    start: &PathStart,
 ) -> Result<Vec<f64>, ScenarioError> {
+    let segments = path.curve().segment_count();
+    if start.segment >= segments || !start.lambda.is_finite() || !start.normal_offset.is_finite() {
+        return Err(ScenarioError::Setup(format!(
+            "S7 start: segment {} of {segments}, λ = {}, offset = {} m",
+            start.segment, start.lambda, start.normal_offset
+        )));
+    }
     let mut d = [Vector::<3>::zeros(); 2];
-    path.curve().eval(0, 0.0, &mut d);
+    path.curve().eval(start.segment, start.lambda, &mut d);
     let t = d[1].normalize();
     let normal = Vector::<3>::new(-t[1], t[0], 0.0);
-    let y0 = d[0] + normal * 0.03;
+    let y0 = d[0] + normal * start.normal_offset;
     let reach = 0.6;
     let h = [reach * waist.cos(), reach * waist.sin(), y0[2]];
     let q0 = sys
@@ -292,7 +326,13 @@ pub fn run_with_settings(
     let sys = system_mounted(vehicle, options.rho, options.mount_offset)?;
     let warnings = sys.warnings().iter().map(|w| w.to_string()).collect();
     let path = path()?;
-    let mut x0 = initial_state(&sys, &path, options.waist, options.initial_heading)?;
+    let mut x0 = initial_state(
+        &sys,
+        &path,
+        options.waist,
+        options.initial_heading,
+        &options.start,
+    )?;
     let lay = sys.layout();
     x0[lay.base_velocity()..lay.base_velocity() + lay.mobility]
         .copy_from_slice(&options.initial_gamma[..lay.mobility]);

@@ -3,31 +3,41 @@
 //! ρ = −10. The steering rate γ_s is an input of (5.3); its bias (5.24) keeps σ away from
 //! its limits, and the plant stops the steering at ±60° (counted); a steering rate against
 //! its stop is held at zero and the other inputs resolve v
-//! ([`crate::system::ControlAffineSystem::input_stop`]). The car cannot turn on the spot,
-//! so it reverses at some points while the end-effector keeps moving forward.
+//! ([`crate::system::ControlAffineSystem::input_stop`]). The car cannot turn on the spot:
+//! started facing against the path it backs while the end-effector moves forward, then
+//! turns and drives on ([`options`]).
 //!
-//! The arm sits on the front axle ([`MOUNT`]): the thesis does not say where; with the arm
-//! on the rear axle (the car's reference point, whose velocity is always along the body)
-//! the base cannot follow the tight ends of the figure-eight (radius of curvature 0.16 m)
-//! and the arm runs into its limits.
+//! The thesis gives neither the mount nor S8's preferred waist angle. Both are chosen so
+//! that the static resolution (5.25) can follow both lobes of the figure-eight, which turn
+//! opposite ways:
+//! - The arm sits on the rear axle ([`MOUNT`], the car's reference point) and prefers to
+//!   face ahead ([`WAIST`] = 90° ± 10°), so the tool leads the car and both lobes look the
+//!   same to it.
+//! - With S7's right-facing arm (10°) the clockwise lobe suits a car driving forwards and
+//!   the counter-clockwise one a car in reverse. Then (5.25), which plans no manoeuvre,
+//!   swings the waist to −88° through the counter-clockwise lobe. At the crossing the arm
+//!   must swing back and the steering flip, and the run breaks there. Measured with the
+//!   model error, the odometry noise drawn with seeds 1–12:
+//!   - arm on the front axle, waist 10°, one lap: 6 of 12 seeds lose the path (steady RMS
+//!     25–844 mm), the others give 1.6–4.3 mm;
+//!   - the same with an artificial elbow range [−110°, −60°], the tool started in the
+//!     lower lobe: 0.6 mm over the first lap (seeds 1–6), 29 mm over two (seeds 1–3),
+//!     the second lap breaking at the crossing.
+//! - The tool starts 3 cm right of the path, 0.5 m into the lower lobe ([`START`]). At the
+//!   path's first point the two passes of the figure-eight nearly touch (tangents 0.6°
+//!   apart), so the first global projection would pick a lobe by the sensor noise.
 //!
-//! What holds and what does not (S7's gains, one lap, `tests/scenario_s8.rs`):
-//! - Nominal: 0.015 mm steady RMS, steering ≤ 59.6°, no reversal after convergence: the
-//!   front-axle arm takes up the tight ends without the car backing, but at one lobe end
-//!   the elbow passes its −30° limit by up to 9.5° for 4.2 s (t = 107–111 s).
-//! - With the arm's model error, the 50 ms base lag, the wheel limits and odometry noise
-//!   the car reverses (twice in the default run), but the run is fragile: at a lobe end the car stalls with its steering at the stop and γ_b,1 ≈ 0,
-//!   the arm near full reach and η2 about half its reference. Progress then needs a
-//!   backing manoeuvre, which the static resolution (5.25) does not plan; the PI
-//!   integral of (3.17) winds up and pushes through, with excursions of 20–300 mm. The
-//!   seed of the default run gives 4.0 mm; four of six other seeds lose the path. It is
-//!   the white noise on the base pose (1 mm, 0.5 mrad) that tips it: without it the three
-//!   failing seeds give 1.0–2.0 mm. Neither a smaller integral (it stalls for good), other W,
-//!   a weaker steering bias, the constrained QP nor other arm positions on the car fix
-//!   it.
+//! What holds (one lap, `tests/scenario_s8.rs`; two laps, eight noise seeds, in its
+//! notes):
+//! - Nominal: 0.005 mm steady RMS, steering ≤ 60° with the stop reached briefly, no arm
+//!   joint-limit step. The car backs for about 12 s, then reverses to drive forwards
+//!   while the end-effector follows.
+//! - With the arm's model error, the 50 ms base lag, the wheel limits and odometry noise:
+//!   about 1.0 mm, max 4.6 mm, for every seed tried.
 
 use super::ScenarioError;
-use super::s7::{MobileOptions, MobileRun, run_mobile};
+use super::s7::{MobileOptions, MobileRun, PathStart, run_mobile};
+use crate::system::params::DEG;
 use crate::system::vehicle::Vehicle;
 
 /// The S8 input weights W of (5.21): arm duty cycles, u_b, γ_s.
@@ -35,18 +45,39 @@ pub fn weights() -> Vec<f64> {
     vec![1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
 }
 
-/// Where the arm sits on the car: on the front axle, l = 1 m ahead of the rear axle.
-pub const MOUNT: [f64; 2] = [1.0, 0.0];
+/// Where the arm sits on the car: on the middle of the rear axle, the car's reference
+/// point.
+pub const MOUNT: [f64; 2] = [0.0, 0.0];
 
-/// Runs S8 on the car of Example 6 ([`Vehicle::example6_car`]) with the arm at
-/// [`MOUNT`] (the options' `mount_offset` is replaced).
+/// The preferred waist angle (rad), counted from the car's right: 90°, the arm faces
+/// ahead. Its bias range is ±10°.
+pub const WAIST: f64 = 90.0 * DEG;
+
+/// The car's initial heading relative to the path tangent: π, facing against the path.
+pub const START_HEADING: f64 = std::f64::consts::PI;
+
+/// Where the tool starts: 3 cm right of the path, λ = 0.5 into segment 6 (the lower,
+/// clockwise lobe), away from the point where the two passes nearly touch.
+pub const START: PathStart = PathStart {
+    segment: 6,
+    lambda: 0.5,
+    normal_offset: -0.03,
+};
+
+/// S8's options: [`MOUNT`], [`WAIST`], [`START_HEADING`] and [`START`], the rest as
+/// [`MobileOptions::default`].
+pub fn options() -> MobileOptions {
+    MobileOptions {
+        waist: WAIST,
+        mount_offset: MOUNT,
+        initial_heading: START_HEADING,
+        start: START,
+        ..Default::default()
+    }
+}
+
+/// Runs S8 on the car of Example 6 ([`Vehicle::example6_car`]) with `options`
+/// (normally [`options`] with edits).
 pub fn run(options: MobileOptions) -> Result<MobileRun, ScenarioError> {
-    run_mobile(
-        Vehicle::example6_car(),
-        MobileOptions {
-            mount_offset: MOUNT,
-            ..options
-        },
-        weights(),
-    )
+    run_mobile(Vehicle::example6_car(), options, weights())
 }
