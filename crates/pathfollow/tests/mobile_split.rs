@@ -223,3 +223,61 @@ fn the_plant_without_effects_is_the_model_and_the_rank_margin_is_reported() {
         .expect("split");
     assert!(split.b.column(5).amax() == 0.0 && split.b.column(4).amax() > 0.0);
 }
+
+/// The plant's steering stop is a mechanical stop: driven into it at a constant rate, σ
+/// reaches its limit and stays there exactly (the dynamics alone would let the step that
+/// reaches it overshoot by up to h·γ_s), with both integrators; without the stop it
+/// passes.
+#[test]
+fn the_steering_stop_holds_the_angle_at_its_limit() {
+    use pathfollow::sim::{Integrator, IntegratorConfig};
+    let arm = CpmArm::representative(CpmOutput::ToolPoint);
+    let car = vehicles()[1].clone();
+    let sys = MobileManipulator::new(arm.clone(), car, settings(3, vec![], 1)).expect("car");
+    let st = sys.layout().steering();
+    let x = sys
+        .state(&[0.1, 0.6, -1.1, 0.3], [0.0; 3], &[0.9], &[0.0; 4], &[0.1])
+        .expect("state");
+    // γ_s = 0.7 rad/s reaches the stop at 1 rad after 1/7 s, inside a 1 ms step: the RK4
+    // stages that still see σ < 1 carry it 0.33 mrad past the stop without the projection.
+    let mut u = vec![0.0; sys.input_dim()];
+    u[sys.input_dim() - 1] = 0.7;
+    for config in [
+        IntegratorConfig::Rk4 { max_step: 1e-3 },
+        IntegratorConfig::DormandPrince {
+            rtol: 1e-9,
+            atol: 1e-12,
+            max_step: 1e-2,
+        },
+    ] {
+        for stops in [true, false] {
+            let effects = BaseEffects {
+                steering_stops: stops,
+                ..BaseEffects::none()
+            };
+            let plant = MobilePlant::new(Plant::perfect(arm.clone()), &sys, effects).expect("plant");
+            let mut xp = plant.initial_state(&x).expect("plant state");
+            let mut integ = Integrator::new(config, xp.len()).expect("integrator");
+            let mut ws = plant.workspace();
+            let mut largest = f64::MIN;
+            // 0.5 s: without the stop σ reaches 1.25 rad, short of the car's singular
+            // σ = π/2.
+            for k in 0..25 {
+                integ
+                    .advance(&plant, &mut ws, &u, &mut xp, k as f64 * 0.02, 0.02)
+                    .expect("step");
+                largest = largest.max(xp[st]);
+            }
+            println!(
+                "{config:?}, stops {stops}: σ max {largest:.12} rad, end {:.12} rad",
+                xp[st]
+            );
+            if stops {
+                assert_eq!(largest, 1.0, "{config:?}: the stop must hold σ at 1 rad");
+                assert_eq!(xp[st], 1.0, "{config:?}");
+            } else {
+                assert!(xp[st] > 1.2, "{config:?}: without the stop σ passes it");
+            }
+        }
+    }
+}

@@ -64,7 +64,7 @@ fn the_car_backs_then_reverses_and_follows_within_its_steering_limits() {
     assert!(m.laps > 0.95, "laps {}", m.laps);
     assert!(m.cross_track.rms_after < 1e-3, "RMS {}", m.cross_track.rms_after);
     assert!(
-        nominal.mobile.steering_max <= 60.0 * DEG + 1e-3,
+        nominal.mobile.steering_max <= 60f64.to_radians() + 1e-12,
         "steering {}",
         nominal.mobile.steering_max
     );
@@ -98,7 +98,7 @@ fn with_model_error_and_a_real_base_the_car_follows_within_5_mm_for_two_laps() {
     assert!(m.laps > 1.95, "laps {}", m.laps);
     assert!(m.cross_track.rms_after < 5e-3, "RMS {}", m.cross_track.rms_after);
     assert!(
-        real.mobile.steering_max <= 60.0 * DEG + 1e-3,
+        real.mobile.steering_max <= 60f64.to_radians() + 1e-12,
         "steering {}",
         real.mobile.steering_max
     );

@@ -214,6 +214,7 @@ impl Integrator {
         for i in 0..x.len() {
             x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
+        sys.constrain(x);
         st.steps += 1;
         Ok(())
     }
@@ -310,9 +311,16 @@ impl Integrator {
             if err <= 1.0 {
                 t = if clamped { t_end } else { t + h_try };
                 x.copy_from_slice(&self.y_new);
-                // FSAL: stage 7 is F at the new point.
-                let (head, tail) = self.k.split_at_mut(6);
-                head[0].copy_from_slice(&tail[0]);
+                self.tmp.copy_from_slice(x);
+                sys.constrain(x);
+                if *x != *self.tmp {
+                    // Projected onto a stop: stage 7 was F at the unprojected point.
+                    Self::eval(sys, ws, x, u, &mut self.k[0], t, &mut self.stats)?;
+                } else {
+                    // FSAL: stage 7 is F at the new point.
+                    let (head, tail) = self.k.split_at_mut(6);
+                    head[0].copy_from_slice(&tail[0]);
+                }
                 self.stats.steps += 1;
                 let grow = if last_rejected { fac.min(1.0) } else { fac };
                 let h_new = (h_try * grow).min(max_step);

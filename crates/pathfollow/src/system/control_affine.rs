@@ -30,6 +30,13 @@ pub trait DynamicalSystem: Send + Sync {
         u: &[f64],
         xdot: &mut [f64],
     ) -> Result<(), SystemError>;
+
+    /// Projects `x` back onto the states the system can reach after an integration step:
+    /// a mechanical stop holds a coordinate at its limit exactly, where the dynamics alone
+    /// (ẋ = 0 against the stop) let one step overshoot by up to h·ẋ. Default: nothing.
+    fn constrain(&self, x: &mut [f64]) {
+        let _ = x;
+    }
 }
 
 /// The output and its first two derivatives as the decoupling of §4.2.2 needs them:

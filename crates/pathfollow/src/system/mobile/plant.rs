@@ -238,6 +238,20 @@ impl<P: PhysicalPlant> DynamicalSystem for MobilePlant<P> {
         }
         Ok(())
     }
+
+    /// With [`BaseEffects::steering_stops`] the steering angle is held at its stop: the
+    /// dynamics only zero a rate against the stop, so a step that reaches it would
+    /// otherwise overshoot by up to h·γ_s. The arm plant's coordinates are left alone (no
+    /// arm plant has mechanical stops).
+    fn constrain(&self, x: &mut [f64]) {
+        if !self.effects.steering_stops {
+            return;
+        }
+        let st = self.layout.steering();
+        for j in 0..self.layout.steerability {
+            x[st + j] = x[st + j].clamp(self.steer_min[j], self.steer_max[j]);
+        }
+    }
 }
 
 impl<P: PhysicalPlant> PhysicalPlant for MobilePlant<P> {
