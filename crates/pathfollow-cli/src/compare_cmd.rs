@@ -244,7 +244,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         .iter()
         .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
         .collect();
-    println!(
+    say!(
         "wrote {}/{{compare.csv, compare.json, {}}}",
         dir.display(),
         names.join(", ")

@@ -10,6 +10,15 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// `println!` that keeps going when stdout is closed (`pathfollow run S8 | head -3`): the
+/// run still writes its files, and a closed pipe is not an error of the run.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 mod compare_cmd;
 mod output;
 mod path_cmd;

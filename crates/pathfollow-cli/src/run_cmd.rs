@@ -136,7 +136,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     if let Some(outcome) = &outcome
         && let Some(files) = crate::report_out::write(&scenario, outcome, &summary, &dir)?
     {
-        println!(
+        say!(
             "wrote {} figures (PNG and SVG) and {}",
             files.plots.len() / 2,
             files.html.display()
@@ -146,7 +146,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         &dir.join("summary.json"),
         (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
     )?;
-    println!("wrote {}/summary.json", dir.display());
+    say!("wrote {}/summary.json", dir.display());
     Ok(())
 }
 
@@ -291,7 +291,7 @@ fn simulate(scenario: &Scenario, dir: &Path) -> Result<(serde_json::Value, Optio
     }
     print_summary(name, &outcome);
     if !written.is_empty() {
-        println!("wrote {}/{{{}}}", dir.display(), written.join(", "));
+        say!("wrote {}/{{{}}}", dir.display(), written.join(", "));
     }
     let summary = serde_json::json!({
         "convergence_rule": format!(
@@ -308,7 +308,7 @@ fn simulate(scenario: &Scenario, dir: &Path) -> Result<(serde_json::Value, Optio
 
 fn print_summary(name: &str, o: &Outcome) {
     if let Some(m) = &o.measures {
-        println!(
+        say!(
             "{name}: cross-track max {:.2} mm, steady RMS {:.3} mm (t ≥ {} s); speed error RMS {:.4} m/s; laps {:.2}; \
              saturated {:.1} % of steps; joint-limit steps {}; Algorithm 1 iterations mean {:.1}, max {}; \
              control step median {:.1} µs",
@@ -325,7 +325,7 @@ fn print_summary(name: &str, o: &Outcome) {
         );
     }
     if let Some(p) = &o.extras.position_cross_track {
-        println!(
+        say!(
             "{name}: wrist position alone: max {:.2} mm, steady RMS {:.3} mm",
             p.max * 1e3,
             p.rms_after * 1e3
@@ -339,7 +339,7 @@ fn print_summary(name: &str, o: &Outcome) {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        println!(
+        say!(
             "{name}: base heading change {:.2} rad; per lap |θ − θ0| max [{}] rad, |γ_b| max [{}], base distance from the path's centre max [{}] m; \
              steering max {:.1}° ({} steps at a stop); {} reversals while the tool moves forward{}, backing {:.1} s; waist within 10° of preferred {:.1} % of steps (median deviation {:.2}°)",
             m.heading_change,
@@ -356,9 +356,12 @@ fn print_summary(name: &str, o: &Outcome) {
         );
     }
     if let Some(b) = &o.extras.blocks {
-        println!(
+        say!(
             "{name}: x1 → {:.9} (equilibrium {:.9}, error {:.2e}); η1 error {:.2e}",
-            b.final_x1, b.expected_x1, b.x1_error, b.eta1_error
+            b.final_x1,
+            b.expected_x1,
+            b.x1_error,
+            b.eta1_error
         );
     }
 }
@@ -376,7 +379,7 @@ fn run_s4() -> Result<serde_json::Value> {
     let squared = window_at(&ellipse, ConvexityTest::SquaredDistance, 0, 0.0);
     let whole_thesis = path_window(&ellipse, ConvexityTest::Distance, 256);
     let whole = path_window(&ellipse, ConvexityTest::SquaredDistance, 256);
-    println!(
+    say!(
         "S4: at λ* = 0, Δλ = {thesis:.4} by (4.7) as printed (thesis: 1.5136), {squared:.4} squared (E4: 2.0358); \
          whole path {:.4} (printed, degenerate where ⟨σ',σ''⟩ ≠ 0) and {:.4} (squared); safe speed at 20 ms {:.2} m/s",
         whole_thesis.delta_lambda,
@@ -405,15 +408,15 @@ fn run_s6(dir: &Path) -> Result<serde_json::Value> {
     s6::write_portrait_csv(&portrait, &mut csv)?;
     write_atomic(&dir.join("portrait.csv"), &csv)?;
     let eq: Vec<String> = equilibria.iter().map(|e| format!("{e:?}")).collect();
-    println!(
+    say!(
         "S6: {} trajectories; {} equilibria on the zero-dynamics manifold",
         portrait.len(),
         equilibria.len()
     );
     for e in &eq {
-        println!("  {e}");
+        say!("  {e}");
     }
-    println!("wrote {}/portrait.csv", dir.display());
+    say!("wrote {}/portrait.csv", dir.display());
     Ok(serde_json::json!({
         "trajectories": portrait.len(),
         "equilibria": eq,
@@ -441,7 +444,7 @@ pub fn list() -> Result<()> {
     for (n, f, d) in rows {
         let pad0 = w0 - n.chars().count();
         let pad1 = w1 - f.chars().count();
-        println!("{n}{}  {f}{}  {d}", " ".repeat(pad0), " ".repeat(pad1));
+        say!("{n}{}  {f}{}  {d}", " ".repeat(pad0), " ".repeat(pad1));
     }
     Ok(())
 }
@@ -458,7 +461,7 @@ pub fn show(name: &str) -> Result<()> {
 
 /// `pathfollow scenario schema`: the JSON Schema of scenario files.
 pub fn schema() -> Result<()> {
-    println!(
+    say!(
         "{}",
         serde_json::to_string_pretty(&pathfollow::scenario::spec::json_schema())?
     );

@@ -230,7 +230,7 @@ fn mm(v: f64) -> String {
 }
 
 fn print_summary(s: &SweepSummary, n: usize, secs: f64) {
-    println!(
+    say!(
         "{}: {} samples, success rate {:.1} % ({} of {n}; {} failed with an error) in {secs:.1} s on {} threads",
         s.sweep.scenario,
         n,
@@ -239,14 +239,14 @@ fn print_summary(s: &SweepSummary, n: usize, secs: f64) {
         s.errors,
         rayon::current_num_threads()
     );
-    println!("criterion: {}", s.sweep.criterion);
+    say!("criterion: {}", s.sweep.criterion);
     for (key, what) in [
         ("cross_track_rms_after", "cross-track RMS after convergence"),
         ("cross_track_max_after", "cross-track max after convergence"),
         ("cross_track_max", "cross-track max"),
     ] {
         if let Some(m) = s.measures.get(key) {
-            println!(
+            say!(
                 "{what}: median {}, p95 {}, max {} ({} samples)",
                 mm(m.median),
                 mm(m.p95),
@@ -395,7 +395,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         written.push(format!("{stem}.{{png,svg}}"));
     }
     print_summary(&summary, records.len(), secs);
-    println!("wrote {}/{{{}}}", dir.display(), written.join(", "));
+    say!("wrote {}/{{{}}}", dir.display(), written.join(", "));
     Ok(())
 }
 

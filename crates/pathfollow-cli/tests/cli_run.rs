@@ -61,3 +61,29 @@ fn other_scenarios_run_and_unknown_ones_are_refused() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown scenario `S42`"));
     assert!(!bad.exists(), "nothing written for an unknown scenario");
 }
+
+/// `pathfollow run S4 | head -1`: the reader closes the pipe after the first line; the
+/// run still ends normally and writes all its files (it used to panic in `println!`).
+#[test]
+fn a_closed_stdout_does_not_stop_the_run() {
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("s4");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pathfollow"))
+        .args(["run", "S4", "--out", out.to_str().expect("utf-8")])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().expect("stdout"))
+        .read_line(&mut first)
+        .expect("first line");
+    // The reader is dropped here: the pipe is closed while the run goes on.
+    let o = child.wait_with_output().expect("wait");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{first}{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(out.join("summary.json").is_file(), "summary.json missing");
+}

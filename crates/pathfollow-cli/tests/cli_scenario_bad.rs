@@ -152,12 +152,12 @@ fn a_duplicate_key_is_named_at_its_second_occurrence() {
     refuses(&t, Some("period = 0.01"), "simulation.period", &["duplicate key"]);
     let t = edit_of(
         "S8",
-        "mount_offset = [1.0, 0.0]",
-        "mount_offset = [1.0, 0.0]\nmount_offset = [0.0, 0.0]",
+        "mount_offset = [0.0, 0.0]",
+        "mount_offset = [0.0, 0.0]\nmount_offset = [1.0, 0.0]",
     );
     refuses(
         &t,
-        Some("mount_offset = [0.0, 0.0]"),
+        Some("mount_offset = [1.0, 0.0]"),
         "vehicle.mount_offset",
         &["duplicate key"],
     );
