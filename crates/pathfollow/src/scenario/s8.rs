@@ -17,23 +17,23 @@
 //!   the counter-clockwise one a car in reverse. Then (5.25), which plans no manoeuvre,
 //!   swings the waist to −88° through the counter-clockwise lobe. At the crossing the arm
 //!   must swing back and the steering flip, and the run breaks there. Measured with the
-//!   model error, the odometry noise drawn with seeds 1–12:
-//!   - arm on the front axle, waist 10°, one lap: 6 of 12 seeds lose the path (steady RMS
-//!     25–844 mm), the others give 1.6–4.3 mm;
+//!   model error, the odometry noise drawn with seeds 1–12 (`pathfollow run` of edited
+//!   S8-error files):
+//!   - arm on the front axle, waist 10°, one lap: 6 of 12 seeds exceed 5 mm (steady RMS
+//!     19–884 mm, four of them with 11–123 reversals), the others give 1.8–4.0 mm;
 //!   - the same with an artificial elbow range [−110°, −60°], the tool started in the
-//!     lower lobe: 0.6 mm over the first lap (seeds 1–6), 29 mm over two (seeds 1–3),
-//!     the second lap breaking at the crossing.
+//!     lower lobe, two laps: 29 mm (seeds 1–3), the second lap breaking at the crossing.
 //! - The tool starts 3 cm right of the path, 0.5 m into the lower lobe ([`START`]). At the
 //!   path's first point the two passes of the figure-eight nearly touch (tangents 0.6°
 //!   apart), so the first global projection would pick a lobe by the sensor noise.
 //!
-//! What holds (one lap, `tests/scenario_s8.rs`; two laps, eight noise seeds, in its
-//! notes):
-//! - Nominal: 0.005 mm steady RMS, steering ≤ 60° with the stop reached briefly, no arm
-//!   joint-limit step. The car backs for about 12 s, then reverses to drive forwards
-//!   while the end-effector follows.
+//! What holds (`tests/scenario_s8.rs`; the S8 and S8-error files over two laps, 290 s):
+//! - Nominal: 0.005 mm steady RMS, the steering at its ±60° stop for 121 of 14 500 steps,
+//!   no arm joint-limit step. The car backs for 10.6 s, then reverses (once, at
+//!   t = 12 s) to drive forwards while the end-effector follows.
 //! - With the arm's model error, the 50 ms base lag, the wheel limits and odometry noise:
-//!   about 1.0 mm, max 4.6 mm, for every seed tried.
+//!   0.98–1.04 mm steady RMS, max 4.2–4.6 mm, for noise seeds 1–8; four reversals each
+//!   (the start manoeuvre, t = 1.4–17.3 s), no arm joint-limit step.
 
 use super::ScenarioError;
 use super::s7::{MobileOptions, MobileRun, PathStart, run_mobile};
