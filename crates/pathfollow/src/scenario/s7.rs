@@ -44,9 +44,10 @@ pub const MOUNT_YAW: f64 = -90.0 * DEG;
 /// close to the axle line, where the base can turn about the tool without moving it: the
 /// internal motion that ρ = 0 leaves undamped and that makes the base orbit
 /// (Example 5). With the arm over the axle centre (tool 10 cm ahead of the axle line) the
-/// ρ = 0 run settles instead; at 10–11 cm behind, ρ = −10 also orbits or loses the path;
-/// from 14 cm on neither orbits (the base turns round once and follows). Measured with the
-/// gains of [`settings`] over 3 laps, the base started facing along the path. So the orbit of Figures 5.3–5.5 needs this
+/// ρ = 0 run settles instead. Measured with the gains of [`settings`] over 3 laps, the
+/// base started facing against the path ([`START_HEADING`]): at 10 cm behind, ρ = −10
+/// loses the path; at 11 and 12 cm ρ = 0 orbits (Δθ = 923 and 450 rad) while ρ = −10
+/// stays bounded; from 14 cm on neither orbits. So the orbit of Figures 5.3–5.5 needs this
 /// geometry; see `tests/scenario_s7.rs`.
 pub const HUSKY_MOUNT: [f64; 2] = [-0.12, 0.0];
 /// S7's initial base heading relative to the path tangent: π, the base backs along the
@@ -182,9 +183,12 @@ pub struct MobileRun {
 /// the input weights `weights`.
 pub fn settings(waist: f64, weights: Vec<f64>) -> ControllerSettings {
     ControllerSettings {
+        // (s + 10)² on the speed error. The former k_p = k_i = 4 let the model error of
+        // the arm and the lagging base swing η2 by ±70 % of η2_ref (S8-error: RMS 0.035
+        // m/s against 0.003 now), and the cross-track error with it.
         tangential: TangentialLaw::SpeedPi {
-            kp: 4.0,
-            ki: 4.0,
+            kp: 20.0,
+            ki: 100.0,
             reference: SpeedProfile::SmoothStart {
                 speed: SPEED,
                 rise_time: 2.0,

@@ -19,21 +19,23 @@
 //!   must swing back and the steering flip, and the run breaks there. Measured with the
 //!   model error, the odometry noise drawn with seeds 1–12 (`pathfollow run` of edited
 //!   S8-error files):
-//!   - arm on the front axle, waist 10°, one lap: 6 of 12 seeds exceed 5 mm (steady RMS
-//!     19–884 mm, four of them with 11–123 reversals), the others give 1.8–4.0 mm;
+//!   - arm on the front axle, waist 10°, started at the path's first point, one lap: 3
+//!     of 12 seeds lose the path (steady RMS 110–148 mm, 34–118 reversals); the others
+//!     give 0.84–1.45 mm, but the elbow passes its −30° limit by 7.6–14.2° at a lobe end;
 //!   - the same with an artificial elbow range [−110°, −60°], the tool started in the
-//!     lower lobe, two laps: 29 mm (seeds 1–3), the second lap breaking at the crossing.
+//!     lower lobe, two laps: 30–46 mm (seeds 1–3), the second lap breaking at the
+//!     crossing.
 //! - The tool starts 3 cm right of the path, 0.5 m into the lower lobe ([`START`]). At the
 //!   path's first point the two passes of the figure-eight nearly touch (tangents 0.6°
 //!   apart), so the first global projection would pick a lobe by the sensor noise.
 //!
 //! What holds (`tests/scenario_s8.rs`; the S8 and S8-error files over two laps, 290 s):
-//! - Nominal: 0.005 mm steady RMS, the steering at its ±60° stop for 121 of 14 500 steps,
-//!   no arm joint-limit step. The car backs for 10.6 s, then reverses (once, at
+//! - Nominal: 0.005 mm steady RMS, the steering at its ±60° stop for 6 of 14 500 steps,
+//!   no arm joint-limit step. The car backs for 10.7 s, then reverses (once, at
 //!   t = 12 s) to drive forwards while the end-effector follows.
 //! - With the arm's model error, the 50 ms base lag, the wheel limits and odometry noise:
-//!   0.98–1.04 mm steady RMS, max 4.2–4.6 mm, for noise seeds 1–8; four reversals each
-//!   (the start manoeuvre, t = 1.4–17.3 s), no arm joint-limit step.
+//!   0.59–0.65 mm steady RMS, max 2.8–3.3 mm, speed error RMS 0.003 m/s, for noise seeds
+//!   1–8; the same one reversal at t = 12 s, no arm joint-limit step.
 
 use super::ScenarioError;
 use super::s7::{MobileOptions, MobileRun, PathStart, run_mobile};
