@@ -45,17 +45,10 @@ const BUILTINS: &[&str] = &[
     "UR5-husky",
 ];
 
-/// The mobile manipulators among the built-ins (Chapter 5).
-const MOBILE: &[&str] = &[
-    "S7",
-    "S7-rho0",
-    "S7-error",
-    "S8",
-    "S8-error",
-    "S9-90",
-    "S9-160",
-    "UR5-husky",
-];
+/// A mobile manipulator among the built-ins (Chapter 5): its file has a `[vehicle]`.
+fn is_mobile(name: &str) -> bool {
+    pathfollow::scenario::builtin::find(name).is_some_and(|b| b.text.contains("\n[vehicle]\n"))
+}
 
 fn summary(dir: &Path) -> serde_json::Value {
     let mut v: serde_json::Value =
@@ -72,6 +65,7 @@ fn summary(dir: &Path) -> serde_json::Value {
 
 #[test]
 fn every_builtin_round_trips_through_its_shown_file() {
+    assert!(is_mobile("S7") && !is_mobile("S3"), "the [vehicle] test");
     let tmp = tempfile::tempdir().expect("tempdir");
     for name in BUILTINS {
         let shown = ok(&["scenario", "show", name]).stdout;
@@ -87,7 +81,7 @@ fn every_builtin_round_trips_through_its_shown_file() {
         let duration = match *name {
             "S5" => "21",
             "Panda" | "UR5" => "4",
-            n if MOBILE.contains(&n) => "22",
+            n if is_mobile(n) => "22",
             _ => "10",
         };
         let mut args_a = vec!["run", name, "--out", a.to_str().expect("utf-8")];
@@ -129,7 +123,7 @@ fn every_builtin_round_trips_through_its_shown_file() {
                 assert!(a.join(f).is_file(), "{name}: no {f}");
             }
         }
-        if MOBILE.contains(name) {
+        if is_mobile(name) {
             // summary.json carries the mobile measures; report.html plays back the base.
             let m = &sa["extras"]["mobile"];
             assert!(

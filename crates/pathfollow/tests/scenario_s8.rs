@@ -52,6 +52,20 @@ fn one_lap() -> f64 {
     s7::path().expect("path").length() / s7::SPEED + 3.0
 }
 
+/// What every S8 run must show: `laps` laps at most `rms` steady cross-track RMS, the
+/// steering inside ±60°, no arm joint past its limit, and the car reversing while the
+/// end-effector moves forward.
+fn assert_follows(r: &MobileRun, laps: f64, rms: f64) {
+    let m = &r.measures;
+    assert!(m.laps > laps - 0.05, "laps {}", m.laps);
+    assert!(m.cross_track.rms_after < rms, "RMS {}", m.cross_track.rms_after);
+    let steering = r.mobile.steering_max;
+    assert!(steering <= 60f64.to_radians() + 1e-12, "steering {steering}");
+    let excess = arm_limit_excess(&r.log);
+    assert!(excess == 0.0, "an arm joint passes its limit by {excess} rad");
+    assert!(r.mobile.reversals > 0, "the car must reverse");
+}
+
 #[test]
 fn the_car_backs_then_reverses_and_follows_within_its_steering_limits() {
     let nominal = s8::run(MobileOptions {
@@ -60,29 +74,13 @@ fn the_car_backs_then_reverses_and_follows_within_its_steering_limits() {
     })
     .expect("S8 nominal");
     print("nominal", &nominal);
-    let m = &nominal.measures;
-    assert!(m.laps > 0.95, "laps {}", m.laps);
-    assert!(m.cross_track.rms_after < 1e-3, "RMS {}", m.cross_track.rms_after);
-    assert!(
-        nominal.mobile.steering_max <= 60f64.to_radians() + 1e-12,
-        "steering {}",
-        nominal.mobile.steering_max
-    );
-    let excess = arm_limit_excess(&nominal.log);
-    assert!(excess == 0.0, "an arm joint passes its limit by {excess} rad");
-    assert!(
-        m.input_chatter_after.iter().all(|c| *c < 0.5),
-        "chatter {:?}",
-        m.input_chatter_after
-    );
+    assert_follows(&nominal, 1.0, 1e-3);
+    let chatter = &nominal.measures.input_chatter_after;
+    assert!(chatter.iter().all(|c| *c < 0.5), "chatter {chatter:?}");
     // The car faces against the path: it backs while the tool moves forward, then turns
     // to drive forwards.
-    assert!(nominal.mobile.reversals > 0, "the car must reverse");
-    assert!(
-        nominal.mobile.backing_time > 2.0,
-        "backing {} s",
-        nominal.mobile.backing_time
-    );
+    let backing = nominal.mobile.backing_time;
+    assert!(backing > 2.0, "backing {backing} s");
 }
 
 #[test]
@@ -94,17 +92,7 @@ fn with_model_error_and_a_real_base_the_car_follows_within_5_mm_for_two_laps() {
     })
     .expect("S8 with model error");
     print("model error, base lag 50 ms, odometry noise, two laps", &real);
-    let m = &real.measures;
-    assert!(m.laps > 1.95, "laps {}", m.laps);
-    assert!(m.cross_track.rms_after < 5e-3, "RMS {}", m.cross_track.rms_after);
-    assert!(
-        real.mobile.steering_max <= 60f64.to_radians() + 1e-12,
-        "steering {}",
-        real.mobile.steering_max
-    );
-    assert!(real.mobile.reversals > 0, "the car must reverse");
-    let excess = arm_limit_excess(&real.log);
-    assert!(excess == 0.0, "an arm joint passes its limit by {excess} rad");
+    assert_follows(&real, 2.0, 5e-3);
 }
 
 /// The S8-error file with other odometry-noise seeds: the result does not hang on one
