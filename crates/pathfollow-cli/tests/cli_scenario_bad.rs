@@ -361,12 +361,12 @@ fn non_hurwitz_gains() {
         "controller.transversal",
         &["not Hurwitz", "k_d k_p > k_i"],
     );
-    let t = edit("kp = 4.0", "kp = -4.0");
+    let t = edit("kp = 20.0", "kp = -20.0");
     refuses(
         &t,
         Some("[controller.tangential]"),
         "controller.tangential",
-        &["Hurwitz", "k_p = -4"],
+        &["Hurwitz", "k_p = -20"],
     );
 }
 

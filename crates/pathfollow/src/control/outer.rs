@@ -127,6 +127,15 @@ pub enum TangentialLaw {
 }
 
 impl TangentialLaw {
+    /// [`TangentialLaw::SpeedPi`] with the closed speed loop (s + a)²: k_p = 2a, k_i = a².
+    pub fn speed_pi_double_pole(a: f64, reference: SpeedProfile) -> Self {
+        TangentialLaw::SpeedPi {
+            kp: 2.0 * a,
+            ki: a * a,
+            reference,
+        }
+    }
+
     /// Checks that the η loop is Hurwitz: s² + k_p s + k_i (PI, k_i ≥ 0 with k_p > 0) or
     /// s² + k_d s + k_p (PD).
     pub fn validate(&self) -> Result<(), ControlError> {

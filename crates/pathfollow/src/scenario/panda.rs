@@ -123,18 +123,20 @@ pub fn closed_path(points: &[Vector<3>]) -> Result<FramedPath<3, Spline<3>>, Sce
 /// with integral action, and (4.19) with the `bias`.
 pub fn settings(bias: BiasSettings) -> ControllerSettings {
     ControllerSettings {
-        tangential: TangentialLaw::SpeedPi {
-            kp: 4.0,
-            ki: 4.0,
-            reference: SpeedProfile::SmoothStart {
+        // (s + 10)² on the speed error: the former k_p = k_i = 4 let the model error swing
+        // η2 by up to ±80 % of η2_ref (speed error RMS S3 0.041 m/s, UR5 0.041 m/s; now
+        // 0.007 and 0.003 m/s).
+        tangential: TangentialLaw::speed_pi_double_pole(
+            10.0,
+            SpeedProfile::SmoothStart {
                 speed: SPEED,
                 rise_time: 1.0,
             },
-        },
+        ),
         // s³ + 40s² + 400s + 4000 on each transversal axis (poles ≈ −31.2, −4.4 ± 10.4i),
         // ρ = 1 m/s² inside a 10 mm boundary layer. The former ρ = 2 m/s², μ = 1 mm
         // (ρ/μ = 2000 s⁻²) chattered by up to 1 V at the 2 ms hold and gave 0.23 mm
-        // instead of 0.022 mm.
+        // instead of 0.022 mm (both with the former speed gains k_p = k_i = 4).
         transversal: TransversalLaw::robust_with_integral(2, 400.0, 40.0, 4000.0, 1.0, 0.01),
         redundancy: RedundancySettings {
             bias,

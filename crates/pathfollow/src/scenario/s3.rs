@@ -112,14 +112,16 @@ pub fn path() -> Result<FramedPath<3, Spline<3>>, ScenarioError> {
 pub fn settings(wrist: WristRange) -> ControllerSettings {
     let (lo, hi) = wrist.bounds();
     ControllerSettings {
-        tangential: TangentialLaw::SpeedPi {
-            kp: 4.0,
-            ki: 4.0,
-            reference: SpeedProfile::SmoothStart {
+        // (s + 10)² on the speed error: the former k_p = k_i = 4 let the model error swing
+        // η2 by up to ±80 % of η2_ref (speed error RMS S3 0.041 m/s, UR5 0.041 m/s; now
+        // 0.007 and 0.003 m/s).
+        tangential: TangentialLaw::speed_pi_double_pole(
+            10.0,
+            SpeedProfile::SmoothStart {
                 speed: SPEED,
                 rise_time: 1.0,
             },
-        },
+        ),
         // (s + 20)³: K = (1200, 60), k_i = 8000, with the robust term ρ = 1 m/s² in a
         // boundary layer μ = 10 mm. The boundary layer acts as a gain ρ/μ; above ≈ 130 s⁻²
         // the 20 ms hold turns it into a period-two limit cycle (the former ρ = 3, μ = 3 mm

@@ -184,16 +184,15 @@ pub struct MobileRun {
 pub fn settings(waist: f64, weights: Vec<f64>) -> ControllerSettings {
     ControllerSettings {
         // (s + 10)² on the speed error. The former k_p = k_i = 4 let the model error of
-        // the arm and the lagging base swing η2 by ±70 % of η2_ref (S8-error: RMS 0.035
-        // m/s against 0.003 now), and the cross-track error with it.
-        tangential: TangentialLaw::SpeedPi {
-            kp: 20.0,
-            ki: 100.0,
-            reference: SpeedProfile::SmoothStart {
+        // the arm and the lagging base swing η2 between 0.02 and 0.19 m/s (S8-error:
+        // speed error RMS 0.035 m/s against 0.003 now), and the cross-track error with it.
+        tangential: TangentialLaw::speed_pi_double_pole(
+            10.0,
+            SpeedProfile::SmoothStart {
                 speed: SPEED,
                 rise_time: 2.0,
             },
-        },
+        ),
         // (s + 8)³ on each transversal axis with ρ = 1 m/s² in a 10 mm boundary layer.
         // The former S3-style gains (K = (150, 25), ρ/μ = 1000 s⁻²) chattered by 3–13 %
         // duty at the 20 ms hold even on the nominal model; (s + 10)³ and faster amplify
