@@ -589,6 +589,20 @@ mod tests {
         assert_eq!((kp.len(), kd.len(), ki.len()), (2, 2, 2));
     }
 
+    #[test]
+    fn the_double_pole_speed_gains_place_both_roots_at_minus_a() {
+        let a = 10.0;
+        let law = TangentialLaw::speed_pi_double_pole(a, SpeedProfile::Constant { speed: 0.1 });
+        let TangentialLaw::SpeedPi { kp, ki, .. } = law else {
+            panic!("speed PI expected");
+        };
+        // p(s) = s² + k_p s + k_i and p′(s) vanish at s = −a.
+        let s = -a;
+        let (p, dp) = (s * s + kp * s + ki, 2.0 * s + kp);
+        assert!(p.abs() < 1e-12 && dp.abs() < 1e-12, "{p} {dp}");
+        assert!(law.validate().is_ok());
+    }
+
     /// (A+BK)ᵀP + P(A+BK) + Q for one axis, A + BK = [[0, 1], [−k_p, −k_d]].
     fn residual(kp: f64, kd: f64, q: [f64; 2]) -> [[f64; 2]; 2] {
         let p = lyapunov(kp, kd, q);
