@@ -2,6 +2,8 @@
 //! the bounds are inactive; inside the bounds with the path rows kept first when they are
 //! active; and it reports when it cannot keep them.
 
+mod counting_alloc;
+
 use nalgebra::DVector;
 use pathfollow::control::PathFollower;
 use pathfollow::path::{Curve, Vector};
@@ -118,4 +120,90 @@ fn active_bounds_keep_the_path_rows_and_report_what_they_relax() {
         "1e-3 % duty cannot hold the arm on the path: must be reported"
     );
     assert!(u.iter().all(|x| x.abs() <= bound + 1e-12));
+}
+
+/// The QP solvers are built on first use and then updated in place. Over a sequence of
+/// changing β, α, v, q and bounds tight enough to need every stage, the updated solvers
+/// give the answers of freshly built ones (a clone of the resolution has an empty cache)
+/// to the QP's accuracy, and once a stage is built a step allocates at most once per
+/// stage solved (Clarabel's timers; the set-up allocated on every step before).
+#[test]
+fn updated_solvers_agree_with_fresh_ones_and_barely_allocate() {
+    use nalgebra::DMatrix;
+    use pathfollow::control::redundancy::{BiasSettings, Redundancy, RedundancySettings};
+    let nominal = CpmArm::representative(CpmOutput::ToolPoint).limits().clone();
+    let bound = 8.0;
+    let limits = Limits::new(
+        nominal.q_min.clone(),
+        nominal.q_max.clone(),
+        vec![-bound; 4],
+        vec![bound; 4],
+    )
+    .expect("limits");
+    let settings = RedundancySettings {
+        weights: vec![1.0, 2.0, 1.0, 0.5],
+        bias: BiasSettings::JointLimits,
+        constrained: true,
+        ..Default::default()
+    };
+    let mut kept = Redundancy::new(&settings, 4, &limits).expect("resolution");
+    kept.prepare(3);
+    let (mut relaxed, mut worst, mut most_allocs) = ([0usize; 3], [0.0f64; 3], 0usize);
+    let mut previous_stage = None;
+    for k in 0..60 {
+        let t = k as f64 * 0.1;
+        let beta = DMatrix::from_fn(3, 4, |i, j| {
+            (1.0 + 0.3 * (t + i as f64).sin())
+                * if (i + j) % 3 == 0 {
+                    2.0
+                } else {
+                    0.7 - 0.1 * j as f64
+                }
+        });
+        let alpha = Vector::<3>::new(0.2 * t.cos(), -0.1, 0.05 * t);
+        // Within the bounds, then a tangential command beyond them, then transversal
+        // ones too: each third of the sequence needs another stage.
+        let (tangential, transversal) = match k / 20 {
+            0 => (1.0, 0.5),
+            1 => (40.0, 0.5),
+            _ => (40.0, 40.0),
+        };
+        let v = Vector::<3>::new(tangential, -0.5 * transversal, 0.8 * transversal);
+        let q = [0.1 * t.sin(), 0.8, -1.2 + 0.01 * t, 0.4];
+        let mut fresh = kept.clone();
+        let (mut u_kept, mut u_fresh) = ([0.0; 4], [0.0; 4]);
+        let before = counting_alloc::allocations();
+        let r_kept = kept.resolve(&beta, &alpha, &v, &q, &mut u_kept);
+        let allocs = counting_alloc::allocations() - before;
+        let r_fresh = fresh.resolve(&beta, &alpha, &v, &q, &mut u_fresh);
+        let (a, b) = (r_kept.constrained.expect("QP"), r_fresh.constrained.expect("QP"));
+        assert_eq!(a, b, "step {k}: the stages differ");
+        let stage = usize::from(a.tangential_relaxed) + usize::from(a.path_relaxed);
+        relaxed[stage] += 1;
+        for (x, y) in u_kept.iter().zip(&u_fresh) {
+            worst[stage] = worst[stage].max((x - y).abs() / (1.0 + y.abs()));
+        }
+        // A stage's first use builds its solver; count the steps after that (one solve
+        // per stage tried: up to three).
+        if previous_stage == Some(stage) {
+            most_allocs = most_allocs.max(allocs);
+        }
+        previous_stage = Some(stage);
+    }
+    println!(
+        "steps per stage (exact, speed relaxed, path relaxed): {relaxed:?}; largest relative difference kept/fresh per stage {worst:?}; most allocations in a step {most_allocs}"
+    );
+    assert!(
+        relaxed.iter().all(|n| *n > 0),
+        "every stage must be exercised: {relaxed:?}"
+    );
+    // The accuracy the other tests hold the QP to (against the exact (4.19)): 1e-4.
+    assert!(
+        worst.iter().all(|w| *w < 1e-4),
+        "updated and fresh solvers differ by {worst:?}"
+    );
+    assert!(
+        most_allocs <= 3,
+        "{most_allocs} allocations in one constrained step"
+    );
 }

@@ -9,7 +9,15 @@
 //! [`TANGENTIAL_WEIGHT`] ≫ W. The result says which stage was needed, i.e. when the
 //! speed or the path constraint could not be kept.
 //!
-//! Unlike the closed form (4.19), this variant allocates: the solver is built per step.
+//! Each stage's solver is built once, on its first use, with a fixed sparsity pattern (β
+//! stored dense, its zeros included) and from then on updated in place
+//! ([`DefaultSolver::update_data`]): no per-step set-up or symbolic factorization. Clarabel
+//! keeps the equilibration of the data it was built with. One allocation per solve remains
+//! inside Clarabel (its internal timers re-create an entry each solve and cannot be
+//! switched off), and a stage's first use allocates its solver; the closed form (4.19)
+//! allocates nothing.
+
+use std::fmt;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -37,45 +45,106 @@ pub struct ConstrainedOutcome {
     pub failed: bool,
 }
 
+/// The three stages' solvers and the buffers of their data, kept between steps. A cache:
+/// cloning gives an empty one (rebuilt on first use) and any two compare equal.
+#[derive(Default)]
+pub struct QpWorkspace {
+    stages: [Option<Stage>; 3],
+    /// W, and the bounds with frozen inputs pinned at 0.
+    w: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl Clone for QpWorkspace {
+    fn clone(&self) -> Self {
+        QpWorkspace::default()
+    }
+}
+
+impl PartialEq for QpWorkspace {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl fmt::Debug for QpWorkspace {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let built: Vec<bool> = self.stages.iter().map(Option::is_some).collect();
+        f.debug_struct("QpWorkspace").field("built", &built).finish()
+    }
+}
+
+/// One stage's solver, its dimensions and the data in the solver's layout.
+struct Stage {
+    solver: DefaultSolver<f64>,
+    /// (P, m): rows of β and inputs.
+    dims: (usize, usize),
+    hess: Vec<f64>,
+    q: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl QpWorkspace {
+    /// W = `1/w_inv` and the bounds, inputs marked `frozen` pinned at 0 (no allocation
+    /// once the buffers have their size).
+    pub fn set_inputs(&mut self, w_inv: &[f64], u_min: &[f64], u_max: &[f64], frozen: &[bool]) {
+        let pinned = |b: &[f64], out: &mut Vec<f64>| {
+            out.clear();
+            out.extend(b.iter().zip(frozen).map(|(x, f)| if *f { 0.0 } else { *x }));
+        };
+        self.w.clear();
+        self.w.extend(w_inv.iter().map(|x| 1.0 / x));
+        pinned(u_min, &mut self.lo);
+        pinned(u_max, &mut self.hi);
+    }
+}
+
 /// Solves the constrained (4.17) for u (written into `u`), in up to three stages: the
 /// exact problem (all rows hard); if the bounds make it infeasible, the transversal rows
-/// hard and the tangential row soft; if still infeasible, every row soft.
-#[allow(clippy::too_many_arguments)]
+/// hard and the tangential row soft; if still infeasible, every row soft. W and the
+/// bounds are those of [`QpWorkspace::set_inputs`].
 pub fn solve<const P: usize>(
+    ws: &mut QpWorkspace,
     beta: &DMatrix<f64>,
     alpha: &Vector<P>,
     v: &Vector<P>,
     r: &[f64],
-    w: &[f64],
-    u_min: &[f64],
-    u_max: &[f64],
     u: &mut [f64],
 ) -> ConstrainedOutcome {
-    let stages: [(usize, ConstrainedOutcome); 3] = [
-        (0, ConstrainedOutcome::default()),
-        (
-            1,
-            ConstrainedOutcome {
-                tangential_relaxed: true,
-                ..Default::default()
-            },
-        ),
-        (
-            P,
-            ConstrainedOutcome {
-                tangential_relaxed: true,
-                path_relaxed: true,
-                failed: false,
-            },
-        ),
+    let outcomes = [
+        ConstrainedOutcome::default(),
+        ConstrainedOutcome {
+            tangential_relaxed: true,
+            ..Default::default()
+        },
+        ConstrainedOutcome {
+            tangential_relaxed: true,
+            path_relaxed: true,
+            failed: false,
+        },
     ];
-    for (soft_rows, outcome) in stages {
-        if stage::<P>(beta, alpha, v, r, w, u_min, u_max, soft_rows, u) {
+    let rhs = v - alpha;
+    // Stage k relaxes the first soft_rows rows: none, the tangential one, all P.
+    for (k, outcome) in outcomes.into_iter().enumerate() {
+        let soft_rows = [0, 1, P][k];
+        let QpWorkspace { stages, w, lo, hi } = &mut *ws;
+        let data = StageData {
+            beta,
+            rhs: &rhs,
+            r,
+            w,
+            lo,
+            hi,
+            soft_rows,
+        };
+        if stage(&mut stages[k], &data, u) {
             return outcome;
         }
     }
     for j in 0..r.len() {
-        u[j] = r[j].clamp(u_min[j], u_max[j]);
+        u[j] = r[j].clamp(ws.lo[j], ws.hi[j]);
     }
     ConstrainedOutcome {
         failed: true,
@@ -83,80 +152,120 @@ pub fn solve<const P: usize>(
     }
 }
 
+/// What one stage's QP is made of.
+struct StageData<'a, const P: usize> {
+    beta: &'a DMatrix<f64>,
+    rhs: &'a Vector<P>,
+    r: &'a [f64],
+    w: &'a [f64],
+    lo: &'a [f64],
+    hi: &'a [f64],
+    soft_rows: usize,
+}
+
+impl<const P: usize> StageData<'_, P> {
+    /// Writes the stage's data in the solver's layout: the diagonal Hessian, q, the
+    /// nonzeros of A column by column (β dense, then the two bound rows of each input,
+    /// then one entry per slack) and b.
+    fn write(&self, hess: &mut Vec<f64>, q: &mut Vec<f64>, a: &mut Vec<f64>, b: &mut Vec<f64>) {
+        let m = self.r.len();
+        // Slacks are accelerations and u is in input units: convert by the mean W and the
+        // mean squared row norm of β (input² per acceleration²).
+        let w_mean = self.w.iter().sum::<f64>() / m as f64;
+        let beta2 = self.beta.iter().map(|b| b * b).sum::<f64>() / P as f64;
+        let scale = if beta2 > 0.0 { w_mean / beta2 } else { w_mean };
+        hess.clear();
+        hess.extend(self.w.iter().map(|wi| 2.0 * wi));
+        hess.extend((0..self.soft_rows).map(|i| {
+            let weight = if i == 0 { TANGENTIAL_WEIGHT } else { PATH_WEIGHT };
+            2.0 * weight * scale
+        }));
+        q.clear();
+        q.extend(self.r.iter().zip(self.w).map(|(ri, wi)| -2.0 * wi * ri));
+        q.extend(std::iter::repeat_n(0.0, self.soft_rows));
+        a.clear();
+        for j in 0..m {
+            a.extend((0..P).map(|i| self.beta[(i, j)]));
+            a.extend([1.0, -1.0]);
+        }
+        a.extend(std::iter::repeat_n(1.0, self.soft_rows));
+        b.clear();
+        b.extend(self.rhs.iter().copied());
+        b.extend(self.hi.iter().map(|x| x.min(NO_BOUND)));
+        b.extend(self.lo.iter().map(|x| -(x.max(-NO_BOUND))));
+    }
+
+    /// The solver for this stage, built with the data in `hess`, `q`, `a`, `b`.
+    fn build(&self, hess: &[f64], q: &[f64], a: &[f64], b: &[f64]) -> Option<DefaultSolver<f64>> {
+        let m = self.r.len();
+        let n = m + self.soft_rows;
+        let h = CscMatrix::new(n, n, (0..=n).collect(), (0..n).collect(), hess.to_vec());
+        let (mut colptr, mut rowval) = (vec![0usize], Vec::new());
+        for j in 0..m {
+            rowval.extend(0..P);
+            rowval.extend([P + j, P + m + j]);
+            colptr.push(rowval.len());
+        }
+        for i in 0..self.soft_rows {
+            rowval.push(i);
+            colptr.push(rowval.len());
+        }
+        let a = CscMatrix::new(P + 2 * m, n, colptr, rowval, a.to_vec());
+        let cones = [
+            SupportedConeT::ZeroConeT(P),
+            SupportedConeT::NonnegativeConeT(2 * m),
+        ];
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .max_iter(100)
+            // Both keep the problem's layout fixed, which in-place updates need.
+            .presolve_enable(false)
+            .input_sparse_dropzeros(false)
+            .build()
+            .ok()?;
+        DefaultSolver::new(&h, q, &a, b, &cones, settings).ok()
+    }
+}
+
 /// One QP: the first `soft_rows` rows of βu = v − α get slacks (tangential first, then
 /// transversal), the rest are hard. Returns false when infeasible or unsolved.
-#[allow(clippy::too_many_arguments)]
-fn stage<const P: usize>(
-    beta: &DMatrix<f64>,
-    alpha: &Vector<P>,
-    v: &Vector<P>,
-    r: &[f64],
-    w: &[f64],
-    u_min: &[f64],
-    u_max: &[f64],
-    soft_rows: usize,
-    u: &mut [f64],
-) -> bool {
-    let m = r.len();
-    let n = m + soft_rows;
-    // Slacks are accelerations and u is in input units: convert by the mean W and the
-    // mean squared row norm of β (input² per acceleration²).
-    let w_mean = w.iter().sum::<f64>() / m as f64;
-    let beta2 = beta.iter().map(|b| b * b).sum::<f64>() / P as f64;
-    let scale = if beta2 > 0.0 { w_mean / beta2 } else { w_mean };
-    let mut h_diag: Vec<f64> = w.iter().map(|wi| 2.0 * wi).collect();
-    for i in 0..soft_rows {
-        let weight = if i == 0 { TANGENTIAL_WEIGHT } else { PATH_WEIGHT };
-        h_diag.push(2.0 * weight * scale);
+fn stage<const P: usize>(slot: &mut Option<Stage>, data: &StageData<'_, P>, u: &mut [f64]) -> bool {
+    let m = data.r.len();
+    let dims = (P, m);
+    if slot.as_ref().is_some_and(|s| s.dims != dims) {
+        *slot = None;
     }
-    let hess = CscMatrix::new(n, n, (0..=n).collect(), (0..n).collect(), h_diag);
-    let mut q: Vec<f64> = r.iter().zip(w).map(|(ri, wi)| -2.0 * wi * ri).collect();
-    q.extend(std::iter::repeat_n(0.0, soft_rows));
-    let rows = P + 2 * m;
-    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
-    for j in 0..m {
-        for i in 0..P {
-            if beta[(i, j)] != 0.0 {
-                rowval.push(i);
-                nzval.push(beta[(i, j)]);
+    let st = match slot {
+        Some(st) => {
+            data.write(&mut st.hess, &mut st.q, &mut st.a, &mut st.b);
+            if st.solver.update_data(&st.hess, &st.q, &st.a, &st.b).is_err() {
+                return false;
             }
+            st
         }
-        rowval.push(P + j);
-        nzval.push(1.0);
-        rowval.push(P + m + j);
-        nzval.push(-1.0);
-        colptr.push(rowval.len());
-    }
-    for i in 0..soft_rows {
-        rowval.push(i);
-        nzval.push(1.0);
-        colptr.push(rowval.len());
-    }
-    let a = CscMatrix::new(rows, n, colptr, rowval, nzval);
-    let mut b: Vec<f64> = (0..P).map(|i| v[i] - alpha[i]).collect();
-    b.extend(u_max.iter().map(|x| x.min(NO_BOUND)));
-    b.extend(u_min.iter().map(|x| -(x.max(-NO_BOUND))));
-    let cones = [
-        SupportedConeT::ZeroConeT(P),
-        SupportedConeT::NonnegativeConeT(2 * m),
-    ];
-    let Ok(settings) = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(100)
-        .build()
-    else {
-        return false;
+        None => {
+            let (mut hess, mut q, mut a, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            data.write(&mut hess, &mut q, &mut a, &mut b);
+            let Some(solver) = data.build(&hess, &q, &a, &b) else {
+                return false;
+            };
+            slot.insert(Stage {
+                solver,
+                dims,
+                hess,
+                q,
+                a,
+                b,
+            })
+        }
     };
-    let Ok(mut solver) = DefaultSolver::new(&hess, &q, &a, &b, &cones, settings) else {
-        return false;
-    };
-    solver.solve();
-    let x = &solver.solution.x;
-    if !matches!(solver.solution.status, SolverStatus::Solved) || x.len() != n {
+    st.solver.solve();
+    let x = &st.solver.solution.x;
+    if !matches!(st.solver.solution.status, SolverStatus::Solved) || x.len() != m + data.soft_rows {
         return false;
     }
     for j in 0..m {
-        u[j] = x[j].clamp(u_min[j], u_max[j]);
+        u[j] = x[j].clamp(data.lo[j], data.hi[j]);
     }
     true
 }

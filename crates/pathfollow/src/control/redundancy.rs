@@ -13,7 +13,7 @@ use nalgebra::{DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};
 
 use super::error::ControlError;
-use super::qp::{self, ConstrainedOutcome};
+use super::qp::{self, ConstrainedOutcome, QpWorkspace};
 use super::spectrum::min_eigenvalue;
 use crate::path::Vector;
 use crate::system::{BiasCoordinate, Limits};
@@ -33,7 +33,8 @@ pub struct RedundancySettings {
     pub singular_threshold: f64,
     /// Respect the input bounds exactly by the QP of [`super::qp`] (path first, then
     /// speed, then the bias) instead of the closed form (4.19) followed by saturation.
-    /// The QP allocates per step; the closed form does not.
+    /// The QP's solvers are built on first use and updated in place; one allocation per
+    /// solve remains inside Clarabel. The closed form allocates nothing.
     #[serde(default)]
     pub constrained: bool,
 }
@@ -81,6 +82,8 @@ pub struct Redundancy {
     singular_threshold: f64,
     /// Some((u_min, u_max)) for the constrained QP variant.
     constrained: Option<(Vec<f64>, Vec<f64>)>,
+    /// The constrained variant's solvers, kept between steps.
+    qp: QpWorkspace,
     /// Scratch: W⁻¹βᵀ (m × P) and r.
     wbt: DMatrix<f64>,
     r: Vec<f64>,
@@ -255,6 +258,7 @@ impl Redundancy {
             constrained: settings
                 .constrained
                 .then(|| (limits.u_min.clone(), limits.u_max.clone())),
+            qp: QpWorkspace::default(),
             wbt: DMatrix::zeros(m, 0),
             r: vec![0.0; m],
             frozen: vec![false; m],
@@ -332,18 +336,8 @@ impl Redundancy {
         let sigma_min = min_eigenvalue(bbt).max(0.0).sqrt();
         let mut damped = sigma_min.is_nan() || sigma_min < self.singular_threshold;
         if let Some((u_min, u_max)) = &self.constrained {
-            let w: Vec<f64> = self.w_inv.iter().map(|wi| 1.0 / wi).collect();
-            let outcome = if self.frozen.iter().any(|f| *f) {
-                let clamp = |b: &[f64]| -> Vec<f64> {
-                    b.iter()
-                        .zip(&self.frozen)
-                        .map(|(x, f)| if *f { 0.0 } else { *x })
-                        .collect()
-                };
-                qp::solve(beta, alpha, v, &r, &w, &clamp(u_min), &clamp(u_max), u)
-            } else {
-                qp::solve(beta, alpha, v, &r, &w, u_min, u_max, u)
-            };
+            self.qp.set_inputs(&self.w_inv, u_min, u_max, &self.frozen);
+            let outcome = qp::solve(&mut self.qp, beta, alpha, v, &r, u);
             self.r = r;
             return Resolution {
                 sigma_min,
