@@ -43,6 +43,12 @@ fn solve(
     (u.to_vec(), residual, r.resolution.constrained)
 }
 
+/// The CPM's joint limits with every input bounded by ±`bound` (% duty).
+fn bounded(bound: f64) -> Limits {
+    let nominal = CpmArm::representative(CpmOutput::ToolPoint).limits().clone();
+    Limits::new(nominal.q_min, nominal.q_max, vec![-bound; 4], vec![bound; 4]).expect("limits")
+}
+
 #[test]
 fn inactive_bounds_give_the_closed_form() {
     let limits = CpmArm::representative(CpmOutput::ToolPoint).limits().clone();
@@ -68,13 +74,7 @@ fn active_bounds_keep_the_path_rows_and_report_what_they_relax() {
     let largest = u_cf.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     for scale in [0.9, 0.6, 0.3, 0.05] {
         let bound = scale * largest;
-        let limits = Limits::new(
-            nominal.q_min.clone(),
-            nominal.q_max.clone(),
-            vec![-bound; 4],
-            vec![bound; 4],
-        )
-        .expect("limits");
+        let limits = bounded(bound);
         let (u_sat, res_sat, _) = solve(&limits, false);
         let (u_qp, res_qp, outcome) = solve(&limits, true);
         let outcome = outcome.expect("constrained");
@@ -105,13 +105,7 @@ fn active_bounds_keep_the_path_rows_and_report_what_they_relax() {
     }
     // Bounds so tight that nothing can hold the path: reported.
     let bound = 1e-3;
-    let limits = Limits::new(
-        nominal.q_min.clone(),
-        nominal.q_max.clone(),
-        vec![-bound; 4],
-        vec![bound; 4],
-    )
-    .expect("limits");
+    let limits = bounded(bound);
     let (u, _, outcome) = solve(&limits, true);
     let outcome = outcome.expect("constrained");
     println!("bound 1e-3: {outcome:?}, u = {u:?}");
@@ -131,15 +125,8 @@ fn active_bounds_keep_the_path_rows_and_report_what_they_relax() {
 fn updated_solvers_agree_with_fresh_ones_and_barely_allocate() {
     use nalgebra::DMatrix;
     use pathfollow::control::redundancy::{BiasSettings, Redundancy, RedundancySettings};
-    let nominal = CpmArm::representative(CpmOutput::ToolPoint).limits().clone();
     let bound = 8.0;
-    let limits = Limits::new(
-        nominal.q_min.clone(),
-        nominal.q_max.clone(),
-        vec![-bound; 4],
-        vec![bound; 4],
-    )
-    .expect("limits");
+    let limits = bounded(bound);
     let settings = RedundancySettings {
         weights: vec![1.0, 2.0, 1.0, 0.5],
         bias: BiasSettings::JointLimits,
