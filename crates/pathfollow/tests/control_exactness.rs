@@ -120,43 +120,7 @@ fn xi_follows_the_designed_linear_response_off_the_path() {
     let mut s = start(0.3, Vector::<3>::new(0.004, -0.006, 0.008), 0.05);
     let samples =
         simulate_continuous(&mut s.controller, &s.plant, &s.x0, 2.0, 5e-5, 20).expect("closed loop");
-    let first = &samples[0].report.tube;
-    for axis in 1..=2 {
-        let (x0, v0) = (first.yhat[axis], first.yhat_dot[axis]);
-        assert!(
-            x0.abs() > 1e-4,
-            "the start must be off the path on axis {axis}: ξ1 = {x0}"
-        );
-        let scale = samples
-            .iter()
-            .fold(0.0f64, |m, s| m.max(designed_xi(x0, v0, s.t).abs()));
-        let worst = samples.iter().fold(0.0f64, |m, s| {
-            m.max((s.report.tube.yhat[axis] - designed_xi(x0, v0, s.t)).abs())
-        });
-        println!(
-            "axis {axis}: max |ξ1 − designed| / max|ξ1| = {:.3e} over {} samples (1 ms)",
-            worst / scale,
-            samples.len()
-        );
-        assert!(
-            worst / scale < 1e-6,
-            "axis {axis}: ξ1 departs from the designed response by {:e} relative",
-            worst / scale
-        );
-    }
-    // η2: e = η2_ref − η2 obeys ë + k_p ė + k_i e = 0 with ė(0) = −k_p e(0) (∫ starts at 0);
-    // k_p = k_i = 4 is critically damped at ω = 2: e(t) = e0 (1 − 2t) e^{−2t}.
-    let e0 = SPEED - first.yhat_dot[0];
-    assert!(e0.abs() > 0.01);
-    let worst = samples.iter().fold(0.0f64, |m, s| {
-        let designed = SPEED - e0 * (1.0 - 2.0 * s.t) * (-2.0 * s.t).exp();
-        m.max((s.report.tube.yhat_dot[0] - designed).abs())
-    });
-    println!("η2: max |η2 − PI design| = {worst:.3e} m/s (initial error {e0:.3} m/s)");
-    assert!(
-        worst < 1e-6 * e0.abs(),
-        "η2 departs from the PI design by {worst:e}"
-    );
+    common::assert_designed_response(&samples, (KP, KD), (PI_KP, PI_KI), SPEED, "S3");
 }
 
 #[test]

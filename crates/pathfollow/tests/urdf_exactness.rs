@@ -3,6 +3,8 @@
 //! s² + k_d s + k_p off the path, η2 the PI design — while (4.18)–(4.19) move the four
 //! redundant joints; started on the path, it stays on it.
 
+mod common;
+
 use pathfollow::control::continuous::simulate_continuous;
 use pathfollow::control::outer::{SpeedProfile, TangentialLaw, TransversalLaw};
 use pathfollow::control::redundancy::{BiasSettings, RedundancySettings};
@@ -15,13 +17,15 @@ use pathfollow::system::{ArmModel, EulerLagrange, KinematicsTerms, MechanicalMod
 
 const KP: f64 = 16.0;
 const KD: f64 = 8.0;
+const PI_KP: f64 = 4.0;
+const PI_KI: f64 = 4.0;
 const SPEED: f64 = 0.1;
 
 fn settings(limits: &pathfollow::system::Limits) -> ControllerSettings {
     ControllerSettings {
         tangential: TangentialLaw::SpeedPi {
-            kp: 4.0,
-            ki: 4.0,
+            kp: PI_KP,
+            ki: PI_KI,
             reference: SpeedProfile::Constant { speed: SPEED },
         },
         transversal: TransversalLaw::Pd {
@@ -76,51 +80,11 @@ fn start(s0: f64, offset: Vector<3>, tangent_speed: f64) -> (Follower, Plant<Arm
     (controller, plant, x0)
 }
 
-fn designed_xi(x0: f64, v0: f64, t: f64) -> f64 {
-    let w = KD / 2.0;
-    assert!((w * w - KP).abs() < 1e-12);
-    (x0 + (v0 + w * x0) * t) * (-w * t).exp()
-}
-
 #[test]
 fn panda_xi_follows_the_designed_linear_response_off_the_path() {
     let (mut controller, plant, x0) = start(0.3, Vector::<3>::new(0.004, -0.006, 0.008), 0.05);
     let samples = simulate_continuous(&mut controller, &plant, &x0, 2.0, 1e-4, 10).expect("closed loop");
-    let first = &samples[0].report.tube;
-    for axis in 1..=2 {
-        let (x0, v0) = (first.yhat[axis], first.yhat_dot[axis]);
-        assert!(
-            x0.abs() > 1e-4,
-            "the start must be off the path on axis {axis}: ξ1 = {x0}"
-        );
-        let scale = samples
-            .iter()
-            .fold(0.0f64, |m, s| m.max(designed_xi(x0, v0, s.t).abs()));
-        let worst = samples.iter().fold(0.0f64, |m, s| {
-            m.max((s.report.tube.yhat[axis] - designed_xi(x0, v0, s.t)).abs())
-        });
-        println!(
-            "Panda axis {axis}: max |ξ1 − designed| / max|ξ1| = {:.3e} over {} samples",
-            worst / scale,
-            samples.len()
-        );
-        assert!(
-            worst / scale < 1e-6,
-            "axis {axis}: ξ1 departs from the design by {:e}",
-            worst / scale
-        );
-    }
-    let e0 = SPEED - first.yhat_dot[0];
-    assert!(e0.abs() > 0.01);
-    let worst = samples.iter().fold(0.0f64, |m, s| {
-        let designed = SPEED - e0 * (1.0 - 2.0 * s.t) * (-2.0 * s.t).exp();
-        m.max((s.report.tube.yhat_dot[0] - designed).abs())
-    });
-    println!("Panda η2: max |η2 − PI design| = {worst:.3e} m/s (initial error {e0:.3} m/s)");
-    assert!(
-        worst < 1e-6 * e0.abs(),
-        "η2 departs from the PI design by {worst:e}"
-    );
+    common::assert_designed_response(&samples, (KP, KD), (PI_KP, PI_KI), SPEED, "Panda");
     // The redundant joints moved: the bias is active (the joint-space motion is not the
     // minimum-norm one).
     let q_first = &samples[0].x[..7];

@@ -47,3 +47,62 @@ impl Lcg {
         Vector::<P>::from_fn(|_, _| self.next())
     }
 }
+
+/// The exactness witness of the decoupling (issue 4) for a closed loop sampled by
+/// `simulate_continuous` on a perfect model with the transversal PD `(kp, kd)` and the
+/// speed PI `(pi_kp, pi_ki)` toward `speed`, both critically damped: ξ1 on each
+/// transversal axis follows (ξ0 + (ξ̇0 + ωξ0)t)e^{−ωt}, ω = k_d/2, from its own start, and
+/// η2 follows η2_ref − e0(1 − ω_η t)e^{−ω_η t}, ω_η = k_p/2 (ë + k_p ė + k_i e = 0 with
+/// ė(0) = −k_p e(0): the integral starts at 0), both to 1e-6 relative. `label` names
+/// the arm in the output.
+pub fn assert_designed_response(
+    samples: &[pathfollow::control::continuous::ContinuousSample<3>],
+    (kp, kd): (f64, f64),
+    (pi_kp, pi_ki): (f64, f64),
+    speed: f64,
+    label: &str,
+) {
+    let w = kd / 2.0;
+    assert!((w * w - kp).abs() < 1e-12, "the PD must be critically damped");
+    let w_eta = pi_kp / 2.0;
+    assert!(
+        (w_eta * w_eta - pi_ki).abs() < 1e-12,
+        "the PI must be critically damped"
+    );
+    let designed_xi = |x0: f64, v0: f64, t: f64| (x0 + (v0 + w * x0) * t) * (-w * t).exp();
+    let first = &samples[0].report.tube;
+    for axis in 1..=2 {
+        let (x0, v0) = (first.yhat[axis], first.yhat_dot[axis]);
+        assert!(
+            x0.abs() > 1e-4,
+            "the start must be off the path on axis {axis}: ξ1 = {x0}"
+        );
+        let scale = samples
+            .iter()
+            .fold(0.0f64, |m, s| m.max(designed_xi(x0, v0, s.t).abs()));
+        let worst = samples.iter().fold(0.0f64, |m, s| {
+            m.max((s.report.tube.yhat[axis] - designed_xi(x0, v0, s.t)).abs())
+        });
+        println!(
+            "{label} axis {axis}: max |ξ1 − designed| / max|ξ1| = {:.3e} over {} samples",
+            worst / scale,
+            samples.len()
+        );
+        assert!(
+            worst / scale < 1e-6,
+            "{label} axis {axis}: ξ1 departs from the designed response by {:e} relative",
+            worst / scale
+        );
+    }
+    let e0 = speed - first.yhat_dot[0];
+    assert!(e0.abs() > 0.01, "the start must have a speed error");
+    let worst = samples.iter().fold(0.0f64, |m, s| {
+        let designed = speed - e0 * (1.0 - w_eta * s.t) * (-w_eta * s.t).exp();
+        m.max((s.report.tube.yhat_dot[0] - designed).abs())
+    });
+    println!("{label} η2: max |η2 − PI design| = {worst:.3e} m/s (initial error {e0:.3} m/s)");
+    assert!(
+        worst < 1e-6 * e0.abs(),
+        "{label}: η2 departs from the PI design by {worst:e}"
+    );
+}
