@@ -35,17 +35,8 @@ fn the_mobile_control_step_does_not_allocate() {
     )
     .expect("controller");
     let mut u = [0.0; 6];
-    controller.compute(0.0, &states[0], &mut u).expect("first step");
-    let before = counting_alloc::allocations();
-    let mut acc = 0.0;
-    for (i, x) in states.iter().enumerate() {
-        acc += controller
-            .compute(0.02 * i as f64, x, &mut u)
-            .expect("step")
-            .tube
-            .yhat[0];
-    }
-    let after = counting_alloc::allocations();
-    assert!(acc.is_finite());
-    assert_eq!(after - before, 0, "allocations in 2000 mobile control steps");
+    let allocations = counting_alloc::allocations_in_steps(&states, |t, x| {
+        controller.compute(t, x, &mut u).expect("step").tube.yhat[0]
+    });
+    assert_eq!(allocations, 0, "allocations in 2000 mobile control steps");
 }

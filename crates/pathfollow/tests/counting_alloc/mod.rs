@@ -37,3 +37,19 @@ static GLOBAL: Counting = Counting;
 pub fn allocations() -> usize {
     ALLOCATIONS.with(|c| c.get())
 }
+
+/// Allocations made by `step` over `states`, at t = 0.02 i, after one warm-up call at
+/// `states[0]` (where buffers may take their size). `step` returns a number that is
+/// summed and checked finite, so the work cannot be optimized away.
+#[allow(dead_code)]
+pub fn allocations_in_steps<X>(states: &[X], mut step: impl FnMut(f64, &X) -> f64) -> usize {
+    step(0.0, &states[0]);
+    let before = allocations();
+    let mut acc = 0.0;
+    for (i, x) in states.iter().enumerate() {
+        acc += step(0.02 * i as f64, x);
+    }
+    let after = allocations();
+    assert!(acc.is_finite());
+    after - before
+}
