@@ -244,45 +244,38 @@ pub fn load_urdf(robot: &RobotSpec, base: Option<&Path>) -> Result<UrdfArm, Issu
 
 /// The vehicle of `[vehicle]`: the class's defaults with the file's overrides.
 pub fn vehicle(spec: &VehicleSpec) -> Result<Vehicle, Issue> {
-    let applies = |k: &str, set: bool, ok: bool, who: &str| {
-        if set && !ok {
-            Err(issue(format!("vehicle.{k}"), format!("applies to {who} only")))
-        } else {
-            Ok(())
-        }
-    };
     use VehicleKindName as K;
     let k = spec.kind;
-    applies(
-        "track",
-        spec.track.is_some(),
-        matches!(k, K::Unicycle | K::CarLike),
-        "unicycle and car_like",
-    )?;
-    applies(
-        "length",
-        spec.length.is_some(),
-        matches!(k, K::CarLike | K::TwoSteering),
-        "car_like and two_steering",
-    )?;
-    applies(
-        "half_span",
-        spec.half_span.is_some(),
-        k == K::Omnidirectional,
-        "omnidirectional",
-    )?;
     let steer = matches!(k, K::CarLike | K::TwoSteering);
-    for (name, set) in [
-        ("steer_min", spec.steer_min.is_some()),
-        ("steer_max", spec.steer_max.is_some()),
-        ("steer_rate", spec.steer_rate.is_some()),
-    ] {
-        applies(
-            name,
-            set,
+    let steering = "vehicles with steering (car_like, two_steering)";
+    // (key, given in the file, meaningful for this class, the classes it applies to)
+    let class_keys = [
+        (
+            "track",
+            spec.track.is_some(),
+            matches!(k, K::Unicycle | K::CarLike),
+            "unicycle and car_like",
+        ),
+        (
+            "length",
+            spec.length.is_some(),
             steer,
-            "vehicles with steering (car_like, two_steering)",
-        )?;
+            "car_like and two_steering",
+        ),
+        (
+            "half_span",
+            spec.half_span.is_some(),
+            k == K::Omnidirectional,
+            "omnidirectional",
+        ),
+        ("steer_min", spec.steer_min.is_some(), steer, steering),
+        ("steer_max", spec.steer_max.is_some(), steer, steering),
+        ("steer_rate", spec.steer_rate.is_some(), steer, steering),
+    ];
+    for (key, set, ok, who) in class_keys {
+        if set && !ok {
+            return Err(issue(format!("vehicle.{key}"), format!("applies to {who} only")));
+        }
     }
     let sixty = 60.0 * DEG;
     let (kind, mut limits) = match k {
