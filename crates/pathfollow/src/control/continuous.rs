@@ -83,6 +83,8 @@ where
         for j in 0..=n {
             z[j] += h / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
         }
+        // Mechanical stops, as in the sampled simulator's integrator.
+        plant.constrain(&mut z[..n]);
     }
     Ok(out)
 }
