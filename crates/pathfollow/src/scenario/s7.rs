@@ -46,14 +46,14 @@ pub const MOUNT_YAW: f64 = -90.0 * DEG;
 /// (Example 5). With the arm over the axle centre (tool 10 cm ahead of the axle line) the
 /// ρ = 0 run settles instead. Measured with the gains of [`settings`] over 3 laps, the
 /// base started facing against the path ([`START_HEADING`]): at 10 cm behind, ρ = −10
-/// loses the path; at 11 and 12 cm ρ = 0 orbits (Δθ = 923 and 450 rad) while ρ = −10
+/// loses the path; at 11 and 12 cm ρ = 0 orbits (Δθ = 910 and 450 rad) while ρ = −10
 /// stays bounded; from 14 cm on neither orbits. So the orbit of Figures 5.3–5.5 needs this
 /// geometry; see `tests/scenario_s7.rs`.
 pub const HUSKY_MOUNT: [f64; 2] = [-0.12, 0.0];
 /// S7's initial base heading relative to the path tangent: π, the base backs along the
 /// path. With the arm behind the axle the tool then leads the motion, as it settles to
 /// anyway: started facing forward, the base turns about once in the first lap and the
-/// elbow passes its limit by 6° on the way (62 steps before convergence).
+/// elbow passes its limit by 3.4° on the way (46 steps before convergence).
 pub const START_HEADING: f64 = std::f64::consts::PI;
 
 /// The S7–S9 waypoints: t_k = 2πk/12, (1.5 sin 2t_k, 1.5 + 1.4 sin t_k, 0.4).
@@ -121,11 +121,14 @@ pub struct PathStart {
 }
 
 impl Default for PathStart {
-    /// 3 cm left of the path's first point (S7, S9).
+    /// S7's and S9's start: 3 cm left of the path, λ = 1.0 into segment 6 (the lower
+    /// lobe). At the path's first point its two passes nearly touch (tangents 0.6° apart),
+    /// so a start there would leave the lobe to the first global projection, and with
+    /// sensor noise to the noise draw; here the other pass is 0.43 m away.
     fn default() -> Self {
         PathStart {
-            segment: 0,
-            lambda: 0.0,
+            segment: 6,
+            lambda: 1.0,
             normal_offset: 0.03,
         }
     }
