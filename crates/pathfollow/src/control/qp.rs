@@ -45,33 +45,61 @@ pub struct ConstrainedOutcome {
     pub failed: bool,
 }
 
-/// The three stages' solvers and the buffers of their data, kept between steps. A cache:
-/// cloning gives an empty one (rebuilt on first use) and any two compare equal.
-#[derive(Default)]
-pub struct QpWorkspace {
-    stages: [Option<Stage>; 3],
-    /// W, and the bounds with frozen inputs pinned at 0.
+/// The constrained resolution: W, the input bounds and the three stages' solvers with
+/// the buffers of their data, kept between steps. The solvers are a cache: a clone starts
+/// without them (they are rebuilt on first use) and equality compares W and the bounds.
+pub struct ConstrainedQp {
     w: Vec<f64>,
+    u_min: Vec<f64>,
+    u_max: Vec<f64>,
+    /// The bounds of the current step, frozen inputs pinned at 0.
     lo: Vec<f64>,
     hi: Vec<f64>,
+    stages: [Option<Stage>; 3],
 }
 
-impl Clone for QpWorkspace {
+impl ConstrainedQp {
+    /// W = 1/`w_inv` and the bounds `u_min`, `u_max`.
+    pub fn new(w_inv: &[f64], u_min: &[f64], u_max: &[f64]) -> Self {
+        ConstrainedQp {
+            w: w_inv.iter().map(|x| 1.0 / x).collect(),
+            u_min: u_min.to_vec(),
+            u_max: u_max.to_vec(),
+            lo: u_min.to_vec(),
+            hi: u_max.to_vec(),
+            stages: Default::default(),
+        }
+    }
+}
+
+impl Clone for ConstrainedQp {
     fn clone(&self) -> Self {
-        QpWorkspace::default()
+        ConstrainedQp {
+            stages: Default::default(),
+            w: self.w.clone(),
+            u_min: self.u_min.clone(),
+            u_max: self.u_max.clone(),
+            lo: self.lo.clone(),
+            hi: self.hi.clone(),
+        }
     }
 }
 
-impl PartialEq for QpWorkspace {
-    fn eq(&self, _: &Self) -> bool {
-        true
+impl PartialEq for ConstrainedQp {
+    fn eq(&self, other: &Self) -> bool {
+        (&self.w, &self.u_min, &self.u_max) == (&other.w, &other.u_min, &other.u_max)
     }
 }
 
-impl fmt::Debug for QpWorkspace {
+impl fmt::Debug for ConstrainedQp {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let built: Vec<bool> = self.stages.iter().map(Option::is_some).collect();
-        f.debug_struct("QpWorkspace").field("built", &built).finish()
+        f.debug_struct("ConstrainedQp")
+            .field("w", &self.w)
+            .field("u_min", &self.u_min)
+            .field("u_max", &self.u_max)
+            .field("built", &built)
+            .finish()
     }
 }
 
@@ -86,69 +114,65 @@ struct Stage {
     b: Vec<f64>,
 }
 
-impl QpWorkspace {
-    /// W = `1/w_inv` and the bounds, inputs marked `frozen` pinned at 0 (no allocation
-    /// once the buffers have their size).
-    pub fn set_inputs(&mut self, w_inv: &[f64], u_min: &[f64], u_max: &[f64], frozen: &[bool]) {
-        let pinned = |b: &[f64], out: &mut Vec<f64>| {
+impl ConstrainedQp {
+    /// Solves the constrained (4.17) for u (written into `u`), in up to three stages: the
+    /// exact problem (all rows hard); if the bounds make it infeasible, the transversal rows
+    /// hard and the tangential row soft; if still infeasible, every row soft. Inputs marked
+    /// `frozen` are held at 0.
+    pub fn solve<const P: usize>(
+        &mut self,
+        beta: &DMatrix<f64>,
+        alpha: &Vector<P>,
+        v: &Vector<P>,
+        r: &[f64],
+        frozen: &[bool],
+        u: &mut [f64],
+    ) -> ConstrainedOutcome {
+        let pin = |b: &[f64], out: &mut Vec<f64>| {
             out.clear();
             out.extend(b.iter().zip(frozen).map(|(x, f)| if *f { 0.0 } else { *x }));
         };
-        self.w.clear();
-        self.w.extend(w_inv.iter().map(|x| 1.0 / x));
-        pinned(u_min, &mut self.lo);
-        pinned(u_max, &mut self.hi);
-    }
-}
-
-/// Solves the constrained (4.17) for u (written into `u`), in up to three stages: the
-/// exact problem (all rows hard); if the bounds make it infeasible, the transversal rows
-/// hard and the tangential row soft; if still infeasible, every row soft. W and the
-/// bounds are those of [`QpWorkspace::set_inputs`].
-pub fn solve<const P: usize>(
-    ws: &mut QpWorkspace,
-    beta: &DMatrix<f64>,
-    alpha: &Vector<P>,
-    v: &Vector<P>,
-    r: &[f64],
-    u: &mut [f64],
-) -> ConstrainedOutcome {
-    let outcomes = [
-        ConstrainedOutcome::default(),
-        ConstrainedOutcome {
-            tangential_relaxed: true,
-            ..Default::default()
-        },
-        ConstrainedOutcome {
-            tangential_relaxed: true,
-            path_relaxed: true,
-            failed: false,
-        },
-    ];
-    let rhs = v - alpha;
-    // Stage k relaxes the first soft_rows rows: none, the tangential one, all P.
-    for (k, outcome) in outcomes.into_iter().enumerate() {
-        let soft_rows = [0, 1, P][k];
-        let QpWorkspace { stages, w, lo, hi } = &mut *ws;
-        let data = StageData {
-            beta,
-            rhs: &rhs,
-            r,
-            w,
-            lo,
-            hi,
-            soft_rows,
-        };
-        if stage(&mut stages[k], &data, u) {
-            return outcome;
+        pin(&self.u_min, &mut self.lo);
+        pin(&self.u_max, &mut self.hi);
+        let outcomes = [
+            ConstrainedOutcome::default(),
+            ConstrainedOutcome {
+                tangential_relaxed: true,
+                ..Default::default()
+            },
+            ConstrainedOutcome {
+                tangential_relaxed: true,
+                path_relaxed: true,
+                failed: false,
+            },
+        ];
+        let rhs = v - alpha;
+        // Stage k relaxes the first soft_rows rows: none, the tangential one, all P.
+        for (k, outcome) in outcomes.into_iter().enumerate() {
+            let soft_rows = [0, 1, P][k];
+            let ConstrainedQp {
+                stages, w, lo, hi, ..
+            } = &mut *self;
+            let data = StageData {
+                beta,
+                rhs: &rhs,
+                r,
+                w,
+                lo,
+                hi,
+                soft_rows,
+            };
+            if stage(&mut stages[k], &data, u) {
+                return outcome;
+            }
         }
-    }
-    for j in 0..r.len() {
-        u[j] = r[j].clamp(ws.lo[j], ws.hi[j]);
-    }
-    ConstrainedOutcome {
-        failed: true,
-        ..Default::default()
+        for j in 0..r.len() {
+            u[j] = r[j].clamp(self.lo[j], self.hi[j]);
+        }
+        ConstrainedOutcome {
+            failed: true,
+            ..Default::default()
+        }
     }
 }
 

@@ -13,7 +13,7 @@ use nalgebra::{DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};
 
 use super::error::ControlError;
-use super::qp::{self, ConstrainedOutcome, QpWorkspace};
+use super::qp::{ConstrainedOutcome, ConstrainedQp};
 use super::spectrum::min_eigenvalue;
 use crate::path::Vector;
 use crate::system::{BiasCoordinate, Limits};
@@ -80,10 +80,8 @@ pub struct Redundancy {
     /// for r_i = 0.
     bias: Vec<Option<(usize, f64, f64)>>,
     singular_threshold: f64,
-    /// Some((u_min, u_max)) for the constrained QP variant.
-    constrained: Option<(Vec<f64>, Vec<f64>)>,
-    /// The constrained variant's solvers, kept between steps.
-    qp: QpWorkspace,
+    /// The constrained QP variant (W, the input bounds and its solvers), or None.
+    constrained: Option<ConstrainedQp>,
     /// Scratch: W⁻¹βᵀ (m × P) and r.
     wbt: DMatrix<f64>,
     r: Vec<f64>,
@@ -251,14 +249,14 @@ impl Redundancy {
                 })
             })
             .collect();
+        let w_inv: Vec<f64> = weights.iter().map(|w| 1.0 / w).collect();
         Ok(Self {
-            w_inv: weights.iter().map(|w| 1.0 / w).collect(),
-            bias,
-            singular_threshold: t,
             constrained: settings
                 .constrained
-                .then(|| (limits.u_min.clone(), limits.u_max.clone())),
-            qp: QpWorkspace::default(),
+                .then(|| ConstrainedQp::new(&w_inv, &limits.u_min, &limits.u_max)),
+            w_inv,
+            bias,
+            singular_threshold: t,
             wbt: DMatrix::zeros(m, 0),
             r: vec![0.0; m],
             frozen: vec![false; m],
@@ -335,9 +333,8 @@ impl Redundancy {
         }
         let sigma_min = min_eigenvalue(bbt).max(0.0).sqrt();
         let mut damped = sigma_min.is_nan() || sigma_min < self.singular_threshold;
-        if let Some((u_min, u_max)) = &self.constrained {
-            self.qp.set_inputs(&self.w_inv, u_min, u_max, &self.frozen);
-            let outcome = qp::solve(&mut self.qp, beta, alpha, v, &r, u);
+        if let Some(qp) = &mut self.constrained {
+            let outcome = qp.solve(beta, alpha, v, &r, &self.frozen, u);
             self.r = r;
             return Resolution {
                 sigma_min,

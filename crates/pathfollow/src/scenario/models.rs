@@ -72,10 +72,10 @@ fn drive(d: &DriveSpec) -> MotorDrive {
             ..
         } => MotorDrive::voltage(
             *gear_ratio,
-            rotor_inertia.unwrap_or(5e-5),
-            kt.unwrap_or(0.05),
-            kb.unwrap_or(0.05),
-            resistance.unwrap_or(1.0),
+            rotor_inertia.unwrap_or(super::panda::DC_ROTOR_INERTIA),
+            kt.unwrap_or(super::panda::DC_KT),
+            kb.unwrap_or(super::panda::DC_KB),
+            resistance.unwrap_or(super::panda::DC_RESISTANCE),
             viscous.unwrap_or(0.0),
             coulomb.unwrap_or(0.0),
             input_limit.unwrap_or(f64::INFINITY),

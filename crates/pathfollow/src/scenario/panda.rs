@@ -37,6 +37,16 @@ pub const PERIOD: f64 = 0.002;
 /// Where the fingers are locked (m each).
 pub const FINGER_OPENING: f64 = 0.02;
 
+/// The representative DC motor of [`dc_drives`] and of a `dc_voltage` drive's defaults in
+/// a scenario file: rotor inertia J_m (kg·m²), K_t (N·m/A), K_b (V·s/rad), R (Ω).
+pub const DC_ROTOR_INERTIA: f64 = 5e-5;
+/// K_t of the representative DC motor (N·m/A).
+pub const DC_KT: f64 = 0.05;
+/// K_b of the representative DC motor (V·s/rad).
+pub const DC_KB: f64 = 0.05;
+/// R of the representative DC motor (Ω).
+pub const DC_RESISTANCE: f64 = 1.0;
+
 /// Geared DC motors with armature-voltage input ([`MotorDrive::voltage`]), one per
 /// (joint, gear ratio): rotor inertia 5·10⁻⁵ kg·m², K_t = K_b = 0.05, R = 1 Ω, so
 /// A_ii = 0.05 r N·m/V and the back-EMF damping is 0.0025 r² N·m·s/rad; the input bound
@@ -47,7 +57,16 @@ pub fn dc_drives(joints: &[(&str, f64)]) -> Vec<(String, MotorDrive)> {
     joints
         .iter()
         .map(|&(name, ratio)| {
-            let d = MotorDrive::voltage(ratio, 5e-5, 0.05, 0.05, 1.0, 0.0, 0.0, f64::INFINITY);
+            let d = MotorDrive::voltage(
+                ratio,
+                DC_ROTOR_INERTIA,
+                DC_KT,
+                DC_KB,
+                DC_RESISTANCE,
+                0.0,
+                0.0,
+                f64::INFINITY,
+            );
             (name.to_string(), d)
         })
         .collect()
