@@ -11,23 +11,41 @@ use crate::system::SystemError;
 pub enum ControlError {
     /// A gain makes the closed loop not Hurwitz (or is not finite).
     #[error("{law}: {reason}")]
-    NotHurwitz { law: &'static str, reason: String },
+    NotHurwitz {
+        /// The law at fault.
+        law: &'static str,
+        /// Why.
+        reason: String,
+    },
 
     /// A setting is out of range.
     #[error("invalid controller setting `{name}`: {reason}")]
-    InvalidSetting { name: &'static str, reason: String },
+    InvalidSetting {
+        /// The parameter or setting.
+        name: &'static str,
+        /// Why.
+        reason: String,
+    },
 
     /// Sizes of the model, the path and the settings disagree.
     #[error("dimension mismatch: {what} has {found}, expected {expected}")]
     DimensionMismatch {
+        /// What needs them (or which quantity).
         what: &'static str,
+        /// The expected size.
         expected: usize,
+        /// The size found.
         found: usize,
     },
 
     /// The output starts outside every tube of the path.
     #[error("start outside the tube: y = {y:?}; {source}")]
-    OutsideTube { y: Vec<f64>, source: PathError },
+    OutsideTube {
+        /// The output.
+        y: Vec<f64>,
+        /// The cause.
+        source: PathError,
+    },
 
     /// The system model failed (non-finite state, singular inertia).
     #[error(transparent)]

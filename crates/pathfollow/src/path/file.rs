@@ -1,4 +1,5 @@
-//! Path files: TOML with one `[path]` table.
+//! The path schema: one `[path]` table, the whole of a path file and the `[path]` table
+//! of a scenario file alike.
 //!
 //! ```toml
 //! [path]
@@ -15,36 +16,77 @@
 //! Circles take `center` (R^P; coordinates past the third hold the constant orientation
 //! ψ of (3.10)), `radius`, `axis1`, `axis2` (Y_c1, Y_c2 in R^P); ellipses `center`, `u`,
 //! `w` (σ = c + u cos λ + w sin λ); lines `start`, `end`. The dimension P (2 to 6) is the
-//! length of the waypoints or of the centre / start. Unknown keys, keys that do not apply
-//! to the kind, and bad values are errors that give the file, line and column.
+//! length of the waypoints or of the centre / start. A scenario file may instead give
+//! `file = "…"` (a path file relative to it) or, for a robot with one output,
+//! `kind = "axis"`. Unknown keys, keys that do not apply to the kind, and bad values are
+//! [`Issue`]s at their key, placed at file, line and column by [`crate::source`].
+//!
+//! A built path is a [`PathByDimension`], the curve with its frame: the one run-time
+//! choice of P. Code generic over P reaches it through [`PathByDimension::visit`] with a
+//! [`PathVisitor`].
 
-use std::ops::Range;
-
-use serde::Deserialize;
-use toml::Spanned;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 
 use super::analytic::{Ellipse, Line};
 use super::any::AnyCurve;
 use super::curve::Vector;
 use super::error::PathError;
+use super::frame::FrameChoice;
+use super::projection::ProjectionSettings;
 use super::spline::{Spline, SplineEnds, SplineOptions};
+use super::tube::FramedPath;
+use crate::source::{Issue, SpecError, Source, issue};
 
-/// The curve kinds of a path file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+/// The curve kinds of a `[path]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
-pub enum KindName {
-    /// Odd-degree spline through waypoints.
+pub enum CurveKind {
+    /// Odd-degree spline through waypoints (§4.1).
     Spline,
-    /// Circle (3.9)–(3.10).
+    /// Circle (3.9)-(3.10).
     Circle,
     /// Ellipse σ = c + u cos λ + w sin λ.
     Ellipse,
     /// Straight segment.
     Line,
+    /// The output line itself (P = 1, Example 3): scenario files only, no other key.
+    Axis,
+}
+
+impl CurveKind {
+    /// The name as written in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            CurveKind::Spline => "spline",
+            CurveKind::Circle => "circle",
+            CurveKind::Ellipse => "ellipse",
+            CurveKind::Line => "line",
+            CurveKind::Axis => "axis",
+        }
+    }
+
+    /// The keys that belong to the kind (besides `kind` and `frame`).
+    fn keys(self) -> &'static [&'static str] {
+        match self {
+            CurveKind::Spline => &[
+                "waypoints",
+                "degree",
+                "closed",
+                "ends",
+                "start_tangent",
+                "end_tangent",
+            ],
+            CurveKind::Circle => &["center", "radius", "axis1", "axis2"],
+            CurveKind::Ellipse => &["center", "u", "w"],
+            CurveKind::Line => &["start", "end"],
+            CurveKind::Axis => &[],
+        }
+    }
 }
 
 /// End conditions of an open spline, as named in a file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum EndsName {
     /// Natural ends.
@@ -53,382 +95,349 @@ pub enum EndsName {
     Clamped,
 }
 
-/// Which frame to put on the curve, as named in a file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FrameName {
-    /// Let the frame module choose and explain.
-    #[default]
-    Auto,
-    /// Frenet–Serret with orientation completion (E3).
-    Frenet,
-    /// Planar frame (Remark 4.1.2).
-    Planar,
-    /// Rotation-minimizing frame.
-    RotationMinimizing,
-}
-
-/// The `[path]` table.
-#[derive(Debug, Clone, Deserialize)]
+/// `[path]`: the curve and its frame, or (scenario files) `file`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PathSpec {
+    /// Scenario files: a path file, relative to the scenario file; then no other key.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
     /// Curve kind.
-    pub kind: Spanned<KindName>,
-    /// Spline waypoints.
-    pub waypoints: Option<Spanned<Vec<Spanned<Vec<f64>>>>>,
-    /// Spline degree.
-    pub degree: Option<Spanned<usize>>,
-    /// Spline closed?
-    pub closed: Option<Spanned<bool>>,
-    /// Open spline end conditions.
-    pub ends: Option<Spanned<EndsName>>,
-    /// Clamped start tangent.
-    pub start_tangent: Option<Spanned<Vec<f64>>>,
-    /// Clamped end tangent.
-    pub end_tangent: Option<Spanned<Vec<f64>>>,
-    /// Circle / ellipse centre.
-    pub center: Option<Spanned<Vec<f64>>>,
-    /// Circle radius.
-    pub radius: Option<Spanned<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<CurveKind>,
+    /// Spline: closed (periodic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closed: Option<bool>,
+    /// Spline: odd degree (default the smallest odd ≥ P + 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub degree: Option<usize>,
+    /// Open spline: end conditions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ends: Option<EndsName>,
+    /// Clamped spline: dσ/dλ at the start.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_tangent: Option<Vec<f64>>,
+    /// Clamped spline: dσ/dλ at the end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_tangent: Option<Vec<f64>>,
+    /// Frame on the curve (default auto).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<FrameChoice>,
+    /// Circle / ellipse centre (output units; coordinates past the third are ψ of (3.10)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<Vec<f64>>,
+    /// Circle radius (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
     /// Circle axis Y_c1.
-    pub axis1: Option<Spanned<Vec<f64>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis1: Option<Vec<f64>>,
     /// Circle axis Y_c2.
-    pub axis2: Option<Spanned<Vec<f64>>>,
-    /// Ellipse semi-axis vector u.
-    pub u: Option<Spanned<Vec<f64>>>,
-    /// Ellipse semi-axis vector w.
-    pub w: Option<Spanned<Vec<f64>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis2: Option<Vec<f64>>,
+    /// Ellipse: σ = c + u cos λ + w sin λ.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u: Option<Vec<f64>>,
+    /// Ellipse: see `u`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub w: Option<Vec<f64>>,
     /// Line start.
-    pub start: Option<Spanned<Vec<f64>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<Vec<f64>>,
     /// Line end.
-    pub end: Option<Spanned<Vec<f64>>>,
-    /// Frame choice.
-    pub frame: Option<Spanned<FrameName>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end: Option<Vec<f64>>,
+    /// Spline waypoints (each of dimension P).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<Vec<Vec<f64>>>,
 }
 
+/// A framed path whose curve is any kind of [`AnyCurve`]: what a file describes.
+pub type AnyPath<const P: usize> = FramedPath<P, AnyCurve<P>>;
+
+/// A framed path of any supported dimension P (2 to 6), as read from a file.
+#[derive(Debug, Clone)]
+pub enum PathByDimension {
+    /// R^2.
+    P2(AnyPath<2>),
+    /// R^3.
+    P3(AnyPath<3>),
+    /// R^4.
+    P4(AnyPath<4>),
+    /// R^5.
+    P5(AnyPath<5>),
+    /// R^6.
+    P6(AnyPath<6>),
+}
+
+/// Code generic over the dimension P, called by [`PathByDimension::visit`] with the
+/// path at its static dimension.
+pub trait PathVisitor {
+    /// What the visit returns.
+    type Output;
+    /// The work, at dimension P.
+    fn visit<const P: usize>(self, path: &AnyPath<P>) -> Self::Output;
+}
+
+impl PathByDimension {
+    /// The dimension P.
+    pub fn dimension(&self) -> usize {
+        self.visit(Dimension)
+    }
+
+    /// Calls `visitor` with the path at its static dimension: the one dispatch over P.
+    pub fn visit<V: PathVisitor>(&self, visitor: V) -> V::Output {
+        match self {
+            PathByDimension::P2(c) => visitor.visit(c),
+            PathByDimension::P3(c) => visitor.visit(c),
+            PathByDimension::P4(c) => visitor.visit(c),
+            PathByDimension::P5(c) => visitor.visit(c),
+            PathByDimension::P6(c) => visitor.visit(c),
+        }
+    }
+}
+
+struct Dimension;
+
+impl PathVisitor for Dimension {
+    type Output = usize;
+    fn visit<const P: usize>(self, _: &AnyPath<P>) -> usize {
+        P
+    }
+}
+
+/// A built path: the curve with its frame, and the frame the file asked for.
+#[derive(Debug, Clone)]
+pub struct LoadedPath {
+    /// The framed path.
+    pub path: PathByDimension,
+    /// The frame choice asked for (the built frame's kind is the path's).
+    pub frame: FrameChoice,
+}
+
+/// A path file as a document: its one table.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PathFile {
     path: PathSpec,
 }
 
-/// A curve of any supported dimension, as read from a file.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CurveByDimension {
-    /// R^2.
-    P2(AnyCurve<2>),
-    /// R^3.
-    P3(AnyCurve<3>),
-    /// R^4.
-    P4(AnyCurve<4>),
-    /// R^5.
-    P5(AnyCurve<5>),
-    /// R^6.
-    P6(AnyCurve<6>),
-}
-
-impl CurveByDimension {
-    /// The dimension P.
-    pub fn dimension(&self) -> usize {
-        match self {
-            CurveByDimension::P2(_) => 2,
-            CurveByDimension::P3(_) => 3,
-            CurveByDimension::P4(_) => 4,
-            CurveByDimension::P5(_) => 5,
-            CurveByDimension::P6(_) => 6,
-        }
-    }
-}
-
-/// A path file's content: the curve and the frame asked for.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LoadedPath {
-    /// The curve.
-    pub curve: CurveByDimension,
-    /// The frame choice.
-    pub frame: FrameName,
-}
-
-/// Where in the text a problem is: "line:column".
-fn position(src: &str, span: Option<Range<usize>>) -> String {
-    match span {
-        Some(r) => {
-            let before = &src[..r.start.min(src.len())];
-            let line = before.matches('\n').count() + 1;
-            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-            format!("{line}:{column}")
-        }
-        None => "?".into(),
-    }
-}
-
-struct Context<'a> {
-    file: &'a str,
-    src: &'a str,
-}
-
-impl Context<'_> {
-    fn error(&self, span: Option<Range<usize>>, key: &str, message: impl std::fmt::Display) -> PathError {
-        PathError::File {
-            file: self.file.to_string(),
-            message: format!("{}: `path.{key}`: {message}", position(self.src, span)),
-        }
-    }
-
-    fn vector<const P: usize>(&self, key: &str, v: &Spanned<Vec<f64>>) -> Result<Vector<P>, PathError> {
-        let inner = v.get_ref();
-        if inner.len() != P {
-            return Err(self.error(
-                Some(v.span()),
-                key,
-                format!("has {} coordinates but the path is in R^{P}", inner.len()),
-            ));
-        }
-        if let Some((i, x)) = inner.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-            return Err(self.error(
-                Some(v.span()),
-                key,
-                format!("coordinate {i} is not a finite number ({x})"),
-            ));
-        }
-        Ok(Vector::<P>::from_column_slice(inner))
-    }
-
-    fn required<'s, T>(
-        &self,
-        spec_span: Range<usize>,
-        key: &str,
-        kind: &str,
-        v: &'s Option<Spanned<T>>,
-    ) -> Result<&'s Spanned<T>, PathError> {
-        v.as_ref()
-            .ok_or_else(|| self.error(Some(spec_span), key, format!("missing: a {kind} needs `{key}`")))
-    }
-}
-
 /// Reads and builds the path in `file`.
-pub fn load(file: &std::path::Path) -> Result<LoadedPath, PathError> {
+pub fn load(file: &std::path::Path) -> Result<LoadedPath, SpecError> {
     let name = file.display().to_string();
-    let src = std::fs::read_to_string(file).map_err(|e| PathError::File {
-        file: name.clone(),
-        message: format!("cannot read: {e}"),
-    })?;
+    let src = std::fs::read_to_string(file).map_err(|e| SpecError::unreadable(&name, &e))?;
     parse(&name, &src)
 }
 
 /// Parses path-file text (`file` names it in errors).
-pub fn parse(file: &str, src: &str) -> Result<LoadedPath, PathError> {
-    let parsed: PathFile = toml::from_str(src).map_err(|e| PathError::File {
-        file: file.to_string(),
-        message: format!("{}: {}", position(src, e.span()), e.message().trim()),
-    })?;
-    let cx = Context { file, src };
-    build(&cx, &parsed.path)
-}
-
-/// Keys that belong to each kind; any other key present is an error.
-fn allowed_keys(kind: KindName) -> &'static [&'static str] {
-    match kind {
-        KindName::Spline => &[
-            "waypoints",
-            "degree",
-            "closed",
-            "ends",
-            "start_tangent",
-            "end_tangent",
-        ],
-        KindName::Circle => &["center", "radius", "axis1", "axis2"],
-        KindName::Ellipse => &["center", "u", "w"],
-        KindName::Line => &["start", "end"],
+pub fn parse(file: &str, src: &str) -> Result<LoadedPath, SpecError> {
+    let source = Source::parse(file, src)?;
+    let parsed: PathFile = source.deserialize()?;
+    if parsed.path.file.is_some() {
+        return Err(source.error(issue(
+            "path.file",
+            "a path file holds the path itself (`file` belongs in a scenario's [path] table)",
+        )));
     }
+    parsed.path.build().map_err(|i| source.error(i))
 }
 
-fn present_keys(spec: &PathSpec) -> Vec<(&'static str, Range<usize>)> {
-    let mut keys = Vec::new();
-    macro_rules! check {
-        ($($k:ident),*) => { $( if let Some(v) = &spec.$k { keys.push((stringify!($k), v.span())); } )* };
+impl PathSpec {
+    /// The keys of the table that are set (besides `file`, `kind` and `frame`).
+    pub fn curve_keys(&self) -> Vec<&'static str> {
+        let mut keys = Vec::new();
+        macro_rules! check {
+            ($($k:ident),*) => { $( if self.$k.is_some() { keys.push(stringify!($k)); } )* };
+        }
+        check!(
+            closed,
+            degree,
+            ends,
+            start_tangent,
+            end_tangent,
+            center,
+            radius,
+            axis1,
+            axis2,
+            u,
+            w,
+            start,
+            end,
+            waypoints
+        );
+        keys
     }
-    check!(
-        waypoints,
-        degree,
-        closed,
-        ends,
-        start_tangent,
-        end_tangent,
-        center,
-        radius,
-        axis1,
-        axis2,
-        u,
-        w,
-        start,
-        end
-    );
-    keys
-}
 
-fn build(cx: &Context, spec: &PathSpec) -> Result<LoadedPath, PathError> {
-    let kind = *spec.kind.get_ref();
-    let allowed = allowed_keys(kind);
-    for (key, span) in present_keys(spec) {
-        if !allowed.contains(&key) {
-            return Err(cx.error(
-                Some(span),
-                key,
+    /// Builds the curve of an inline table (not `file`, not the axis); every problem is
+    /// an [`Issue`] at its `path.` key.
+    pub fn build(&self) -> Result<LoadedPath, Issue> {
+        let Some(kind) = self.kind else {
+            return Err(issue("path.kind", "missing: give `kind`"));
+        };
+        if kind == CurveKind::Axis {
+            return Err(issue(
+                "path.kind",
+                "the axis is the path of a robot with one output, in a scenario file",
+            ));
+        }
+        let allowed = kind.keys();
+        if let Some(key) = self.curve_keys().into_iter().find(|k| !allowed.contains(k)) {
+            return Err(issue(
+                format!("path.{key}"),
                 format!(
-                    "does not apply to kind {kind:?} (its keys: {})",
+                    "does not apply to kind = \"{}\" (its keys: {})",
+                    kind.name(),
                     allowed.join(", ")
                 ),
             ));
         }
+        let (key, dimension) = match kind {
+            CurveKind::Spline => {
+                let w = required("waypoints", "spline", &self.waypoints)?;
+                let first = w.first().ok_or_else(|| {
+                    issue(
+                        "path.waypoints",
+                        "a spline needs at least 2 waypoints, got none",
+                    )
+                })?;
+                ("waypoints", first.len())
+            }
+            CurveKind::Circle | CurveKind::Ellipse => {
+                ("center", required("center", kind.name(), &self.center)?.len())
+            }
+            _ => ("start", required("start", "line", &self.start)?.len()),
+        };
+        let path = match dimension {
+            2 => PathByDimension::P2(self.framed::<2>(kind, key)?),
+            3 => PathByDimension::P3(self.framed::<3>(kind, key)?),
+            4 => PathByDimension::P4(self.framed::<4>(kind, key)?),
+            5 => PathByDimension::P5(self.framed::<5>(kind, key)?),
+            6 => PathByDimension::P6(self.framed::<6>(kind, key)?),
+            d => {
+                let first = if key == "waypoints" { "waypoints[0]" } else { key };
+                return Err(issue(
+                    format!("path.{first}"),
+                    PathError::UnsupportedDimension { dimension: d }.to_string(),
+                ));
+            }
+        };
+        Ok(LoadedPath {
+            path,
+            frame: self.frame.unwrap_or_default(),
+        })
     }
-    let kind_span = spec.kind.span();
-    let dimension_source = match kind {
-        KindName::Spline => {
-            let w = cx.required(kind_span.clone(), "waypoints", "spline", &spec.waypoints)?;
-            w.get_ref().first().map(|r| r.get_ref().len()).ok_or_else(|| {
-                cx.error(
-                    Some(w.span()),
-                    "waypoints",
-                    "a spline needs at least 2 waypoints, got none",
-                )
-            })?
+
+    /// The curve with its frame; a frame that does not exist on the curve is an issue at
+    /// `frame` (or the table, for the automatic choice), a degenerate curve at `key`.
+    fn framed<const P: usize>(&self, kind: CurveKind, key: &str) -> Result<AnyPath<P>, Issue> {
+        let curve = self.curve::<P>(kind)?;
+        FramedPath::new(curve, self.frame.unwrap_or_default(), ProjectionSettings::default()).map_err(|e| {
+            let at = match (&e, self.frame) {
+                (PathError::FrameUndefined { .. }, Some(_)) => "path.frame".to_string(),
+                (PathError::FrameUndefined { .. }, None) => "path".to_string(),
+                _ => format!("path.{key}"),
+            };
+            issue(at, e.to_string())
+        })
+    }
+
+    fn curve<const P: usize>(&self, kind: CurveKind) -> Result<AnyCurve<P>, Issue> {
+        let at = |key: &str, e: PathError| issue(format!("path.{key}"), e.to_string());
+        match kind {
+            CurveKind::Spline => self.spline::<P>().map(AnyCurve::Spline),
+            CurveKind::Circle => {
+                let c = vector::<P>("center", required("center", "circle", &self.center)?)?;
+                let r = *required("radius", "circle", &self.radius)?;
+                let a1 = vector::<P>("axis1", required("axis1", "circle", &self.axis1)?)?;
+                let a2 = vector::<P>("axis2", required("axis2", "circle", &self.axis2)?)?;
+                Ellipse::circle(c, r, a1, a2)
+                    .map(AnyCurve::Ellipse)
+                    .map_err(|e| at("radius", e))
+            }
+            CurveKind::Ellipse => {
+                let c = vector::<P>("center", required("center", "ellipse", &self.center)?)?;
+                let u = vector::<P>("u", required("u", "ellipse", &self.u)?)?;
+                let w = vector::<P>("w", required("w", "ellipse", &self.w)?)?;
+                Ellipse::new(c, u, w)
+                    .map(AnyCurve::Ellipse)
+                    .map_err(|e| at("u", e))
+            }
+            CurveKind::Line | CurveKind::Axis => {
+                let s = vector::<P>("start", required("start", "line", &self.start)?)?;
+                let e = vector::<P>("end", required("end", "line", &self.end)?)?;
+                Line::new(s, e).map(AnyCurve::Line).map_err(|err| at("end", err))
+            }
         }
-        KindName::Circle | KindName::Ellipse => cx
-            .required(kind_span.clone(), "center", "circle or ellipse", &spec.center)?
-            .get_ref()
-            .len(),
-        KindName::Line => cx
-            .required(kind_span.clone(), "start", "line", &spec.start)?
-            .get_ref()
-            .len(),
-    };
-    let curve = match dimension_source {
-        2 => CurveByDimension::P2(build_curve::<2>(cx, spec)?),
-        3 => CurveByDimension::P3(build_curve::<3>(cx, spec)?),
-        4 => CurveByDimension::P4(build_curve::<4>(cx, spec)?),
-        5 => CurveByDimension::P5(build_curve::<5>(cx, spec)?),
-        6 => CurveByDimension::P6(build_curve::<6>(cx, spec)?),
-        d => {
-            return Err(cx.error(
-                Some(kind_span),
-                "kind",
-                PathError::UnsupportedDimension { dimension: d },
+    }
+
+    fn spline<const P: usize>(&self) -> Result<Spline<P>, Issue> {
+        let w = required("waypoints", "spline", &self.waypoints)?;
+        let rows: Vec<&[f64]> = w.iter().map(Vec::as_slice).collect();
+        let closed = self.closed.unwrap_or(false);
+        let mut options = if closed {
+            SplineOptions::<P>::closed()
+        } else {
+            SplineOptions::<P>::open()
+        };
+        if let Some(d) = self.degree {
+            options = options.with_degree(d);
+        }
+        if self.ends == Some(EndsName::Clamped) {
+            if closed {
+                return Err(issue(
+                    "path.ends",
+                    "a closed spline is periodic: it has no ends to clamp",
+                ));
+            }
+            let s = required("start_tangent", "clamped spline", &self.start_tangent)?;
+            let e = required("end_tangent", "clamped spline", &self.end_tangent)?;
+            options.ends = SplineEnds::Clamped {
+                start: vector::<P>("start_tangent", s)?,
+                end: vector::<P>("end_tangent", e)?,
+            };
+        } else if let Some(key) = [
+            ("start_tangent", &self.start_tangent),
+            ("end_tangent", &self.end_tangent),
+        ]
+        .iter()
+        .find_map(|(k, t)| t.is_some().then_some(*k))
+        {
+            return Err(issue(
+                format!("path.{key}"),
+                "only clamped ends (ends = \"clamped\") take tangents",
             ));
         }
-    };
-    Ok(LoadedPath {
-        curve,
-        frame: spec.frame.as_ref().map_or(FrameName::Auto, |f| *f.get_ref()),
-    })
+        Spline::from_rows(&rows, options).map_err(|e| {
+            // Name the waypoint the error is about, else the option or the list.
+            let key = match &e {
+                PathError::NonFiniteWaypoint { index, .. }
+                | PathError::DimensionMismatch { index, .. }
+                | PathError::RepeatedWaypoint { second: index, .. } => format!("path.waypoints[{index}]"),
+                PathError::EvenDegree { .. } | PathError::DegreeTooHigh { .. } => "path.degree".into(),
+                _ => "path.waypoints".into(),
+            };
+            issue(key, e.to_string())
+        })
+    }
 }
 
-fn build_curve<const P: usize>(cx: &Context, spec: &PathSpec) -> Result<AnyCurve<P>, PathError> {
-    let kind_span = spec.kind.span();
-    match *spec.kind.get_ref() {
-        KindName::Spline => {
-            let w = cx.required(kind_span.clone(), "waypoints", "spline", &spec.waypoints)?;
-            let rows: Vec<&[f64]> = w.get_ref().iter().map(|r| r.get_ref().as_slice()).collect();
-            let closed = spec.closed.as_ref().is_some_and(|c| *c.get_ref());
-            let mut options = if closed {
-                SplineOptions::<P>::closed()
-            } else {
-                SplineOptions::<P>::open()
-            };
-            if let Some(d) = &spec.degree {
-                options = options.with_degree(*d.get_ref());
-            }
-            match spec.ends.as_ref().map(|e| (*e.get_ref(), e.span())) {
-                Some((EndsName::Clamped, span)) => {
-                    if closed {
-                        return Err(cx.error(
-                            Some(span),
-                            "ends",
-                            "a closed spline is periodic: it has no ends to clamp",
-                        ));
-                    }
-                    let s = cx.required(
-                        span.clone(),
-                        "start_tangent",
-                        "clamped spline",
-                        &spec.start_tangent,
-                    )?;
-                    let e = cx.required(span, "end_tangent", "clamped spline", &spec.end_tangent)?;
-                    options.ends = SplineEnds::Clamped {
-                        start: cx.vector::<P>("start_tangent", s)?,
-                        end: cx.vector::<P>("end_tangent", e)?,
-                    };
-                }
-                _ => {
-                    for (key, t) in [
-                        ("start_tangent", &spec.start_tangent),
-                        ("end_tangent", &spec.end_tangent),
-                    ] {
-                        if let Some(t) = t {
-                            return Err(cx.error(
-                                Some(t.span()),
-                                key,
-                                "only clamped ends (ends = \"clamped\") take tangents",
-                            ));
-                        }
-                    }
-                }
-            }
-            Spline::from_rows(&rows, options)
-                .map(AnyCurve::Spline)
-                .map_err(|e| {
-                    // Point at the waypoint the error names, else at the option or the list.
-                    let span = match &e {
-                        PathError::NonFiniteWaypoint { index, .. }
-                        | PathError::DimensionMismatch { index, .. }
-                        | PathError::RepeatedWaypoint { second: index, .. } => {
-                            w.get_ref().get(*index).map(|r| r.span())
-                        }
-                        PathError::EvenDegree { .. } | PathError::DegreeTooHigh { .. } => {
-                            spec.degree.as_ref().map(|d| d.span())
-                        }
-                        _ => None,
-                    }
-                    .or(Some(w.span()));
-                    let key = match &e {
-                        PathError::EvenDegree { .. } | PathError::DegreeTooHigh { .. } => "degree",
-                        _ => "waypoints",
-                    };
-                    cx.error(span, key, e)
-                })
-        }
-        KindName::Circle => {
-            let c = cx.required(kind_span.clone(), "center", "circle", &spec.center)?;
-            let r = cx.required(kind_span.clone(), "radius", "circle", &spec.radius)?;
-            let a1 = cx.required(kind_span.clone(), "axis1", "circle", &spec.axis1)?;
-            let a2 = cx.required(kind_span.clone(), "axis2", "circle", &spec.axis2)?;
-            Ellipse::circle(
-                cx.vector::<P>("center", c)?,
-                *r.get_ref(),
-                cx.vector::<P>("axis1", a1)?,
-                cx.vector::<P>("axis2", a2)?,
-            )
-            .map(AnyCurve::Ellipse)
-            .map_err(|e| cx.error(Some(kind_span.clone()), "kind", e))
-        }
-        KindName::Ellipse => {
-            let c = cx.required(kind_span.clone(), "center", "ellipse", &spec.center)?;
-            let u = cx.required(kind_span.clone(), "u", "ellipse", &spec.u)?;
-            let w = cx.required(kind_span.clone(), "w", "ellipse", &spec.w)?;
-            Ellipse::new(
-                cx.vector::<P>("center", c)?,
-                cx.vector::<P>("u", u)?,
-                cx.vector::<P>("w", w)?,
-            )
-            .map(AnyCurve::Ellipse)
-            .map_err(|e| cx.error(Some(kind_span.clone()), "kind", e))
-        }
-        KindName::Line => {
-            let s = cx.required(kind_span.clone(), "start", "line", &spec.start)?;
-            let e = cx.required(kind_span.clone(), "end", "line", &spec.end)?;
-            Line::new(cx.vector::<P>("start", s)?, cx.vector::<P>("end", e)?)
-                .map(AnyCurve::Line)
-                .map_err(|err| cx.error(Some(e.span()), "end", err))
-        }
+fn required<'s, T>(key: &str, kind: &str, v: &'s Option<T>) -> Result<&'s T, Issue> {
+    v.as_ref()
+        .ok_or_else(|| issue(format!("path.{key}"), format!("missing: a {kind} needs `{key}`")))
+}
+
+fn vector<const P: usize>(key: &str, v: &[f64]) -> Result<Vector<P>, Issue> {
+    if v.len() != P {
+        return Err(issue(
+            format!("path.{key}"),
+            format!("has {} coordinates but the path is in R^{P}", v.len()),
+        ));
     }
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(issue(
+            format!("path.{key}"),
+            format!("coordinate {i} is not a finite number ({x})"),
+        ));
+    }
+    Ok(Vector::<P>::from_column_slice(v))
 }

@@ -188,16 +188,19 @@ impl fmt::Display for FrameKind {
 }
 
 /// What frame to build: a specific one, or the best one for the curve.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
 pub enum FrameChoice {
-    /// Planar if the curve lies in a 2-plane; else Frenet if min χ_i·ℓ ≥
-    /// [`AUTO_FRENET_MIN_CURVATURE`] (i ≤ P−2); else rotation-minimizing.
+    /// Chosen and explained by the frame module: planar if the curve lies in a 2-plane;
+    /// else Frenet if min χ_i·ℓ ≥ [`AUTO_FRENET_MIN_CURVATURE`] (i ≤ P−2); else
+    /// rotation-minimizing.
     #[default]
     Auto,
-    /// Frenet with completion; refused where χ_i·ℓ < [`FRENET_MIN_CURVATURE`].
+    /// Frenet-Serret with orientation completion (E3); refused where χ_i·ℓ <
+    /// [`FRENET_MIN_CURVATURE`].
     Frenet,
-    /// Planar; refused unless the planarity residual is ≤ [`PLANAR_TOLERANCE`].
+    /// Planar (Remark 4.1.2); refused unless the planarity residual is ≤
+    /// [`PLANAR_TOLERANCE`].
     Planar,
     /// Rotation-minimizing; exists on every regular curve.
     RotationMinimizing,

@@ -1,9 +1,14 @@
 //! The built-in scenarios: TOML files embedded in the library
 //! (`crates/pathfollow/scenarios/*.toml`). Running a built-in parses its embedded text
 //! exactly as `pathfollow run FILE.toml` parses a file, so a built-in and the file
-//! `pathfollow scenario show NAME` prints are the same scenario by construction.
+//! `pathfollow scenario show NAME` prints are the same scenario by construction. Adding
+//! one is its file and one line in [`BUILTINS`].
 
-use super::load::{Scenario, SpecError, parse};
+use super::ScenarioError;
+use super::built::Scenario;
+use super::load::parse;
+use super::spec::ScenarioSpec;
+use crate::source::SpecError;
 
 /// A built-in scenario: its name and embedded file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -14,85 +19,37 @@ pub struct Builtin {
     pub text: &'static str,
 }
 
-/// Every built-in, in the order `pathfollow list` prints them.
-pub const BUILTINS: &[Builtin] = &[
-    Builtin {
-        name: "S1",
-        text: include_str!("../../scenarios/s1.toml"),
-    },
-    Builtin {
-        name: "S1-pd",
-        text: include_str!("../../scenarios/s1-pd.toml"),
-    },
-    Builtin {
-        name: "S2",
-        text: include_str!("../../scenarios/s2.toml"),
-    },
-    Builtin {
-        name: "S2-pid",
-        text: include_str!("../../scenarios/s2-pid.toml"),
-    },
-    Builtin {
-        name: "S3",
-        text: include_str!("../../scenarios/s3.toml"),
-    },
-    Builtin {
-        name: "S3-high",
-        text: include_str!("../../scenarios/s3-high.toml"),
-    },
-    Builtin {
-        name: "S4",
-        text: include_str!("../../scenarios/s4.toml"),
-    },
-    Builtin {
-        name: "S5",
-        text: include_str!("../../scenarios/s5.toml"),
-    },
-    Builtin {
-        name: "S6",
-        text: include_str!("../../scenarios/s6.toml"),
-    },
-    Builtin {
-        name: "S7",
-        text: include_str!("../../scenarios/s7.toml"),
-    },
-    Builtin {
-        name: "S7-rho0",
-        text: include_str!("../../scenarios/s7-rho0.toml"),
-    },
-    Builtin {
-        name: "S7-error",
-        text: include_str!("../../scenarios/s7-error.toml"),
-    },
-    Builtin {
-        name: "S8",
-        text: include_str!("../../scenarios/s8.toml"),
-    },
-    Builtin {
-        name: "S8-error",
-        text: include_str!("../../scenarios/s8-error.toml"),
-    },
-    Builtin {
-        name: "S9-90",
-        text: include_str!("../../scenarios/s9-90.toml"),
-    },
-    Builtin {
-        name: "S9-160",
-        text: include_str!("../../scenarios/s9-160.toml"),
-    },
-    Builtin {
-        name: "Panda",
-        text: include_str!("../../scenarios/panda.toml"),
-    },
-    Builtin {
-        name: "UR5",
-        text: include_str!("../../scenarios/ur5.toml"),
-    },
-    Builtin {
-        name: "UR5-husky",
-        text: include_str!("../../scenarios/ur5-husky.toml"),
-    },
-];
+/// `NAME => "file.toml"`, one line each, in the order `pathfollow list` prints them.
+macro_rules! builtins {
+    ($($name:literal => $file:literal),* $(,)?) => {
+        /// Every built-in, in the order `pathfollow list` prints them.
+        pub const BUILTINS: &[Builtin] = &[
+            $(Builtin { name: $name, text: include_str!(concat!("../../scenarios/", $file)) }),*
+        ];
+    };
+}
+
+builtins! {
+    "S1" => "s1.toml",
+    "S1-pd" => "s1-pd.toml",
+    "S2" => "s2.toml",
+    "S2-pid" => "s2-pid.toml",
+    "S3" => "s3.toml",
+    "S3-high" => "s3-high.toml",
+    "S4" => "s4.toml",
+    "S5" => "s5.toml",
+    "S6" => "s6.toml",
+    "S7" => "s7.toml",
+    "S7-rho0" => "s7-rho0.toml",
+    "S7-error" => "s7-error.toml",
+    "S8" => "s8.toml",
+    "S8-error" => "s8-error.toml",
+    "S9-90" => "s9-90.toml",
+    "S9-160" => "s9-160.toml",
+    "Panda" => "panda.toml",
+    "UR5" => "ur5.toml",
+    "UR5-husky" => "ur5-husky.toml",
+}
 
 /// The default scenario of `pathfollow run`.
 pub const DEFAULT: &str = "S3";
@@ -103,21 +60,27 @@ pub fn find(name: &str) -> Option<&'static Builtin> {
 }
 
 impl Builtin {
-    /// Parses and checks the embedded file (source `builtin:NAME`).
+    /// Parses and builds the embedded file (source `builtin:NAME`).
     pub fn load(&self) -> Result<Scenario, SpecError> {
         parse(&format!("builtin:{}", self.name), self.text, None)
     }
 }
 
-/// Loads a built-in by name; an unknown name is a [`super::ScenarioError::Setup`] that
-/// lists the built-ins.
-pub fn load(name: &str) -> Result<Scenario, super::ScenarioError> {
-    let b = find(name).ok_or_else(|| {
-        let names: Vec<&str> = BUILTINS.iter().map(|b| b.name).collect();
-        super::ScenarioError::Setup(format!(
-            "unknown scenario `{name}`: built in are {}",
-            names.join(", ")
-        ))
-    })?;
-    b.load().map_err(|e| super::ScenarioError::Setup(e.to_string()))
+/// The built-in called `name`, or the error that lists the built-ins.
+pub fn get(name: &str) -> Result<&'static Builtin, ScenarioError> {
+    find(name).ok_or_else(|| ScenarioError::UnknownBuiltin {
+        name: name.to_string(),
+        known: BUILTINS.iter().map(|b| b.name).collect::<Vec<_>>().join(", "),
+    })
+}
+
+/// Loads and builds a built-in by name.
+pub fn load(name: &str) -> Result<Scenario, ScenarioError> {
+    Ok(get(name)?.load()?)
+}
+
+/// The spec of a built-in, to edit and build with [`super::load::from_spec`] (or use
+/// [`Scenario::edited`] on the loaded built-in).
+pub fn spec(name: &str) -> Result<ScenarioSpec, ScenarioError> {
+    Ok(load(name)?.spec)
 }

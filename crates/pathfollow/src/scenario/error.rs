@@ -1,14 +1,40 @@
-//! Errors of building or running a scenario.
+//! Errors of loading, building or running a scenario.
 
 use thiserror::Error;
+
+use crate::source::SpecError;
 
 /// What can stop a scenario.
 #[derive(Debug, Error)]
 pub enum ScenarioError {
-    /// The path could not be built.
+    /// The file (or an edited spec) is malformed or inconsistent: file, line, column, key.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// No built-in has this name.
+    #[error("unknown scenario `{name}`: built in are {known}")]
+    UnknownBuiltin {
+        /// The name asked for.
+        name: String,
+        /// The built-ins, comma-separated.
+        known: String,
+    },
+    /// The scenario is an analysis, and a closed-loop run was asked for.
+    #[error("`{name}` is an analysis, not a simulation: it has no run to measure")]
+    NotASimulation {
+        /// The scenario.
+        name: String,
+    },
+    /// A simulation whose robot, path and controller do not go together: the loader
+    /// refuses such files, so only a [`super::Simulation`] assembled by hand reaches this.
+    #[error("unsupported scenario: {what}")]
+    Unsupported {
+        /// What does not go together.
+        what: &'static str,
+    },
+    /// The path could not be built or evaluated.
     #[error("path: {0}")]
     Path(#[from] crate::path::PathError),
-    /// The model or plant is invalid.
+    /// The model or plant failed.
     #[error("system: {0}")]
     System(#[from] crate::system::SystemError),
     /// The controller refused its settings or failed.
@@ -16,14 +42,20 @@ pub enum ScenarioError {
     Control(#[from] crate::control::ControlError),
     /// The simulation failed.
     #[error("simulation: {0}")]
-    Sim(#[from] crate::sim::SimError),
+    Sim(crate::sim::SimError),
     /// The run was interrupted (SIGINT) at simulated time `t` (s).
     #[error("interrupted at t = {t} s")]
     Interrupted {
         /// Simulated time of the last step.
         t: f64,
     },
-    /// The scenario's own setup failed.
-    #[error("{0}")]
-    Setup(String),
+}
+
+impl From<crate::sim::SimError> for ScenarioError {
+    fn from(e: crate::sim::SimError) -> Self {
+        match e {
+            crate::sim::SimError::Interrupted { t } => ScenarioError::Interrupted { t },
+            e => ScenarioError::Sim(e),
+        }
+    }
 }

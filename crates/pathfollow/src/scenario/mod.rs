@@ -1,32 +1,24 @@
-//! The reference scenarios of SPEC-NOTES §4, built in: each builds its model, plant,
-//! path and controller, runs, and reports the §5 measures.
+//! Scenarios as data: a TOML file describes a robot, its plant, a path, a controller and
+//! a run; loading it checks every key and builds the pieces once.
 //!
-//! * [`s3`] — CPM-like arm, P = 3, the closed self-intersecting quintic (§4.3).
-//!
-//! Scenarios are data: [`spec`] is the TOML file format, [`load`] reads and checks it,
-//! [`runner`] runs any simulated scenario, [`builtin`] embeds S1–S9, Panda, UR5 and
-//! UR5-husky as files.
+//! * [`spec`] — the file format, one submodule per table (`[robot]`, `[plant]`, …; the
+//!   `[path]` table is the path schema of [`crate::path::file`]).
+//! * [`load`] — TOML → checked, built [`Scenario`], errors at file:line:column with the
+//!   key, table by table.
+//! * [`built`] — the built scenario: robot (or robot on its base), framed path, plant,
+//!   sensors, controller settings, initial state. The runner
+//!   ([`crate::experiment::run`]), the report, `compare` and `sweep` read it.
+//! * [`builtin`] — the reference scenarios of SPEC-NOTES §4 and the URDF arms, embedded
+//!   files (`crates/pathfollow/scenarios/*.toml`): a built-in is its file, nothing else.
+//! * [`docs`] — `docs/scenarios.md`, generated from the schema.
 
 mod error;
-pub mod s3;
-
-pub use error::ScenarioError;
-pub mod mobile_measures;
-pub mod plants;
-pub mod s1;
-pub mod s2;
-pub mod s5;
-pub mod s6;
-pub mod s7;
-pub mod s8;
-pub mod s9;
-
-pub mod panda;
-pub mod ur5;
 
 pub mod builtin;
+pub mod built;
 pub mod docs;
 pub mod load;
-pub mod models;
-pub mod runner;
 pub mod spec;
+
+pub use built::{Content, Scenario, Simulation};
+pub use error::ScenarioError;

@@ -7,6 +7,12 @@ use crate::system::SystemError;
 /// The error type a [`super::Controller`] returns.
 pub type ControllerError = Box<dyn std::error::Error + Send + Sync>;
 
+/// What a controller returns to stop the run on request (a cancel flag, SIGINT): the
+/// simulator reports it as [`SimError::Interrupted`], not as a failure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+#[error("interrupted")]
+pub struct Interrupt;
+
 /// What can stop a simulation.
 #[derive(Debug, Error)]
 pub enum SimError {
@@ -25,6 +31,12 @@ pub enum SimError {
         t: f64,
         /// The cause.
         source: ControllerError,
+    },
+    /// The controller asked to stop ([`Interrupt`]) at simulated time `t`.
+    #[error("interrupted at t = {t} s")]
+    Interrupted {
+        /// Simulation time.
+        t: f64,
     },
     /// The controller produced a non-finite input.
     #[error("controller produced u[{index}] = {value} at t = {t} s")]

@@ -18,7 +18,7 @@ mod runner;
 mod sensors;
 
 pub use controller::{ConstantInput, Controller, JointPd, Timed};
-pub use error::{ControllerError, SimError};
+pub use error::{ControllerError, Interrupt, SimError};
 pub use integrator::{Integrator, IntegratorConfig, IntegratorStats};
 pub use log::Log;
 pub use runner::{SimConfig, Simulator};

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Controller, Integrator, IntegratorConfig, Log, Measurement, SensorConfig, Sensors, SimError};
+use super::{Controller, Integrator, IntegratorConfig, Interrupt, Log, Measurement, SensorConfig, Sensors, SimError};
 use crate::system::PhysicalPlant;
 use crate::system::params::CPM_CONTROL_PERIOD;
 
@@ -154,7 +154,13 @@ impl<P: PhysicalPlant> Simulator<P> {
             self.sensors.measure(t, q, &rest[..n], &mut self.meas);
             controller
                 .step(t, &self.meas, &mut self.u_cmd)
-                .map_err(|source| SimError::Controller { t, source })?;
+                .map_err(|source| {
+                    if source.is::<Interrupt>() {
+                        SimError::Interrupted { t }
+                    } else {
+                        SimError::Controller { t, source }
+                    }
+                })?;
             let mut any = false;
             for i in 0..self.u.len() {
                 let c = self.u_cmd[i];

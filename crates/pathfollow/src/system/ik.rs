@@ -140,6 +140,22 @@ pub fn solve_ik(
     ))
 }
 
+/// A start configuration: `model`'s output at `target` by [`solve_ik`] from `guess`
+/// (minimum-norm Newton steps, so the redundant joints stay near the guess), with no
+/// further constraint. The caller checks the joint limits.
+pub fn start_configuration(model: &ArmModel, target: &[f64], guess: &[f64]) -> Result<Vec<f64>, SystemError> {
+    let mut ws = model.workspace();
+    let mut q = guess.to_vec();
+    solve_ik(model, &mut ws, target, &[], &mut q, &IkOptions::default()).map_err(|reason| {
+        SystemError::InverseKinematics {
+            index: 0,
+            target: target.to_vec(),
+            reason,
+        }
+    })?;
+    Ok(q)
+}
+
 /// The feasibility measures of `model` at configuration q.
 pub fn measure_point(
     model: &ArmModel,

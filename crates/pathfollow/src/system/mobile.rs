@@ -254,6 +254,21 @@ pub fn world_output(settings: &MobileSettings, h: &[f64], pose: &[f64], y: &mut 
     }
 }
 
+/// Where the base must be for the arm point `h` (in the arm's base frame) to be at `y0`
+/// when the base heading is `theta`: [`world_output`]'s y₁₂ = R(θ)(R(φ)h₁₂ + p_m) + x_b
+/// solved for x_b. Returns the base pose (x_b,1, x_b,2, θ).
+pub fn base_for_tool(settings: &MobileSettings, y0: [f64; 2], theta: f64, h: &[f64]) -> [f64; 3] {
+    let (sp, cp) = settings.mount_yaw.sin_cos();
+    let pm = settings.mount_offset;
+    let hb = [cp * h[0] - sp * h[1] + pm[0], sp * h[0] + cp * h[1] + pm[1]];
+    let (s, c) = theta.sin_cos();
+    [
+        y0[0] - (c * hb[0] - s * hb[1]),
+        y0[1] - (s * hb[0] + c * hb[1]),
+        theta,
+    ]
+}
+
 fn s_times(v: Vector2<f64>) -> Vector2<f64> {
     Vector2::new(-v[1], v[0])
 }
@@ -723,5 +738,41 @@ impl<A: MechanicalModel> PhysicalPlant for MobileManipulator<A> {
         let q = &x[..self.n];
         let qd = &x[l.joint_velocity()..l.joint_velocity() + self.n];
         MechanicalModel::total_energy(&self.arm, &mut ws.arm, &mut ws.terms, q, qd)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// base_for_tool inverts the output (2.15)/(5.5): the world output of the arm point h
+    /// at the computed base pose is y0.
+    #[test]
+    fn the_base_placement_puts_the_tool_on_its_target() {
+        for (yaw, offset, theta) in [
+            (-1.2, [0.3, -0.1], 0.4),
+            (0.0, [0.0, 0.0], -2.9),
+            (2.0, [1.0, 0.2], 3.1),
+        ] {
+            let settings = MobileSettings {
+                rho: -10.0,
+                p: 3,
+                orientation: Vec::new(),
+                mount_offset: offset,
+                mount_yaw: yaw,
+                base_input_limit: vec![1.0, 1.0],
+            };
+            let h = [0.45, -0.2, 0.4];
+            let y0 = [1.3, -0.7];
+            let pose = base_for_tool(&settings, y0, theta, &h);
+            assert_eq!(pose[2], theta);
+            let mut y = [0.0; 3];
+            world_output(&settings, &h, &pose, &mut y);
+            assert!(
+                (y[0] - y0[0]).abs() < 1e-12 && (y[1] - y0[1]).abs() < 1e-12,
+                "{y:?} vs {y0:?}"
+            );
+            assert_eq!(y[2], h[2]);
+        }
     }
 }

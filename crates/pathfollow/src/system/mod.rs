@@ -48,5 +48,5 @@ pub use linalg::{cholesky_in_place, cholesky_solve, cholesky_solve_matrix};
 pub use mechanical::{DynamicsTerms, KinematicsTerms, MechanicalModel};
 pub use planar::planar_arm;
 pub use skeleton::Skeleton;
-pub use transmission::{ActuatorGeometry, Extension, MotorDrive, Transmission};
+pub use transmission::{ActuatorGeometry, DcMotor, Extension, MotorDrive, Transmission};
 pub use uncertainty::{Perturbable, Plant, PlantEffects, Scaling};

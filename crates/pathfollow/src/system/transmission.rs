@@ -194,6 +194,12 @@ impl MotorDrive {
         }
     }
 
+    /// A geared DC motor of [`DcMotor::REPRESENTATIVE`] with voltage input, no joint
+    /// friction, unbounded: the default `dc_voltage` drive of a URDF arm.
+    pub fn representative_voltage(gear_ratio: f64) -> Self {
+        DcMotor::REPRESENTATIVE.drive(gear_ratio, 0.0, 0.0, f64::INFINITY)
+    }
+
     /// The joint torque per unit input, A_ii = r K.
     pub fn gain(&self) -> f64 {
         self.gear_ratio * self.motor_constant
@@ -420,5 +426,47 @@ impl Transmission {
                 damping: damping * damping_s,
             },
         }
+    }
+}
+
+/// The electrical and rotor constants of a DC motor, (2.5) for any joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DcMotor {
+    /// Rotor inertia J_m on the motor side (kg·m²).
+    pub rotor_inertia: f64,
+    /// Torque constant K_t (N·m/A).
+    pub kt: f64,
+    /// Back-EMF constant K_b (V·s/rad).
+    pub kb: f64,
+    /// Armature resistance R (Ω).
+    pub resistance: f64,
+}
+
+impl DcMotor {
+    /// A representative small servo motor (not a manufacturer's data): J_m = 5·10⁻⁵
+    /// kg·m², K_t = K_b = 0.05, R = 1 Ω, so that A_ii = 0.05 r N·m/V and the back-EMF
+    /// damping is 0.0025 r² N·m·s/rad. With it the joint-limit bias (4.18), in input
+    /// units, acts on damped joints as it does on the CPM.
+    pub const REPRESENTATIVE: DcMotor = DcMotor {
+        rotor_inertia: 5e-5,
+        kt: 0.05,
+        kb: 0.05,
+        resistance: 1.0,
+    };
+
+    /// The voltage drive of this motor behind gear ratio `gear_ratio`, with joint-side
+    /// `viscous` and `coulomb` friction and the bound |u| ≤ `volts`
+    /// ([`MotorDrive::voltage`]).
+    pub fn drive(&self, gear_ratio: f64, viscous: f64, coulomb: f64, volts: f64) -> MotorDrive {
+        MotorDrive::voltage(
+            gear_ratio,
+            self.rotor_inertia,
+            self.kt,
+            self.kb,
+            self.resistance,
+            viscous,
+            coulomb,
+            volts,
+        )
     }
 }

@@ -132,6 +132,27 @@ pub enum UrdfError {
     System(#[from] SystemError),
 }
 
+/// The URDFs shipped in the repository's `robots/` (with their licenses), embedded so
+/// that a scenario naming one runs from any directory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ShippedUrdf {
+    /// Franka Emika Panda (`robots/panda.urdf`, Apache-2.0): 7 arm joints and 2 fingers.
+    Panda,
+    /// Universal Robots UR5 (`robots/ur5.urdf`, BSD): 6 joints.
+    Ur5,
+}
+
+impl ShippedUrdf {
+    /// The URDF text.
+    pub fn text(self) -> &'static str {
+        match self {
+            ShippedUrdf::Panda => include_str!("../../../../robots/panda.urdf"),
+            ShippedUrdf::Ur5 => include_str!("../../../../robots/ur5.urdf"),
+        }
+    }
+}
+
 /// How to turn a URDF into an arm model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UrdfOptions {

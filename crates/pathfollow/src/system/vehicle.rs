@@ -28,6 +28,32 @@ use serde::{Deserialize, Serialize};
 
 use super::SystemError;
 
+/// The wheel-configuration classes of §2.2.1, as a file names them; each has a default
+/// vehicle ([`Vehicle::default_of`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum VehicleClass {
+    /// Differential drive / unicycle (2.16)–(2.18), δ_b = 2, δ_s = 0; defaults of a
+    /// Clearpath Husky (track 0.55 m, wheel radius 0.165 m, 1 m/s, 2 rad/s, wheels 9 rad/s).
+    Unicycle,
+    /// Car-like (Example 1, (2.11)–(2.14)), δ_b = 1, δ_s = 1; defaults of Example 6
+    /// (l = 1 m, track 0.6 m, wheel radius 0.15 m, ±60°, 1.5 rad/s, 1 m/s, wheels 10 rad/s).
+    CarLike,
+    /// Omnidirectional (mecanum), δ_b = 3; defaults half span 0.5 m, wheel radius 0.1 m,
+    /// 1 m/s, 1 m/s, 2 rad/s, wheels 20 rad/s.
+    Omnidirectional,
+    /// Two steering wheels at ±l/2, δ_b = 1, δ_s = 2; defaults l = 1 m, wheel radius
+    /// 0.15 m, ±60°, 1.5 rad/s, 1 m/s, wheels 10 rad/s.
+    TwoSteering,
+}
+
+impl VehicleClass {
+    /// Whether the class steers (δ_s > 0).
+    pub fn steers(self) -> bool {
+        matches!(self, VehicleClass::CarLike | VehicleClass::TwoSteering)
+    }
+}
+
 /// The wheel-configuration class and its geometry.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -216,6 +242,60 @@ impl Vehicle {
                 steer_max: vec![lim],
                 steer_rate: vec![1.5],
             },
+        }
+    }
+
+    /// The default vehicle of a class (what [`VehicleClass`] lists): the Husky, Example
+    /// 6's car, and representative omnidirectional and two-steering bases.
+    pub fn default_of(class: VehicleClass) -> Self {
+        let sixty = 60f64.to_radians();
+        match class {
+            VehicleClass::Unicycle => Vehicle::husky(),
+            VehicleClass::CarLike => Vehicle::example6_car(),
+            VehicleClass::Omnidirectional => Vehicle {
+                kind: VehicleKind::Omnidirectional {
+                    half_span: 0.5,
+                    wheel_radius: 0.1,
+                },
+                limits: VehicleLimits {
+                    speed: vec![1.0, 1.0, 2.0],
+                    wheel_speed: 20.0,
+                    steer_min: Vec::new(),
+                    steer_max: Vec::new(),
+                    steer_rate: Vec::new(),
+                },
+            },
+            VehicleClass::TwoSteering => Vehicle {
+                kind: VehicleKind::TwoSteering {
+                    length: 1.0,
+                    wheel_radius: 0.15,
+                },
+                limits: VehicleLimits {
+                    speed: vec![1.0],
+                    wheel_speed: 10.0,
+                    steer_min: vec![-sixty; 2],
+                    steer_max: vec![sixty; 2],
+                    steer_rate: vec![1.5; 2],
+                },
+            },
+        }
+    }
+
+    /// The outline of the base in its body frame (m), for the reports' snapshots: a
+    /// rectangle around the wheels (the car from its rear axle to past the front axle).
+    pub fn footprint(&self) -> Vec<[f64; 2]> {
+        let rect = |x0: f64, x1: f64, w: f64| vec![[x0, -w], [x1, -w], [x1, w], [x0, w]];
+        match self.kind {
+            VehicleKind::Unicycle { track, wheel_radius } => {
+                let half = wheel_radius * 2.5;
+                rect(-half, half, 0.5 * track + 0.05)
+            }
+            VehicleKind::CarLike { length, track, .. } => rect(-0.2, length + 0.2, 0.5 * track + 0.05),
+            VehicleKind::Omnidirectional { half_span, .. } => {
+                let a = 0.6 * half_span;
+                rect(-a, a, 0.4 * half_span)
+            }
+            VehicleKind::TwoSteering { length, .. } => rect(-0.5 * length - 0.15, 0.5 * length + 0.15, 0.3),
         }
     }
 

@@ -1,4 +1,4 @@
-//! S6 — Example 4 of the thesis (§4.2.3, Figures 4.7–4.8): a planar 3-DOF arm (unit
+//! The zero dynamics of Example 4 of the thesis (S6) (§4.2.3, Figures 4.7–4.8): a planar 3-DOF arm (unit
 //! links, masses and inertias, centres of mass at mid-link, no gravity, viscous friction
 //! 1 N·m·s/rad) holds a point of a circle, P = 2, with one degree of redundancy.
 //!
@@ -14,15 +14,15 @@
 //!
 //! What this module provides:
 //!
-//! * [`S6`]: the arm, the circle, the target point, the mid-limits configuration and the
-//!   controller; [`S6::manifold_state`] = T⁻¹(η_ref, 0, ζ1, ζ2) by closed-form inverse
+//! * [`ZeroDynamics`]: the arm, the circle, the target point, the mid-limits configuration and the
+//!   controller; [`ZeroDynamics::manifold_state`] = T⁻¹(η_ref, 0, ζ1, ζ2) by closed-form inverse
 //!   kinematics on a chosen [`Elbow`] branch.
-//! * [`S6::simulate`] / [`S6::phase_portrait`]: trajectories of the ideal continuous loop
+//! * [`ZeroDynamics::simulate`] / [`ZeroDynamics::phase_portrait`]: trajectories of the ideal continuous loop
 //!   ([`simulate_continuous`]) from a grid of (ζ1, ζ2), recorded as (t, ζ1, ζ2);
 //!   [`write_portrait_csv`] writes them with columns `trajectory,t,zeta1,zeta2`.
-//! * [`S6::equilibria`]: every equilibrium on the whole manifold (a closed loop in joint
-//!   space, traced by [`S6::loop_configuration`]) with the linearization of the zero
-//!   dynamics and of the full closed loop; [`S6::folds`]: the singular configurations
+//! * [`ZeroDynamics::equilibria`]: every equilibrium on the whole manifold (a closed loop in joint
+//!   space, traced by [`ZeroDynamics::loop_configuration`]) with the linearization of the zero
+//!   dynamics and of the full closed loop; [`ZeroDynamics::folds`]: the singular configurations
 //!   of the chart ζ (links 1 and 2 stretched, q₂ = 0).
 //!
 //! # Where the singularity is
@@ -51,9 +51,12 @@
 
 use std::io::{self, Write};
 
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
 use nalgebra::{DMatrix, Matrix2, Matrix3, SMatrix, Vector2, Vector3};
 
-use super::ScenarioError;
+use super::AnalysisError;
 use crate::control::continuous::simulate_continuous;
 use crate::control::outer::{PositionProfile, TangentialLaw, TransversalLaw};
 use crate::control::redundancy::{BiasSettings, RedundancySettings};
@@ -73,7 +76,8 @@ use crate::system::{
 /// `Up` has q₂ < 0: seen from the base towards the wrist, the elbow is on the left (for
 /// the default target (2, 0) with ζ1 = 0 the elbow is above the x axis); `Down` is the
 /// mirror image, q₂ > 0.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
 pub enum Elbow {
     /// q₂ < 0.
     Up,
@@ -90,11 +94,15 @@ impl Elbow {
     }
 }
 
-/// The settings of S6. [`Default`] is SPEC-NOTES §3–4's Example 4.
-#[derive(Debug, Clone, PartialEq)]
-pub struct S6Config {
-    /// The arm (must have 3 links); its `q_min`/`q_max` are replaced by the limits
-    /// centred on the mid-limits configuration.
+/// The settings of the analysis (`[analysis.model]` of a file; S6's are Example 4's,
+/// SPEC-NOTES §3–4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ZeroDynamicsConfig {
+    /// The arm: the planar arm's defaults ([`PlanarParams`], Example 4's three unit
+    /// links); its `q_min`/`q_max` are replaced by the limits centred on the mid-limits
+    /// configuration.
+    #[serde(skip, default)]
     pub arm: PlanarParams,
     /// Centre of the circle (m): (1.5, 0).
     pub center: [f64; 2],
@@ -124,35 +132,106 @@ pub struct S6Config {
     pub record_every: usize,
 }
 
-impl Default for S6Config {
-    fn default() -> Self {
-        S6Config {
-            arm: PlanarParams::default(),
-            center: [1.5, 0.0],
-            radius: 0.5,
-            eta1_ref: 0.0,
-            elbow: Elbow::Up,
-            limit_half_width: std::f64::consts::PI,
-            tangential_gains: (12.0, 7.0),
-            transversal_gains: (12.0, 7.0),
-            saturate: true,
-            step: 2e-3,
-            record_every: 10,
+impl ZeroDynamicsConfig {
+    /// Checks the settings by building the analysis: the setting at fault and why.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        match ZeroDynamics::new(self.clone()) {
+            Ok(_) => Ok(()),
+            Err(AnalysisError::Setting { name, reason }) => Err((name, reason)),
+            Err(e) => Err(("eta1_ref".into(), e.to_string())),
         }
     }
 }
 
-/// The path of S6.
-pub type S6Path = FramedPath<2, Ellipse<2>>;
-/// The controller of S6.
-pub type S6Controller = PathFollower<2, EulerLagrange<ArmModel>, S6Path>;
+/// The portrait's grid of initial conditions and the equilibrium search
+/// (`[analysis.portrait]` of a file).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PortraitSpec {
+    /// The ζ1 grid spans this fraction of the range between the two folds, centred.
+    pub zeta1_fraction: f64,
+    /// Grid points in ζ1.
+    pub zeta1_count: usize,
+    /// The ζ2 range [lo, hi] (rad/s).
+    pub zeta2: [f64; 2],
+    /// Grid points in ζ2.
+    pub zeta2_count: usize,
+    /// The branch the initial configurations are taken on.
+    pub elbow: Elbow,
+    /// Duration of each trajectory (s).
+    pub duration: f64,
+    /// Samples of the manifold's loop searched for equilibria.
+    pub equilibrium_samples: usize,
+}
+
+impl PortraitSpec {
+    /// Checks the grid: the setting at fault and why.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let bad = |k: &str, m: String| Err((k.to_string(), m));
+        if !(self.zeta1_fraction > 0.0 && self.zeta1_fraction < 1.0) {
+            return bad("zeta1_fraction", format!("must be in (0, 1), got {}", self.zeta1_fraction));
+        }
+        for (k, n) in [("zeta1_count", self.zeta1_count), ("zeta2_count", self.zeta2_count)] {
+            if !(1..=1000).contains(&n) {
+                return bad(k, format!("must be 1 to 1000, got {n}"));
+            }
+        }
+        let [lo, hi] = self.zeta2;
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return bad("zeta2", format!("needs finite lo ≤ hi, got [{lo}, {hi}]"));
+        }
+        if !(self.duration.is_finite() && self.duration > 0.0 && self.duration <= 1e4) {
+            return bad("duration", format!("must be in (0, 1e4] s, got {}", self.duration));
+        }
+        if !(2..=1_000_000).contains(&self.equilibrium_samples) {
+            return bad(
+                "equilibrium_samples",
+                format!("must be 2 to 1000000, got {}", self.equilibrium_samples),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// What the portrait analysis found: the trajectories and the equilibria.
+#[derive(Debug, Clone)]
+pub struct PortraitOutcome {
+    /// The trajectories, one per grid point.
+    pub trajectories: Vec<Trajectory>,
+    /// Every equilibrium on the manifold.
+    pub equilibria: Vec<Equilibrium>,
+}
+
+/// Runs the portrait of `portrait` for `config`.
+pub fn portrait(config: &ZeroDynamicsConfig, portrait: &PortraitSpec) -> Result<PortraitOutcome, AnalysisError> {
+    let model = ZeroDynamics::new(config.clone())?;
+    let (lo, hi) = model.zeta1_range();
+    let f = portrait.zeta1_fraction;
+    let grid = PortraitGrid::uniform(
+        (f * lo, f * hi),
+        portrait.zeta1_count,
+        (portrait.zeta2[0], portrait.zeta2[1]),
+        portrait.zeta2_count,
+        portrait.elbow,
+        portrait.duration,
+    );
+    Ok(PortraitOutcome {
+        trajectories: model.phase_portrait(&grid)?,
+        equilibria: model.equilibria(portrait.equilibrium_samples)?,
+    })
+}
+
+/// The circle of the analysis.
+pub type ZeroDynamicsPath = FramedPath<2, Ellipse<2>>;
+/// The controller of the analysis.
+pub type ZeroDynamicsController = PathFollower<2, EulerLagrange<ArmModel>, ZeroDynamicsPath>;
 
 /// The scenario, built: arm with its centred limits, circle, target, controller settings.
 #[derive(Debug, Clone)]
-pub struct S6 {
-    config: S6Config,
+pub struct ZeroDynamics {
+    config: ZeroDynamicsConfig,
     arm: ArmModel,
-    path: S6Path,
+    path: ZeroDynamicsPath,
     target: Vector2<f64>,
     q_mid: [f64; 3],
     /// cos of the half-range of ζ1 about the direction of the target (see `new`).
@@ -196,7 +275,7 @@ pub struct Trajectory {
     pub error: Option<String>,
 }
 
-/// A grid of initial conditions (ζ1, ζ2) for [`S6::phase_portrait`].
+/// A grid of initial conditions (ζ1, ζ2) for [`ZeroDynamics::phase_portrait`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct PortraitGrid {
     /// ζ1 values (rad).
@@ -254,7 +333,7 @@ pub struct Equilibrium {
     pub q: [f64; 3],
     /// ζ1 there.
     pub zeta1: f64,
-    /// The loop parameter τ of [`S6::loop_configuration`].
+    /// The loop parameter τ of [`ZeroDynamics::loop_configuration`].
     pub tau: f64,
     /// The branch (sign of q₂).
     pub elbow: Elbow,
@@ -298,15 +377,16 @@ pub struct Fold {
     pub along: f64,
 }
 
-impl S6 {
+impl ZeroDynamics {
     /// Builds the scenario: checks the settings, finds the target point σ(η1_ref) and the
     /// mid-limits configuration T⁻¹(η_ref, ξ = 0, ζ1 = 0) on `config.elbow`, and centres
     /// the joint limits on it.
-    pub fn new(config: S6Config) -> Result<Self, ScenarioError> {
+    pub fn new(config: ZeroDynamicsConfig) -> Result<Self, AnalysisError> {
         let bad = |name: &str, reason: String| {
-            Err(ScenarioError::Setup(format!(
-                "invalid S6 setting `{name}`: {reason}"
-            )))
+            Err(AnalysisError::Setting {
+                name: name.to_string(),
+                reason,
+            })
         };
         if config.arm.links != 3 {
             return bad(
@@ -356,8 +436,8 @@ impl S6 {
             );
         }
         let q_mid = planar_ik(l, &target, 0.0, config.elbow).ok_or_else(|| {
-            ScenarioError::Setup(format!(
-                "S6: ζ1 = 0 is out of reach at the target ({:.3}, {:.3})",
+            AnalysisError::Failed(format!(
+                "ζ1 = 0 is out of reach at the target ({:.3}, {:.3})",
                 target[0], target[1]
             ))
         })?;
@@ -373,7 +453,7 @@ impl S6 {
             config.arm.torque_limit,
         )?;
         let arm = planar_arm(&p)?.with_limits(limits)?;
-        Ok(S6 {
+        Ok(ZeroDynamics {
             config,
             arm,
             path,
@@ -384,7 +464,7 @@ impl S6 {
     }
 
     /// The settings.
-    pub fn config(&self) -> &S6Config {
+    pub fn config(&self) -> &ZeroDynamicsConfig {
         &self.config
     }
     /// The arm, with the centred limits.
@@ -392,7 +472,7 @@ impl S6 {
         &self.arm
     }
     /// The circle.
-    pub fn path(&self) -> &S6Path {
+    pub fn path(&self) -> &ZeroDynamicsPath {
         &self.path
     }
     /// The point held, σ(η1_ref).
@@ -403,7 +483,7 @@ impl S6 {
     pub fn mid_configuration(&self) -> [f64; 3] {
         self.q_mid
     }
-    /// The limits (centred on [`S6::mid_configuration`]).
+    /// The limits (centred on [`ZeroDynamics::mid_configuration`]).
     pub fn limits(&self) -> &Limits {
         self.arm.limits()
     }
@@ -441,7 +521,7 @@ impl S6 {
     }
 
     /// A fresh controller.
-    pub fn controller(&self) -> Result<S6Controller, ScenarioError> {
+    pub fn controller(&self) -> Result<ZeroDynamicsController, AnalysisError> {
         Ok(PathFollower::new(
             EulerLagrange::new(self.arm.clone()),
             self.path.clone(),
@@ -465,10 +545,10 @@ impl S6 {
     /// kinematics with the end effector at the target and angle ζ1; q̇ the joint velocity
     /// with J q̇ = 0 (ẏ = 0, hence η2 = ξ2 = 0) and Σq̇ = ζ2. Errors where ζ1 is out of
     /// reach or at a fold (there [J; 1 1 1] is singular and ζ2 ≠ 0 is impossible).
-    pub fn manifold_state(&self, zeta1: f64, zeta2: f64, elbow: Elbow) -> Result<[f64; 6], ScenarioError> {
+    pub fn manifold_state(&self, zeta1: f64, zeta2: f64, elbow: Elbow) -> Result<[f64; 6], AnalysisError> {
         let not = |reason: String| {
-            ScenarioError::Setup(format!(
-                "S6: no manifold state at ζ1 = {zeta1} on the {elbow:?} branch: {reason}"
+            AnalysisError::Failed(format!(
+                "no manifold state at ζ1 = {zeta1} on the {elbow:?} branch: {reason}"
             ))
         };
         let q = planar_ik(self.config.arm.length, &self.target, zeta1, elbow)
@@ -513,12 +593,12 @@ impl S6 {
     /// is constant), and the step report's σ_min(β) and damped flag.
     pub fn closed_loop(
         &self,
-        controller: &mut S6Controller,
+        controller: &mut ZeroDynamicsController,
         ws: &mut <EulerLagrange<ArmModel> as DynamicalSystem>::Workspace,
         plant: &EulerLagrange<ArmModel>,
         x: &[f64],
         xdot: &mut [f64],
-    ) -> Result<(f64, bool), ScenarioError> {
+    ) -> Result<(f64, bool), AnalysisError> {
         let mut u = [0.0; 3];
         let report = *controller.feedback_with_integral(0.0, x, 0.0, &mut u)?;
         plant.dynamics(ws, x, &u, xdot)?;
@@ -528,7 +608,7 @@ impl S6 {
     /// One trajectory of the ideal continuous loop from x0 for `duration`, recorded every
     /// `record_every` RK4 steps. A failing controller step (e.g. the output leaves the
     /// tube) is recorded in [`Trajectory::error`] instead of failing the whole portrait.
-    pub fn simulate(&self, x0: &[f64; 6], elbow: Elbow, duration: f64) -> Result<Trajectory, ScenarioError> {
+    pub fn simulate(&self, x0: &[f64; 6], elbow: Elbow, duration: f64) -> Result<Trajectory, AnalysisError> {
         let mut controller = self.controller()?;
         let plant = self.plant();
         let mut ws = self.arm.workspace();
@@ -582,7 +662,7 @@ impl S6 {
     /// The phase portrait of the zero dynamics (Figure 4.8): from every (ζ1, ζ2) of the
     /// grid that is on the manifold (out-of-reach points and folds are skipped), a
     /// trajectory of the closed loop started at T⁻¹(η_ref, 0, ζ1, ζ2).
-    pub fn phase_portrait(&self, grid: &PortraitGrid) -> Result<Vec<Trajectory>, ScenarioError> {
+    pub fn phase_portrait(&self, grid: &PortraitGrid) -> Result<Vec<Trajectory>, AnalysisError> {
         let mut out = Vec::with_capacity(grid.zeta1.len() * grid.zeta2.len());
         for &z1 in &grid.zeta1 {
             for &z2 in &grid.zeta2 {
@@ -599,9 +679,9 @@ impl S6 {
     /// q̈ of the closed loop at rest at configuration q.
     fn rest_acceleration(
         &self,
-        controller: &mut S6Controller,
+        controller: &mut ZeroDynamicsController,
         q: &[f64; 3],
-    ) -> Result<Vector3<f64>, ScenarioError> {
+    ) -> Result<Vector3<f64>, AnalysisError> {
         let plant = self.plant();
         let mut ws = plant.workspace();
         let x = [q[0], q[1], q[2], 0.0, 0.0, 0.0];
@@ -612,7 +692,7 @@ impl S6 {
 
     /// The unit null vector of J at q, oriented continuously along the manifold
     /// (the cross product of J's rows, which never vanishes while J has rank 2).
-    fn null_vector(&self, q: &[f64; 3]) -> Result<Vector3<f64>, ScenarioError> {
+    fn null_vector(&self, q: &[f64; 3]) -> Result<Vector3<f64>, AnalysisError> {
         let mut ws = self.arm.workspace();
         let j = self.output_jacobian(&mut ws, q)?;
         let n = Vector3::new(j[(0, 0)], j[(0, 1)], j[(0, 2)]).cross(&Vector3::new(
@@ -625,16 +705,16 @@ impl S6 {
 
     /// The acceleration along the manifold at rest, nᵀq̈, as a function of the loop
     /// parameter τ: its zeros are the equilibria (at rest on the manifold q̈ ∈ ker J).
-    pub fn rest_drift(&self, controller: &mut S6Controller, tau: f64) -> Result<f64, ScenarioError> {
+    pub fn rest_drift(&self, controller: &mut ZeroDynamicsController, tau: f64) -> Result<f64, AnalysisError> {
         let q = self.loop_configuration(tau);
         Ok(self
             .null_vector(&q)?
             .dot(&self.rest_acceleration(controller, &q)?))
     }
 
-    /// Every equilibrium on the manifold: sign changes of [`S6::rest_drift`] over
+    /// Every equilibrium on the manifold: sign changes of [`ZeroDynamics::rest_drift`] over
     /// `samples` values of τ, refined by bisection, each with its linearizations.
-    pub fn equilibria(&self, samples: usize) -> Result<Vec<Equilibrium>, ScenarioError> {
+    pub fn equilibria(&self, samples: usize) -> Result<Vec<Equilibrium>, AnalysisError> {
         let mut controller = self.controller()?;
         let tau_at = |i: usize| std::f64::consts::TAU * i as f64 / samples as f64;
         let mut out = Vec::new();
@@ -670,7 +750,7 @@ impl S6 {
 
     /// The folds of the chart ζ (links 1–2 stretched) at τ = 0 and τ = π, with the
     /// closed-loop (ζ̇1, ζ̇2) and q̈ at rest there.
-    pub fn folds(&self) -> Result<Vec<Fold>, ScenarioError> {
+    pub fn folds(&self) -> Result<Vec<Fold>, AnalysisError> {
         let mut controller = self.controller()?;
         let mut ws = self.arm.workspace();
         [0.0, std::f64::consts::PI]
@@ -693,7 +773,7 @@ impl S6 {
             .collect()
     }
 
-    fn equilibrium_at(&self, controller: &mut S6Controller, tau: f64) -> Result<Equilibrium, ScenarioError> {
+    fn equilibrium_at(&self, controller: &mut ZeroDynamicsController, tau: f64) -> Result<Equilibrium, AnalysisError> {
         let q = self.loop_configuration(tau);
         let mut ws = self.arm.workspace();
         let (sigma_min_output, det_chart) = self.jacobian_measures(&mut ws, &q)?;
@@ -748,10 +828,10 @@ impl S6 {
     /// the chart at an equilibrium. With w = (1, 1, 1) this is the (ζ1, ζ2) linearization.
     pub fn zero_dynamics_matrix(
         &self,
-        controller: &mut S6Controller,
+        controller: &mut ZeroDynamicsController,
         q_e: &[f64; 3],
         w: &Vector3<f64>,
-    ) -> Result<Matrix2<f64>, ScenarioError> {
+    ) -> Result<Matrix2<f64>, AnalysisError> {
         let plant = self.plant();
         let mut pws = plant.workspace();
         let mut aws = self.arm.workspace();
@@ -762,16 +842,16 @@ impl S6 {
             weights: w.iter().copied().collect(),
             value: c,
         };
-        let mut cddot = |c: f64, cd: f64| -> Result<f64, ScenarioError> {
+        let mut cddot = |c: f64, cd: f64| -> Result<f64, AnalysisError> {
             let mut q = q_e.to_vec();
             solve_ik(&self.arm, &mut aws, &target, &[constraint(c)], &mut q, &options).map_err(|reason| {
-                ScenarioError::Setup(format!("S6: chart IK at c = {c} near q = {q_e:?}: {reason}"))
+                AnalysisError::Failed(format!("chart IK at c = {c} near q = {q_e:?}: {reason}"))
             })?;
             let qa = [q[0], q[1], q[2]];
             let j = self.output_jacobian(&mut aws, &qa)?;
             let chart = chart_matrix(&j, w);
             let qd = chart.lu().solve(&Vector3::new(0.0, 0.0, cd)).ok_or_else(|| {
-                ScenarioError::Setup("S6: the chart [J; wᵀ] is singular at the equilibrium".into())
+                AnalysisError::Failed("the chart [J; wᵀ] is singular at the equilibrium".into())
             })?;
             let x = [qa[0], qa[1], qa[2], qd[0], qd[1], qd[2]];
             let mut xdot = [0.0; 6];
@@ -787,9 +867,9 @@ impl S6 {
     /// The Jacobian ∂F/∂x of the closed loop ẋ = F(x, u(x)) at x by central differences.
     pub fn closed_loop_jacobian(
         &self,
-        controller: &mut S6Controller,
+        controller: &mut ZeroDynamicsController,
         x: &[f64; 6],
-    ) -> Result<SMatrix<f64, 6, 6>, ScenarioError> {
+    ) -> Result<SMatrix<f64, 6, 6>, AnalysisError> {
         let plant = self.plant();
         let mut ws = plant.workspace();
         let h = 1e-6;
@@ -812,7 +892,7 @@ impl S6 {
         &self,
         ws: &mut <ArmModel as MechanicalModel>::Workspace,
         q: &[f64; 3],
-    ) -> Result<DMatrix<f64>, ScenarioError> {
+    ) -> Result<DMatrix<f64>, AnalysisError> {
         let mut kin = KinematicsTerms::zeros(2, 3);
         self.arm.kinematics_terms(ws, q, &[0.0; 3], &mut kin)?;
         Ok(kin.jacobian)
@@ -822,7 +902,7 @@ impl S6 {
         &self,
         ws: &mut <ArmModel as MechanicalModel>::Workspace,
         q: &[f64; 3],
-    ) -> Result<Vector2<f64>, ScenarioError> {
+    ) -> Result<Vector2<f64>, AnalysisError> {
         let mut kin = KinematicsTerms::zeros(2, 3);
         self.arm.kinematics_terms(ws, q, &[0.0; 3], &mut kin)?;
         Ok(Vector2::new(kin.y[0], kin.y[1]))
@@ -833,7 +913,7 @@ impl S6 {
         &self,
         ws: &mut <ArmModel as MechanicalModel>::Workspace,
         q: &[f64; 3],
-    ) -> Result<(f64, f64), ScenarioError> {
+    ) -> Result<(f64, f64), AnalysisError> {
         let j = self.output_jacobian(ws, q)?;
         let sigma = j.singular_values().min();
         let chart = chart_matrix(&j, &Vector3::new(1.0, 1.0, 1.0));
@@ -885,18 +965,13 @@ fn chart_matrix(j: &DMatrix<f64>, w: &Vector3<f64>) -> Matrix3<f64> {
     )
 }
 
-/// Eigenvalues (re, im) of a real 2×2 matrix, the larger real part first.
+/// Eigenvalues (re, im) of a real 2×2 matrix, the larger real part first (then the
+/// positive imaginary part).
 pub fn eigenvalues_2x2(m: &Matrix2<f64>) -> [(f64, f64); 2] {
-    let tr = m.trace();
-    let det = m.determinant();
-    let disc = 0.25 * tr * tr - det;
-    if disc >= 0.0 {
-        let s = disc.sqrt();
-        [(0.5 * tr + s, 0.0), (0.5 * tr - s, 0.0)]
-    } else {
-        let s = (-disc).sqrt();
-        [(0.5 * tr, s), (0.5 * tr, -s)]
-    }
+    let e = m.complex_eigenvalues();
+    let mut v = [(e[0].re, e[0].im), (e[1].re, e[1].im)];
+    v.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.total_cmp(&a.1)));
+    v
 }
 
 /// Writes trajectories as CSV with the header `trajectory,t,zeta1,zeta2` (trajectory =

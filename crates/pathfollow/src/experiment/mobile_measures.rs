@@ -3,8 +3,6 @@
 //! bounds of the internal states (bounded internal dynamics for ρ < 0), the steering's
 //! largest angle and saturated steps (Example 6), the car's reversals while the
 //! end-effector moves forward, and the waist's deviation from its preferred angle (§5.3).
-//! Shared by the Rust-coded S7–S9 ([`super::s7`]) and the scenario-file runner
-//! ([`super::runner`]).
 
 use serde::Serialize;
 

@@ -1,0 +1,357 @@
+//! The one runner of every simulated scenario: a built [`Scenario`] → plant and
+//! controller → the sampled-data loop → the SPEC-NOTES §5 measures.
+//!
+//! ```text
+//! robot ──┬──> plant (model + departure) ──> Simulator ──> log ──> measures, extras
+//!         └──> PathFollower (decoupling, outer loop, redundancy) ──┘
+//! path  ──────> tube coordinates (frame or level set)
+//! ```
+//!
+//! Fixed-base arms (CPM, planar, URDF) and mobile manipulators (the CPM or a URDF arm on
+//! any vehicle, Chapter 5) run through the same generic [`PathFollower`], at the path's
+//! dimension P ([`PathVisitor`]); a mobile run adds the [`MobileMeasures`] to its extras.
+//! The two blocks (Example 3) follow the axis, and the CPM's trajectory-tracking baseline
+//! (§3.3) tracks its timed reference.
+//!
+//! Progress and interruption: [`RunHooks`] holds an optional step counter (for a progress
+//! bar) and an optional cancel flag (set by a SIGINT handler). Both are atomics read once
+//! per control step, outside the timed controller step, so the loop still allocates
+//! nothing; a set flag ends the run with [`ScenarioError::Interrupted`].
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use super::mobile_measures::{MobileMeasureSettings, MobileMeasures, mobile_measures, planar_centroid};
+use crate::analysis::two_blocks::expected_equilibrium;
+use crate::control::baseline::{CpmPathReference, TrajectoryPid};
+use crate::control::outer::{PositionProfile, TangentialLaw};
+use crate::control::redundancy::BiasSettings;
+use crate::control::{ControllerSettings, PathFollower};
+use crate::path::analytic::Ellipse;
+use crate::path::any::AnyCurve;
+use crate::path::axis::Axis;
+use crate::path::file::{AnyPath, PathByDimension, PathVisitor};
+use crate::path::level_set::LevelSetCircle;
+use crate::path::projection::global_search;
+use crate::path::{TubeMap, Vector};
+use crate::scenario::ScenarioError;
+use crate::scenario::built::{ControllerChoice, Robot, Scenario, SimPath, Simulation};
+use crate::sim::metrics::{MEASURE_SAMPLES, MeasureSettings, Measures, Stats, measure};
+use crate::sim::{Controller, ControllerError, Interrupt, Log, Measurement, Simulator, Timed};
+use crate::system::mobile::{MobileManipulator, MobilePlant};
+use crate::system::{EulerLagrange, Limits, MechanicalModel, Perturbable, PhysicalPlant};
+
+/// Progress counter and cancel flag a caller may give a run.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct RunHooks<'a> {
+    /// Incremented once per control step.
+    pub progress: Option<&'a AtomicUsize>,
+    /// When set, the run stops at the next step with [`ScenarioError::Interrupted`].
+    pub cancel: Option<&'a AtomicBool>,
+}
+
+/// Figures a run reports besides the §5 measures.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Extras {
+    /// Distance from the output to the path at t = 0 (m).
+    pub initial_cross_track: Option<f64>,
+    /// CPM wrist_pose on a circle, ellipse or line: the cross-track error of the wrist
+    /// position alone (R³), besides the R⁴ one of the measures.
+    pub position_cross_track: Option<Stats>,
+    /// Two blocks (Example 3): where the redundant block settles.
+    pub blocks: Option<BlocksOutcome>,
+    /// Mobile manipulators (Chapter 5): heading change, per-lap bounds of the internal
+    /// states, steering, reversals and the waist's deviation from its preferred angle.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mobile: Option<MobileMeasures>,
+    /// Warnings of the model (ρ ≥ 0 in (5.1): unbounded internal dynamics).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
+}
+
+/// Example 3's figures: x₁ against the equilibrium of the zero dynamics.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BlocksOutcome {
+    /// x₁* = u₁max/(u₁max − u₁min)·(x₁max − x₁min) + x₁min (m).
+    pub expected_x1: f64,
+    /// x₁ at the end (m).
+    pub final_x1: f64,
+    /// |x₁(T) − x₁*| (m).
+    pub x1_error: f64,
+    /// η1 = x₃ at the end (m).
+    pub final_eta1: f64,
+    /// |η1(T) − η1_ref| (m).
+    pub eta1_error: f64,
+}
+
+/// What a run returns.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// Every control step.
+    pub log: Log,
+    /// The §5 measures (none for the two blocks, whose path is the axis).
+    pub measures: Option<Measures>,
+    /// Scenario-specific figures.
+    pub extras: Extras,
+    /// Path length (m), when the path is a curve or level set.
+    pub path_length: Option<f64>,
+}
+
+/// Runs a built simulation scenario (an analysis is [`ScenarioError::NotASimulation`]).
+pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
+    let sim = s.simulation()?;
+    match (&sim.robot, &sim.path, &sim.controller) {
+        (Robot::TwoBlocks { .. }, SimPath::Axis, ControllerChoice::PathFollowing(settings)) => {
+            blocks(sim, settings, hooks)
+        }
+        (Robot::Cpm(arm), SimPath::Frame(loaded), ControllerChoice::TrajectoryPid { pid, lambda0, rate }) => {
+            let PathByDimension::P4(path) = &loaded.path else {
+                return Err(unsupported("trajectory_pid follows a path in R⁴ (the CPM's wrist_pose)"));
+            };
+            let reference = CpmPathReference::new(arm.clone(), path.curve().clone(), *lambda0, *rate, true)?;
+            let limits = arm.limits();
+            let controller = TrajectoryPid::new(pid, reference, &limits.u_min, &limits.u_max)?;
+            let plant = sim.plant.build(arm)?;
+            let x0 = arm_state(sim, &plant)?;
+            let (log, times) = simulate(sim, plant, &x0, controller, hooks)?;
+            Ok(finish(sim, log, &times, path.curve(), path.length(), limits))
+        }
+        (_, SimPath::Frame(loaded) | SimPath::LevelSet { path: loaded, .. }, ControllerChoice::PathFollowing(settings)) => {
+            loaded.path.visit(Follow { sim, settings, hooks })
+        }
+        _ => Err(unsupported("this robot, path and controller do not go together")),
+    }
+}
+
+fn unsupported(what: &'static str) -> ScenarioError {
+    ScenarioError::Unsupported { what }
+}
+
+/// Path following at the path's dimension P.
+struct Follow<'a> {
+    sim: &'a Simulation,
+    settings: &'a ControllerSettings,
+    hooks: RunHooks<'a>,
+}
+
+impl PathVisitor for Follow<'_> {
+    type Output = Result<Outcome, ScenarioError>;
+
+    fn visit<const P: usize>(self, path: &AnyPath<P>) -> Self::Output {
+        match &self.sim.robot {
+            Robot::Cpm(arm) => self.arm(arm, path),
+            Robot::Planar(arm) => self.arm(arm, path),
+            Robot::Urdf(arm) => self.arm(&arm.model, path),
+            Robot::MobileCpm(sys) => self.mobile(sys, path),
+            Robot::MobileUrdf { system, .. } => self.mobile(system, path),
+            Robot::TwoBlocks { .. } => Err(unsupported("the two blocks follow the axis")),
+        }
+    }
+}
+
+impl Follow<'_> {
+    /// A fixed-base arm on the path's frame or on Chapter 3's level set.
+    fn arm<const P: usize, M: Perturbable + Clone>(self, model: &M, path: &AnyPath<P>) -> Result<Outcome, ScenarioError> {
+        let sim = self.sim;
+        let plant = sim.plant.build(model)?;
+        let x0 = arm_state(sim, &plant)?;
+        let limits = model.limits();
+        let system = EulerLagrange::new(model.clone());
+        let (log, times, length) = match &sim.path {
+            SimPath::LevelSet { circle, .. } => {
+                let v3 = |v: [f64; 3]| Vector3::new(v[0], v[1], v[2]);
+                let level = LevelSetCircle::<P>::new(
+                    v3(circle.center),
+                    circle.radius,
+                    v3(circle.axis1),
+                    v3(circle.axis2),
+                    &circle.psi,
+                )?;
+                let length = level.length();
+                let controller = PathFollower::new(system, level, self.settings, limits, model.dof())?;
+                let (log, times) = simulate(sim, plant, &x0, controller, self.hooks)?;
+                (log, times, length)
+            }
+            _ => {
+                let controller = PathFollower::new(system, path.clone(), self.settings, limits, model.dof())?;
+                let (log, times) = simulate(sim, plant, &x0, controller, self.hooks)?;
+                (log, times, path.length())
+            }
+        };
+        Ok(finish(sim, log, &times, path.curve(), length, limits))
+    }
+
+    /// An arm on a wheeled base (Chapter 5): the same [`PathFollower`] on the split of
+    /// [`MobileManipulator`] (E6); the plant is the arm plant on the real base's effects.
+    /// The outcome carries the mobile measures, the waist (joint 0) measured against the
+    /// centre of its preferred range (else of its limits), the base distance from the
+    /// path's centroid.
+    fn mobile<const P: usize, A: Perturbable + Clone>(
+        self,
+        sys: &MobileManipulator<A>,
+        path: &AnyPath<P>,
+    ) -> Result<Outcome, ScenarioError> {
+        let sim = self.sim;
+        let layout = sys.layout();
+        let limits = sys.limits();
+        let plant = MobilePlant::new(sim.plant.build(sys.arm())?, sys, sim.plant.base.clone())?;
+        let x0 = plant.initial_state(&sim.x0)?;
+        let controller = PathFollower::new(sys.clone(), path.clone(), self.settings, limits, layout.config_dim())?;
+        let (log, times) = simulate(sim, plant, &x0, controller, self.hooks)?;
+        let mut out = finish(sim, log, &times, path.curve(), path.length(), limits);
+        let waist = match &self.settings.redundancy.bias {
+            BiasSettings::PreferredRanges { ranges } => {
+                ranges.iter().find(|r| r.0 == 0).map(|r| 0.5 * (r.1 + r.2))
+            }
+            _ => None,
+        }
+        .unwrap_or(0.5 * (limits.q_min[0] + limits.q_max[0]));
+        out.extras.mobile = Some(mobile_measures(
+            &out.log,
+            layout,
+            &limits.q_min,
+            &limits.q_max,
+            &MobileMeasureSettings {
+                settle_time: sim.measures.settle_time,
+                waist,
+                centre: planar_centroid(path.curve(), 64),
+                length: path.length(),
+            },
+        ));
+        Ok(out)
+    }
+}
+
+/// Example 3: two blocks on the axis.
+fn blocks(sim: &Simulation, settings: &ControllerSettings, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
+    let Robot::TwoBlocks { model, limits } = &sim.robot else {
+        return Err(unsupported("the axis is the two blocks' path"));
+    };
+    let plant = sim.plant.build(model)?;
+    let x0 = arm_state(sim, &plant)?;
+    let controller = PathFollower::new(EulerLagrange::new(model.clone()), Axis::default(), settings, limits, 2)?;
+    let (log, _) = simulate(sim, plant, &x0, controller, hooks)?;
+    let expected_x1 = expected_equilibrium(limits);
+    let eta1_ref = match settings.tangential {
+        TangentialLaw::PositionPd {
+            reference: PositionProfile::Hold { position },
+            ..
+        } => position,
+        _ => f64::NAN,
+    };
+    let xf = log.final_state.clone();
+    Ok(Outcome {
+        extras: Extras {
+            blocks: Some(BlocksOutcome {
+                expected_x1,
+                final_x1: xf[0],
+                x1_error: (xf[0] - expected_x1).abs(),
+                final_eta1: xf[1],
+                eta1_error: (xf[1] - eta1_ref).abs(),
+            }),
+            ..Extras::default()
+        },
+        log,
+        measures: None,
+        path_length: None,
+    })
+}
+
+/// The plant state of an arm plant at the scenario's x(0) = (q, q̇).
+fn arm_state<M: MechanicalModel>(sim: &Simulation, plant: &crate::system::Plant<M>) -> Result<Vec<f64>, ScenarioError> {
+    let h = sim.x0.len() / 2;
+    Ok(plant.initial_state(&sim.x0[..h], &sim.x0[h..])?.as_slice().to_vec())
+}
+
+/// Checks the hooks each step, then steps the inner controller.
+struct Monitored<'a, C> {
+    inner: C,
+    hooks: RunHooks<'a>,
+}
+
+impl<C: Controller> Controller for Monitored<'_, C> {
+    fn channels(&self) -> Vec<String> {
+        self.inner.channels()
+    }
+
+    fn step(&mut self, t: f64, meas: &Measurement, u: &mut [f64]) -> Result<(), ControllerError> {
+        if self.hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Err(Box::new(Interrupt));
+        }
+        if let Some(p) = self.hooks.progress {
+            p.fetch_add(1, Ordering::Relaxed);
+        }
+        self.inner.step(t, meas, u)
+    }
+
+    fn report(&self, out: &mut [f64]) {
+        self.inner.report(out)
+    }
+}
+
+/// Runs `controller` on `plant` from the plant state `x0`, timed and monitored; returns
+/// the log and each step's compute time.
+fn simulate<P: PhysicalPlant, C: Controller>(
+    sim: &Simulation,
+    plant: P,
+    x0: &[f64],
+    controller: C,
+    hooks: RunHooks,
+) -> Result<(Log, Vec<f64>), ScenarioError> {
+    let mut simulator = Simulator::new(plant, sim.sensors.clone(), sim.config.clone())?;
+    let mut monitored = Monitored {
+        inner: Timed::new(controller, simulator.steps_for(sim.duration)),
+        hooks,
+    };
+    let log = simulator.run(&mut monitored, x0, sim.duration)?;
+    Ok((log, monitored.inner.times))
+}
+
+/// The measures and extras of a run against `curve`.
+fn finish<const P: usize>(
+    sim: &Simulation,
+    log: Log,
+    times: &[f64],
+    curve: &AnyCurve<P>,
+    length: f64,
+    limits: &Limits,
+) -> Outcome {
+    let settings = MeasureSettings {
+        settle_time: sim.measures.settle_time,
+        speed_reference: sim.measures.speed_reference,
+        joint_limits: (&limits.q_min, &limits.q_max),
+        length,
+        step_times: Some(times),
+    };
+    let measures = measure(&log, curve, &settings);
+    let initial_cross_track = (!log.is_empty()).then(|| {
+        let y = Vector::<P>::from_column_slice(&log.output(0)[..P]);
+        global_search(curve, &y, MEASURE_SAMPLES).distance
+    });
+    // The wrist position alone (R³) for the CPM's P = 4 output, where the curve's
+    // projection to R³ is a curve of the same kind.
+    let wrist_pose = matches!(&sim.robot, Robot::Cpm(arm) if arm.output_dim() == 4);
+    let position_cross_track = match curve {
+        AnyCurve::Ellipse(e) if wrist_pose => {
+            let head = |v: &Vector<P>| Vector::<3>::new(v[0], v[1], v[2]);
+            let (u, w) = e.axes();
+            Ellipse::new(head(e.center()), head(u), head(w))
+                .ok()
+                .map(|c| measure(&log, &AnyCurve::Ellipse(c), &settings).cross_track)
+        }
+        _ => None,
+    };
+    Outcome {
+        log,
+        measures: Some(measures),
+        extras: Extras {
+            initial_cross_track,
+            position_cross_track,
+            warnings: sim.warnings.clone(),
+            ..Extras::default()
+        },
+        path_length: Some(length),
+    }
+}

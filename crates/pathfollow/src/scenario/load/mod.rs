@@ -1,0 +1,160 @@
+//! Reading scenario files: TOML → [`ScenarioSpec`] → a checked, built [`Scenario`].
+//!
+//! Every error is a [`SpecError`] with the file, line, column and the dotted key it is
+//! about (`controller.transversal`, `path.waypoints[3]`, `simulation.initial.q[3]`).
+//! Unknown keys and variants name the nearest valid one. Building goes table by table,
+//! each in its file and each checking what the types cannot say (dimensions against the
+//! robot's P, N and m, ranges and units, Hurwitz gains, reachability of the start):
+//! [`robot`] → [`plant`] → [`path`] → [`simulation`] → [`initial`] → [`controller`].
+
+use std::path::Path;
+
+use super::built::{Analysis, Content, Robot, Scenario, Simulation};
+use super::spec::{AnalysisSpec, ScenarioSpec, TubeKind};
+use crate::control::baseline::PidSettings;
+use crate::source::{Issue, Source, SpecError, issue};
+
+mod checks;
+mod controller;
+mod initial;
+mod path;
+mod plant;
+mod robot;
+mod simulation;
+
+/// Reads and builds a scenario file (paths in it are relative to its directory).
+pub fn load_file(file: &Path) -> Result<Scenario, SpecError> {
+    let name = file.display().to_string();
+    let src = std::fs::read_to_string(file).map_err(|e| SpecError::unreadable(&name, &e))?;
+    let base = file.parent().map(Path::to_path_buf).unwrap_or_default();
+    parse(&name, &src, Some(&base))
+}
+
+/// Parses and builds scenario text; `file` names it in errors, `base` resolves the files
+/// it names (the current directory when `None`).
+pub fn parse(file: &str, src: &str, base: Option<&Path>) -> Result<Scenario, SpecError> {
+    let source = Source::parse(file, src)?;
+    let spec: ScenarioSpec = source.deserialize()?;
+    let content = build(&spec, base).map_err(|i| source.error(i))?;
+    Ok(Scenario {
+        spec,
+        source: file.to_string(),
+        base: base.map(Path::to_path_buf),
+        content,
+    })
+}
+
+/// Builds a spec made or edited in code; an error's position refers to the spec's TOML
+/// rendering.
+pub fn from_spec(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Scenario, SpecError> {
+    match build(spec, base) {
+        Ok(content) => Ok(Scenario {
+            spec: spec.clone(),
+            source: "<spec>".into(),
+            base: base.map(Path::to_path_buf),
+            content,
+        }),
+        Err(i) => {
+            let text = toml::to_string(spec).unwrap_or_default();
+            Err(match Source::parse("<spec>", &text) {
+                Ok(source) => source.error(i),
+                Err(e) => e,
+            })
+        }
+    }
+}
+
+/// Checks and builds a parsed spec.
+fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
+    if spec.scenario.name.trim().is_empty() {
+        return Err(issue("scenario.name", "must not be empty"));
+    }
+    if let Some(a) = &spec.analysis {
+        return analysis(spec, a).map(Content::Analysis);
+    }
+    let (robot, warnings) = robot::build(spec, base)?;
+    let plant = plant::build(spec.plant.as_ref(), &robot, spec.vehicle.as_ref())?;
+    let tube = spec.controller.as_ref().map_or(TubeKind::Frame, |c| c.tube);
+    if tube == TubeKind::LevelSet && robot.mobile_layout().is_some() {
+        return Err(issue(
+            "controller.tube",
+            "a mobile manipulator follows the path's frame (tube = \"frame\")",
+        ));
+    }
+    let path = path::build(spec, base, &robot, tube)?;
+    let sim = simulation::build(spec, &robot)?;
+    let x0 = initial::build(spec, &robot, &path)?;
+    let controller = controller::build(spec, &robot, || default_pid(&robot, &x0))?;
+    Ok(Content::Simulation(Box::new(Simulation {
+        robot,
+        path,
+        plant,
+        controller,
+        config: sim.config,
+        duration: sim.duration,
+        sensors: sim.sensors,
+        x0,
+        measures: sim.measures,
+        outputs: sim.outputs,
+        warnings,
+    })))
+}
+
+/// The trajectory-tracking baseline's gains when the file gives none: the CPM's at the
+/// start ([`PidSettings::cpm`]).
+fn default_pid(robot: &Robot, x0: &[f64]) -> Option<PidSettings> {
+    match robot {
+        Robot::Cpm(arm) => Some(PidSettings::cpm(arm, &[x0[0], x0[1], x0[2], x0[3]])),
+        _ => None,
+    }
+}
+
+/// An `[analysis]` file: only the tables the analysis reads.
+fn analysis(spec: &ScenarioSpec, a: &AnalysisSpec) -> Result<Analysis, Issue> {
+    let allowed = a.tables();
+    for (k, set) in [
+        ("robot", spec.robot.is_some()),
+        ("vehicle", spec.vehicle.is_some()),
+        ("plant", spec.plant.is_some()),
+        ("path", spec.path.is_some()),
+        ("controller", spec.controller.is_some()),
+        ("simulation", spec.simulation.is_some()),
+        ("outputs", spec.outputs.is_some()),
+    ] {
+        if set && !allowed.contains(&k) {
+            return Err(issue(k, format!("this [analysis] takes no [{k}] table")));
+        }
+    }
+    match a {
+        AnalysisSpec::ConvexityWindow { period, samples } => {
+            checks::positive("analysis.period", *period)?;
+            if !(1..=100_000).contains(samples) {
+                return Err(issue(
+                    "analysis.samples",
+                    format!("must be 1 to 100000 per segment, got {samples}"),
+                ));
+            }
+            let Some(table) = &spec.path else {
+                return Err(issue("path", "missing: the convexity window is computed on a [path]"));
+            };
+            if table.file.is_some() {
+                return Err(issue("path.file", "give the path inline in an [analysis] file"));
+            }
+            Ok(Analysis::ConvexityWindow {
+                path: table.build()?,
+                period: *period,
+                samples: *samples,
+            })
+        }
+        AnalysisSpec::ZeroDynamicsPortrait { model, portrait } => {
+            model.validate().map_err(|(k, m)| issue(format!("analysis.model.{k}"), m))?;
+            portrait
+                .validate()
+                .map_err(|(k, m)| issue(format!("analysis.portrait.{k}"), m))?;
+            Ok(Analysis::ZeroDynamics {
+                config: model.clone(),
+                portrait: portrait.clone(),
+            })
+        }
+    }
+}

@@ -1,0 +1,110 @@
+//! `[path]` → [`SimPath`]: the path file or the inline curve, framed, its dimension
+//! against the robot's P, and the transverse coordinates `[controller] tube` asks for.
+
+use std::path::{Path, PathBuf};
+
+use crate::path::file::{CurveKind, PathSpec};
+use crate::scenario::built::{LevelSetCircleSpec, Robot, SimPath};
+use crate::scenario::spec::{RobotSpec, ScenarioSpec, TubeKind};
+use crate::source::{Issue, issue};
+
+/// The path of `spec` for `robot` with the transverse coordinates `tube`.
+pub(super) fn build(spec: &ScenarioSpec, base: Option<&Path>, robot: &Robot, tube: TubeKind) -> Result<SimPath, Issue> {
+    let Some(table) = &spec.path else {
+        return Err(issue("path", "missing: a simulation needs a [path] table"));
+    };
+    let p = robot.output_dim();
+    let model = spec.robot.as_ref().map_or("", RobotSpec::model_name);
+    let loaded = if let Some(f) = &table.file {
+        if let Some(k) = table.curve_keys().first().copied().or(table.kind.map(|_| "kind")) {
+            return Err(issue(
+                format!("path.{k}"),
+                "with `file`, the path table takes no other key (put them in the path file)",
+            ));
+        }
+        let resolved: PathBuf = base.map_or_else(|| PathBuf::from(f), |b| b.join(f));
+        if !resolved.is_file() {
+            return Err(issue(
+                "path.file",
+                format!(
+                    "path file {} not found (relative to the scenario file)",
+                    resolved.display()
+                ),
+            ));
+        }
+        crate::path::file::load(&resolved).map_err(|e| issue("path.file", e.to_string()))?
+    } else {
+        let Some(kind) = table.kind else {
+            return Err(issue("path.kind", "missing: give `kind` (or `file`)"));
+        };
+        if kind == CurveKind::Axis {
+            if let Some(k) = table.curve_keys().first() {
+                return Err(issue(format!("path.{k}"), "the axis takes no other key"));
+            }
+            if p != 1 {
+                return Err(issue(
+                    "path.kind",
+                    format!(
+                        "the axis is the path of a robot with one output (two_blocks); `{model}` has P = {p}"
+                    ),
+                ));
+            }
+            return Ok(SimPath::Axis);
+        }
+        if p == 1 {
+            return Err(issue(
+                "path.kind",
+                "a robot with one output (two_blocks) follows the axis: use kind = \"axis\"",
+            ));
+        }
+        table.build()?
+    };
+    let d = loaded.path.dimension();
+    if d != p {
+        let key = match &table.kind {
+            None => "path.file",
+            Some(CurveKind::Spline) => "path.waypoints",
+            Some(CurveKind::Line) => "path.start",
+            Some(_) => "path.center",
+        };
+        let output = match spec.robot {
+            Some(RobotSpec::Cpm { output, .. }) => format!(" (output {output:?})"),
+            _ => String::new(),
+        };
+        return Err(issue(
+            key,
+            format!("the path is in R^{d} but the robot `{model}` has P = {p} outputs{output}"),
+        ));
+    }
+    match tube {
+        TubeKind::Frame => Ok(SimPath::Frame(loaded)),
+        TubeKind::LevelSet => match inline_circle(table) {
+            Some(circle) if p >= 3 => Ok(SimPath::LevelSet { path: loaded, circle }),
+            _ => Err(issue(
+                "controller.tube",
+                "the level set (3.11)-(3.12) needs an inline circle path (kind = \"circle\") and P ≥ 3",
+            )),
+        },
+    }
+}
+
+/// The circle (3.10) of an inline `kind = "circle"` table in R^P, P ≥ 3 (checked by the
+/// path's build).
+pub(super) fn inline_circle(table: &PathSpec) -> Option<LevelSetCircleSpec> {
+    let (Some(CurveKind::Circle), Some(c), Some(r), Some(a), Some(b)) =
+        (table.kind, &table.center, table.radius, &table.axis1, &table.axis2)
+    else {
+        return None;
+    };
+    if c.len() < 3 || a.len() < 3 || b.len() < 3 {
+        return None;
+    }
+    let v3 = |v: &[f64]| [v[0], v[1], v[2]];
+    Some(LevelSetCircleSpec {
+        center: v3(c),
+        radius: r,
+        axis1: v3(a),
+        axis2: v3(b),
+        psi: c[3..].to_vec(),
+    })
+}

@@ -1,0 +1,623 @@
+//! `[robot]` and `[vehicle]` → [`Robot`]: a built-in model with the file's overrides, an
+//! arm from URDF, and either mounted on a wheeled base (Chapter 5).
+
+use std::path::{Path, PathBuf};
+
+use super::checks::{finite_all, radians_hint};
+use crate::scenario::built::Robot;
+use crate::scenario::spec::{CpmOutputName, DriveSpec, RobotSpec, ScenarioSpec, VehicleSpec};
+use crate::source::{Issue, issue, suggestion};
+use crate::system::mobile::{MobileError, MobileManipulator, MobileSettings};
+use crate::system::params::{BlocksParams, CpmParams, PlanarParams};
+use crate::system::urdf::{UrdfArm, UrdfError, UrdfOptions, load_urdf_str};
+use crate::system::vehicle::{Vehicle, VehicleKind};
+use crate::system::{CpmArm, CpmOutput, DcMotor, Limits, MechanicalModel, MotorDrive, TwoBlocks, planar_arm};
+
+/// `p.f = *f` for each named `Option` field `f` of the spec that is set: the file's
+/// overrides of a built-in model's defaults.
+macro_rules! override_set {
+    ($p:ident: $($f:ident),* $(,)?) => { $( if let Some(v) = $f { $p.$f = *v; } )* };
+}
+
+/// The robot of `[robot]`, mounted on the `[vehicle]` if there is one; with the model's
+/// warnings.
+pub(super) fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<(Robot, Vec<String>), Issue> {
+    let Some(robot) = &spec.robot else {
+        return Err(issue(
+            "robot",
+            "missing: a simulation needs a [robot] table (or give [analysis])",
+        ));
+    };
+    let arm = arm(robot, base)?;
+    let Some(v) = &spec.vehicle else {
+        return Ok((arm, Vec::new()));
+    };
+    let warnings = |w: &[crate::system::mobile::MobileWarning]| w.iter().map(|w| w.to_string()).collect();
+    match arm {
+        Robot::Cpm(a) if a.output_dim() == 3 => {
+            let sys = mount(a, v)?;
+            let w = warnings(sys.warnings());
+            Ok((Robot::MobileCpm(Box::new(sys)), w))
+        }
+        Robot::Cpm(_) => Err(issue(
+            "vehicle",
+            "mounts the CPM with output = \"tool_point\" (P = 3) or a URDF arm",
+        )),
+        Robot::Urdf(a) => {
+            let sys = mount(a.model.clone(), v)?;
+            let w = warnings(sys.warnings());
+            Ok((
+                Robot::MobileUrdf {
+                    arm: Box::new(a),
+                    system: Box::new(sys),
+                },
+                w,
+            ))
+        }
+        _ => Err(issue(
+            "vehicle",
+            format!(
+                "mounts the CPM (tool_point) or a URDF arm, not `{}`",
+                robot.model_name()
+            ),
+        )),
+    }
+}
+
+fn arm(robot: &RobotSpec, base: Option<&Path>) -> Result<Robot, Issue> {
+    match robot {
+        RobotSpec::Cpm {
+            output,
+            q_min,
+            q_max,
+            input_limit,
+            gravity,
+        } => {
+            let mut params = CpmParams::default();
+            override_set!(params: q_min, q_max, input_limit, gravity);
+            finite_all("robot.q_min", &params.q_min)?;
+            finite_all("robot.q_max", &params.q_max)?;
+            for i in 0..4 {
+                let (lo, hi) = (params.q_min[i], params.q_max[i]);
+                if lo >= hi {
+                    return Err(issue(
+                        format!("robot.q_max[{i}]"),
+                        format!("joint {i}: q_max = {hi} must exceed q_min = {lo} (rad)"),
+                    ));
+                }
+                if hi - lo > std::f64::consts::TAU {
+                    return Err(issue(
+                        format!("robot.q_max[{i}]"),
+                        format!(
+                            "joint {i}: range [{lo}, {hi}] is wider than a full turn{}",
+                            radians_hint(&[lo, hi])
+                        ),
+                    ));
+                }
+            }
+            let limit = params.input_limit;
+            if !(limit.is_finite() && limit > 0.0 && limit <= 100.0) {
+                return Err(issue(
+                    "robot.input_limit",
+                    format!("must be in (0, 100] % duty cycle, got {limit}"),
+                ));
+            }
+            if !(params.gravity.is_finite() && params.gravity >= 0.0) {
+                return Err(issue(
+                    "robot.gravity",
+                    format!("must be ≥ 0 m/s², got {}", params.gravity),
+                ));
+            }
+            let output = match output {
+                CpmOutputName::ToolPoint => CpmOutput::ToolPoint,
+                CpmOutputName::WristPose => CpmOutput::WristPose,
+            };
+            let arm = CpmArm::new(params, output).map_err(|e| issue("robot", e.to_string()))?;
+            Ok(Robot::Cpm(arm))
+        }
+        RobotSpec::Planar {
+            links,
+            length,
+            mass,
+            inertia,
+            gravity,
+            viscous_friction,
+            torque_limit,
+            q_min,
+            q_max,
+        } => {
+            let mut p = PlanarParams::default();
+            override_set!(
+                p: links,
+                length,
+                mass,
+                inertia,
+                gravity,
+                viscous_friction,
+                torque_limit,
+                q_min,
+                q_max
+            );
+            if !(1..=8).contains(&p.links) {
+                return Err(issue("robot.links", format!("must be 1 to 8, got {}", p.links)));
+            }
+            if p.q_min.partial_cmp(&p.q_max) != Some(std::cmp::Ordering::Less) {
+                return Err(issue(
+                    "robot.q_max",
+                    format!("must exceed q_min: [{}, {}] rad", p.q_min, p.q_max),
+                ));
+            }
+            let arm = planar_arm(&p).map_err(|e| issue("robot", e.to_string()))?;
+            Ok(Robot::Planar(arm))
+        }
+        RobotSpec::TwoBlocks {
+            mass,
+            friction,
+            gain,
+            x1_limits,
+            input_limits,
+        } => {
+            finite_all("robot.x1_limits", x1_limits)?;
+            finite_all("robot.input_limits", input_limits)?;
+            if x1_limits[0] >= x1_limits[1] {
+                return Err(issue(
+                    "robot.x1_limits",
+                    format!("needs min < max, got {x1_limits:?} m"),
+                ));
+            }
+            if !(input_limits[0] < 0.0 && input_limits[1] > 0.0) {
+                return Err(issue(
+                    "robot.input_limits",
+                    format!("needs u_min < 0 < u_max, got {input_limits:?} N"),
+                ));
+            }
+            let mut p = BlocksParams::default();
+            override_set!(p: mass, friction, gain);
+            p.q_min = x1_limits[0];
+            p.q_max = x1_limits[1];
+            // The plant's own bound; the controller clamps to `input_limits` first.
+            p.force_limit = input_limits[0].abs().max(input_limits[1].abs());
+            let model = TwoBlocks::new(p).map_err(|e| issue("robot", e.to_string()))?;
+            // Example 3 limits x₁ (the redundant state) alone: x₃ is free.
+            let limits = Limits::new(
+                vec![x1_limits[0], f64::NEG_INFINITY],
+                vec![x1_limits[1], f64::INFINITY],
+                vec![input_limits[0]; 2],
+                vec![input_limits[1]; 2],
+            )
+            .map_err(|e| issue("robot", e.to_string()))?;
+            Ok(Robot::TwoBlocks { model, limits })
+        }
+        RobotSpec::Urdf { .. } => {
+            let arm = load_urdf(robot, base)?;
+            if arm.model.output_dim() != 3 {
+                return Err(issue(
+                    "robot",
+                    format!(
+                        "the URDF arm's output has {} coordinates, not 3",
+                        arm.model.output_dim()
+                    ),
+                ));
+            }
+            Ok(Robot::Urdf(arm))
+        }
+    }
+}
+
+/// The URDF text of a `model = "urdf"` robot and the key it came from.
+fn urdf_source(robot: &RobotSpec, base: Option<&Path>) -> Result<(String, &'static str), Issue> {
+    let RobotSpec::Urdf { urdf, file, .. } = robot else {
+        return Err(issue("robot.model", "not a URDF robot"));
+    };
+    match (urdf, file) {
+        (Some(_), Some(_)) => Err(issue(
+            "robot.file",
+            "give either `urdf` (a shipped URDF) or `file`, not both",
+        )),
+        (None, None) => Err(issue(
+            "robot.urdf",
+            "missing: give `urdf = \"panda\"` or `\"ur5\"` (shipped) or `file = \"my_arm.urdf\"`",
+        )),
+        (Some(w), None) => Ok((w.text().to_string(), "robot.urdf")),
+        (None, Some(f)) => {
+            let resolved: PathBuf = base.map_or_else(|| PathBuf::from(f), |b| b.join(f));
+            if !resolved.is_file() {
+                return Err(issue(
+                    "robot.file",
+                    format!(
+                        "URDF file {} not found (relative to the scenario file)",
+                        resolved.display()
+                    ),
+                ));
+            }
+            let text = std::fs::read_to_string(&resolved)
+                .map_err(|e| issue("robot.file", format!("cannot read {}: {e}", resolved.display())))?;
+            Ok((text, "robot.file"))
+        }
+    }
+}
+
+/// The drive of a [`DriveSpec`], checked; a `dc_voltage` drive's unset constants are
+/// those of [`DcMotor::REPRESENTATIVE`].
+fn drive(i: usize, d: &DriveSpec) -> Result<MotorDrive, Issue> {
+    let key = |k: &str| format!("robot.drives[{i}].{k}");
+    if d.joints().is_empty() {
+        return Err(issue(key("joints"), "names no joint"));
+    }
+    let DriveSpec::DcVoltage {
+        gear_ratio,
+        rotor_inertia,
+        kt,
+        kb,
+        resistance,
+        viscous,
+        coulomb,
+        input_limit,
+        ..
+    } = d
+    else {
+        return Ok(MotorDrive::torque());
+    };
+    for (k, v) in [
+        ("gear_ratio", Some(*gear_ratio)),
+        ("kt", *kt),
+        ("resistance", *resistance),
+        ("input_limit", input_limit.filter(|v| !v.is_infinite())),
+    ] {
+        if let Some(v) = v
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(issue(key(k), format!("must be finite and > 0, got {v}")));
+        }
+    }
+    for (k, v) in [
+        ("rotor_inertia", *rotor_inertia),
+        ("kb", *kb),
+        ("viscous", *viscous),
+        ("coulomb", *coulomb),
+    ] {
+        if let Some(v) = v
+            && !(v.is_finite() && v >= 0.0)
+        {
+            return Err(issue(key(k), format!("must be finite and ≥ 0, got {v}")));
+        }
+    }
+    let r = DcMotor::REPRESENTATIVE;
+    let motor = DcMotor {
+        rotor_inertia: rotor_inertia.unwrap_or(r.rotor_inertia),
+        kt: kt.unwrap_or(r.kt),
+        kb: kb.unwrap_or(r.kb),
+        resistance: resistance.unwrap_or(r.resistance),
+    };
+    Ok(motor.drive(
+        *gear_ratio,
+        viscous.unwrap_or(0.0),
+        coulomb.unwrap_or(0.0),
+        input_limit.unwrap_or(f64::INFINITY),
+    ))
+}
+
+/// The [`UrdfOptions`] of a `model = "urdf"` robot.
+fn urdf_options(robot: &RobotSpec) -> Result<UrdfOptions, Issue> {
+    let RobotSpec::Urdf {
+        tip_link,
+        tip_offset,
+        locked,
+        drives,
+        gravity,
+        ..
+    } = robot
+    else {
+        return Err(issue("robot.model", "not a URDF robot"));
+    };
+    let mut o = UrdfOptions {
+        output_link: tip_link.clone(),
+        ..UrdfOptions::default()
+    };
+    if let Some(t) = tip_offset {
+        if let Some(i) = t.iter().position(|v| !v.is_finite()) {
+            return Err(issue(format!("robot.tip_offset[{i}]"), "must be finite"));
+        }
+        o.offset = nalgebra::Vector3::new(t[0], t[1], t[2]);
+    }
+    if let Some(g) = gravity {
+        if !(g.is_finite() && *g >= 0.0) {
+            return Err(issue("robot.gravity", format!("must be ≥ 0 m/s², got {g}")));
+        }
+        o.gravity = nalgebra::Vector3::new(0.0, 0.0, -g);
+    }
+    for (name, v) in locked {
+        if !v.is_finite() {
+            return Err(issue(format!("robot.locked.{name}"), "must be finite (rad or m)"));
+        }
+        o.locked.push((name.clone(), *v));
+    }
+    let mut seen: Vec<&str> = Vec::new();
+    for (i, d) in drives.iter().enumerate() {
+        let motor = drive(i, d)?;
+        for (j, name) in d.joints().iter().enumerate() {
+            if seen.contains(&name.as_str()) {
+                return Err(issue(
+                    format!("robot.drives[{i}].joints[{j}]"),
+                    format!("joint `{name}` has two drives"),
+                ));
+            }
+            if locked.contains_key(name) {
+                return Err(issue(
+                    format!("robot.drives[{i}].joints[{j}]"),
+                    format!("joint `{name}` is locked; a locked joint takes no drive"),
+                ));
+            }
+            seen.push(name);
+            o.drives.push((name.clone(), motor));
+        }
+    }
+    Ok(o)
+}
+
+/// Loads the URDF arm of `robot` (paths relative to `base`), mapping [`UrdfError`]s to
+/// the key at fault with the URDF's element named, and suggesting the nearest link or
+/// joint name for an unknown one.
+fn load_urdf(robot: &RobotSpec, base: Option<&Path>) -> Result<UrdfArm, Issue> {
+    let (text, source_key) = urdf_source(robot, base)?;
+    let options = urdf_options(robot)?;
+    load_urdf_str(&text, &options).map_err(|e| {
+        let parsed = urdf_rs::read_from_string(&text).ok();
+        let names = |links: bool| -> Vec<String> {
+            parsed.as_ref().map_or_else(Vec::new, |r| {
+                if links {
+                    r.links.iter().map(|l| l.name.clone()).collect()
+                } else {
+                    r.joints.iter().map(|j| j.name.clone()).collect()
+                }
+            })
+        };
+        let suggest = |word: &str, links: bool| {
+            let all = names(links);
+            let refs: Vec<&str> = all.iter().map(String::as_str).collect();
+            suggestion(word, &refs)
+        };
+        match &e {
+            UrdfError::OutputLink { link, .. } => issue("robot.tip_link", format!("{e}{}", suggest(link, true))),
+            UrdfError::BadJointOption {
+                what: "locked", name, ..
+            } => issue(
+                format!("robot.locked.{name}"),
+                format!("{e} in the URDF{}", suggest(name, false)),
+            ),
+            UrdfError::BadJointOption { name, .. } => {
+                let at = match robot {
+                    RobotSpec::Urdf { drives, .. } => drives
+                        .iter()
+                        .enumerate()
+                        .find_map(|(i, d)| {
+                            d.joints()
+                                .iter()
+                                .position(|j| j == name)
+                                .map(|j| format!("robot.drives[{i}].joints[{j}]"))
+                        })
+                        .unwrap_or_else(|| "robot.drives".into()),
+                    _ => "robot.drives".into(),
+                };
+                issue(at, format!("{e} in the URDF{}", suggest(name, false)))
+            }
+            _ => issue(source_key, e.to_string()),
+        }
+    })
+}
+
+/// The vehicle of `[vehicle]`: the class's defaults ([`Vehicle::default_of`]) with the
+/// file's overrides.
+fn vehicle(spec: &VehicleSpec) -> Result<Vehicle, Issue> {
+    use crate::system::vehicle::VehicleClass as K;
+    let k = spec.kind;
+    let steering = "vehicles with steering (car_like, two_steering)";
+    // (key, given in the file, meaningful for this class, the classes it applies to)
+    let class_keys = [
+        (
+            "track",
+            spec.track.is_some(),
+            matches!(k, K::Unicycle | K::CarLike),
+            "unicycle and car_like",
+        ),
+        (
+            "length",
+            spec.length.is_some(),
+            k.steers(),
+            "car_like and two_steering",
+        ),
+        (
+            "half_span",
+            spec.half_span.is_some(),
+            k == K::Omnidirectional,
+            "omnidirectional",
+        ),
+        ("steer_min", spec.steer_min.is_some(), k.steers(), steering),
+        ("steer_max", spec.steer_max.is_some(), k.steers(), steering),
+        ("steer_rate", spec.steer_rate.is_some(), k.steers(), steering),
+    ];
+    for (key, set, ok, who) in class_keys {
+        if set && !ok {
+            return Err(issue(format!("vehicle.{key}"), format!("applies to {who} only")));
+        }
+    }
+    let defaults = Vehicle::default_of(k);
+    let mut limits = defaults.limits().clone();
+    let kind = match *defaults.kind() {
+        VehicleKind::Unicycle { track, wheel_radius } => VehicleKind::Unicycle {
+            track: spec.track.unwrap_or(track),
+            wheel_radius: spec.wheel_radius.unwrap_or(wheel_radius),
+        },
+        VehicleKind::CarLike {
+            length,
+            track,
+            wheel_radius,
+        } => VehicleKind::CarLike {
+            length: spec.length.unwrap_or(length),
+            track: spec.track.unwrap_or(track),
+            wheel_radius: spec.wheel_radius.unwrap_or(wheel_radius),
+        },
+        VehicleKind::Omnidirectional {
+            half_span,
+            wheel_radius,
+        } => VehicleKind::Omnidirectional {
+            half_span: spec.half_span.unwrap_or(half_span),
+            wheel_radius: spec.wheel_radius.unwrap_or(wheel_radius),
+        },
+        VehicleKind::TwoSteering { length, wheel_radius } => VehicleKind::TwoSteering {
+            length: spec.length.unwrap_or(length),
+            wheel_radius: spec.wheel_radius.unwrap_or(wheel_radius),
+        },
+    };
+    for (name, v) in [
+        ("track", spec.track),
+        ("wheel_radius", spec.wheel_radius),
+        ("length", spec.length),
+        ("half_span", spec.half_span),
+        ("wheel_speed", spec.wheel_speed),
+    ] {
+        if let Some(v) = v
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(issue(
+                format!("vehicle.{name}"),
+                format!("must be finite and > 0, got {v}"),
+            ));
+        }
+    }
+    let (db, ds) = (kind.mobility(), kind.steerability());
+    let sized = |name: &str, v: &Option<Vec<f64>>, n: usize, what: &str| -> Result<(), Issue> {
+        match v {
+            Some(v) if v.len() != n => Err(issue(
+                format!("vehicle.{name}"),
+                format!("has {} entries, the {k:?} vehicle has {what} = {n}", v.len()),
+            )),
+            Some(v) => match v.iter().position(|x| !x.is_finite()) {
+                Some(i) => Err(issue(format!("vehicle.{name}[{i}]"), "must be finite")),
+                None => Ok(()),
+            },
+            None => Ok(()),
+        }
+    };
+    sized("speed", &spec.speed, db, "δ_b")?;
+    sized("base_input_limit", &spec.base_input_limit, db, "δ_b")?;
+    sized("steer_min", &spec.steer_min, ds, "δ_s")?;
+    sized("steer_max", &spec.steer_max, ds, "δ_s")?;
+    sized("steer_rate", &spec.steer_rate, ds, "δ_s")?;
+    for (name, v) in [
+        ("speed", &spec.speed),
+        ("steer_rate", &spec.steer_rate),
+        ("base_input_limit", &spec.base_input_limit),
+    ] {
+        if let Some(i) = v.as_ref().and_then(|v| v.iter().position(|x| *x <= 0.0)) {
+            return Err(issue(format!("vehicle.{name}[{i}]"), "must be > 0"));
+        }
+    }
+    if let Some(v) = &spec.speed {
+        limits.speed = v.clone();
+    }
+    if let Some(v) = spec.wheel_speed {
+        limits.wheel_speed = v;
+    }
+    if let Some(v) = &spec.steer_min {
+        limits.steer_min = v.clone();
+    }
+    if let Some(v) = &spec.steer_max {
+        limits.steer_max = v.clone();
+    }
+    if let Some(v) = &spec.steer_rate {
+        limits.steer_rate = v.clone();
+    }
+    for i in 0..ds {
+        let (lo, hi) = (limits.steer_min[i], limits.steer_max[i]);
+        if !(lo < hi && lo > -std::f64::consts::FRAC_PI_2 && hi < std::f64::consts::FRAC_PI_2) {
+            return Err(issue(
+                format!("vehicle.steer_max[{i}]"),
+                format!(
+                    "steering range [{lo}, {hi}] must be non-empty inside (−π/2, π/2) rad{}",
+                    radians_hint(&[lo, hi])
+                ),
+            ));
+        }
+    }
+    Vehicle::new(kind, limits).map_err(|e| issue("vehicle", e.to_string()))
+}
+
+/// `arm` mounted on the vehicle of `spec`: [`MobileManipulator::new`]'s errors (the
+/// dexterity condition, Assumption 2.2.1, for the requested p; p out of range; ρ not
+/// finite) on the key at fault.
+fn mount<A: MechanicalModel>(arm: A, spec: &VehicleSpec) -> Result<MobileManipulator<A>, Issue> {
+    let v = vehicle(spec)?;
+    if !(spec.p == 2 || spec.p == 3) {
+        return Err(issue(
+            "vehicle.p",
+            format!(
+                "must be 2 or 3 (the output (2.15)/(5.5) in the plane or in space), got {}",
+                spec.p
+            ),
+        ));
+    }
+    if let Some(i) = spec.mount_offset.iter().position(|x| !x.is_finite()) {
+        return Err(issue(format!("vehicle.mount_offset[{i}]"), "must be finite"));
+    }
+    let settings = MobileSettings {
+        rho: spec.rho,
+        p: spec.p,
+        orientation: Vec::new(),
+        mount_offset: spec.mount_offset,
+        mount_yaw: spec.mount_yaw,
+        base_input_limit: spec
+            .base_input_limit
+            .clone()
+            .unwrap_or_else(|| vec![20.0; v.mobility()]),
+    };
+    MobileManipulator::new(arm, v, settings).map_err(|e| {
+        let key = match &e {
+            MobileError::Dexterity { .. } | MobileError::OutputDimension { .. } => "vehicle.p",
+            MobileError::Damping(_) => "vehicle.rho",
+            MobileError::Orientation { .. } => "vehicle.p",
+            MobileError::System(_) => "vehicle",
+        };
+        issue(key, e.to_string())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::system::vehicle::VehicleClass;
+
+    fn spec(kind: VehicleClass) -> VehicleSpec {
+        toml::from_str(&format!(
+            "kind = \"{}\"",
+            serde_json::to_value(kind).expect("name").as_str().expect("str")
+        ))
+        .expect("vehicle spec")
+    }
+
+    /// Unset keys keep the class's defaults: the unicycle is the Husky, the car Example 6's.
+    #[test]
+    fn vehicle_defaults_are_the_classes() {
+        assert_eq!(
+            vehicle(&spec(VehicleClass::Unicycle)).expect("unicycle"),
+            Vehicle::husky()
+        );
+        assert_eq!(
+            vehicle(&spec(VehicleClass::CarLike)).expect("car"),
+            Vehicle::example6_car()
+        );
+        for k in [VehicleClass::Omnidirectional, VehicleClass::TwoSteering] {
+            let v = vehicle(&spec(k)).expect("vehicle");
+            assert_eq!(v.mobility() + v.steerability(), 3, "{k:?}");
+            assert_eq!(v.footprint().len(), 4);
+        }
+        let mut s = spec(VehicleClass::CarLike);
+        s.length = Some(2.0);
+        s.steer_max = Some(vec![0.5]);
+        let v = vehicle(&s).expect("car");
+        assert!(matches!(v.kind(), VehicleKind::CarLike { length, .. } if *length == 2.0));
+        assert_eq!(v.limits().steer_max, vec![0.5]);
+        s.half_span = Some(1.0);
+        assert_eq!(vehicle(&s).expect_err("half_span").key, "vehicle.half_span");
+    }
+}

@@ -1,0 +1,227 @@
+//! `[simulation]` and `[outputs]`: duration, period, integrator, sensors, the start, and
+//! what a run measures and writes.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use super::yes;
+
+/// `[simulation]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Control period T of the zero-order hold (s).
+    pub period: f64,
+    /// Plant integrator (default RK4 with 1 ms substeps).
+    #[serde(default)]
+    pub integrator: IntegratorSpec,
+    /// Sensors (default exact).
+    #[serde(default)]
+    pub sensors: SensorsSpec,
+    /// The initial state (at rest unless `qdot` is given).
+    pub initial: InitialSpec,
+}
+
+/// The plant integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "method", rename_all = "snake_case", deny_unknown_fields)]
+pub enum IntegratorSpec {
+    /// Classical RK4, each hold interval split into ⌈T / max_step⌉ substeps.
+    Rk4 {
+        /// Largest substep (s).
+        max_step: f64,
+    },
+    /// Dormand-Prince 5(4) with error control.
+    DormandPrince {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+        /// Largest step (s; default none).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_step: Option<f64>,
+    },
+}
+
+impl Default for IntegratorSpec {
+    fn default() -> Self {
+        IntegratorSpec::Rk4 { max_step: 1e-3 }
+    }
+}
+
+/// The sensors.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SensorsSpec {
+    /// Exact readings, or the CPM's encoders (1.3e-5 rad waist, 4.2e-5 inch actuators,
+    /// read through the inverse of (2.6)) with first-order-difference velocities.
+    #[serde(default)]
+    pub model: SensorModel,
+    /// Standard deviation of Gaussian noise per joint reading (rad or m); empty: none.
+    /// A mobile manipulator has N + 3 + δ_s readings: the arm joints, the base pose
+    /// (x_b, y_b, θ: odometry) and the steering angles.
+    #[serde(default)]
+    pub position_noise: Vec<f64>,
+    /// Where velocities come from (default: exact for `exact`, first-order differences
+    /// for `cpm_encoders`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<VelocityName>,
+    /// Standard deviation of Gaussian noise per exact velocity reading (rad/s or m/s; a
+    /// mobile manipulator: q̇, γ_b and padding, N + 3 + δ_s entries); empty: none. Needs
+    /// exact velocities.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub velocity_noise: Vec<f64>,
+    /// Seed of the noise.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// Velocity sources of the sensors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum VelocityName {
+    /// The true velocities (plus `velocity_noise`).
+    Exact,
+    /// (q_k − q_{k−1})/T from the measured positions, as the CPM does.
+    Difference,
+}
+
+/// Sensor models.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SensorModel {
+    /// Exact positions and velocities.
+    #[default]
+    Exact,
+    /// The CPM's measurement chain (§3.3, §4.3.3); CPM only.
+    CpmEncoders,
+}
+
+/// The initial state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum InitialSpec {
+    /// Given joint coordinates (rad or m).
+    Joints {
+        /// q(0).
+        q: Vec<f64>,
+        /// q̇(0) (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        qdot: Option<Vec<f64>>,
+    },
+    /// At rest where the output is σ(segment, λ) + offset: the CPM by closed-form
+    /// inverse kinematics (elbow up, `wrist` given), a URDF arm by Newton steps of
+    /// minimum norm from `guess` (fixed-base arms).
+    NearPath {
+        /// Segment of the path.
+        #[serde(default)]
+        segment: usize,
+        /// λ on the segment.
+        #[serde(default)]
+        lambda: f64,
+        /// Offset in output space (P entries; m, and rad for ψ).
+        offset: Vec<f64>,
+        /// Tool-point output (P = 3): the wrist joint q₄ for the IK (rad).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        wrist: Option<f64>,
+        /// URDF arm: the IK's first guess (rad or m; default the mid-range configuration).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        guess: Option<Vec<f64>>,
+    },
+    /// Mobile manipulator, at rest near the path (S7's start): the tool
+    /// `normal_offset` off σ(segment, λ) along the path's horizontal normal, the base
+    /// facing along the path tangent turned by `heading`, the arm's tool at horizontal distance `reach` in
+    /// direction `azimuth` of the arm's base frame at the path's height (CPM: closed-form
+    /// IK with `wrist`; URDF arm: Newton IK from `guess`); the base placed to match.
+    BaseNearPath {
+        /// Segment of the path.
+        #[serde(default)]
+        segment: usize,
+        /// λ on the segment.
+        #[serde(default)]
+        lambda: f64,
+        /// Tool offset from the path, left of the tangent in the horizontal plane (m).
+        #[serde(default)]
+        normal_offset: f64,
+        /// Direction of the tool in the arm's base frame (rad; for the CPM the waist).
+        azimuth: f64,
+        /// Horizontal distance of the tool from the arm's base (m).
+        reach: f64,
+        /// The base's heading relative to the path tangent (rad; default 0: facing along
+        /// the path; π: facing against it, to back along the path).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        heading: Option<f64>,
+        /// CPM: the wrist joint q₄ for the IK (rad).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        wrist: Option<f64>,
+        /// URDF arm: the IK's first guess (default the mid-range configuration).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        guess: Option<Vec<f64>>,
+        /// Initial base velocity γ_b(0) (δ_b entries; default 0): a kick of the internal
+        /// dynamics.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gamma: Option<Vec<f64>>,
+    },
+    /// Mobile manipulator, explicit: arm joints, base pose, steering and velocities.
+    Mobile {
+        /// Arm joints q(0) (rad or m).
+        q: Vec<f64>,
+        /// Base pose (x_b, y_b, θ) (m, m, rad).
+        base: [f64; 3],
+        /// Steering angles σ(0) (δ_s entries; rad; default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        steering: Option<Vec<f64>>,
+        /// q̇(0) (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        qdot: Option<Vec<f64>>,
+        /// γ_b(0) (δ_b entries; default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gamma: Option<Vec<f64>>,
+    },
+    /// At rest displaced from a circle's σ(λ) by `radial` (outwards) and `normal`
+    /// (along Y_c1 × Y_c2) metres (CPM only; elbow up; circle paths).
+    CircleOffset {
+        /// λ of the circle point.
+        lambda: f64,
+        /// Radial displacement (m; > 0 outwards).
+        radial: f64,
+        /// Displacement along Y_c1 × Y_c2 (m).
+        normal: f64,
+    },
+}
+
+/// `[outputs]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct OutputsSpec {
+    /// Start of the "after convergence" window of the §5 measures (s; default 0).
+    #[serde(default)]
+    pub settle_time: f64,
+    /// η2_ref for the speed-error measure (m/s; default: the tangential law's speed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_reference: Option<f64>,
+    /// Write timeseries.csv (every control step).
+    #[serde(default = "yes")]
+    pub timeseries: bool,
+    /// Samples per segment of path.csv (0: no path.csv).
+    #[serde(default = "twenty")]
+    pub path_samples: usize,
+}
+
+fn twenty() -> usize {
+    20
+}
+
+impl Default for OutputsSpec {
+    fn default() -> Self {
+        OutputsSpec {
+            settle_time: 0.0,
+            speed_reference: None,
+            timeseries: true,
+            path_samples: 20,
+        }
+    }
+}
+

@@ -1,0 +1,346 @@
+//! TOML input with positions: the one place where a dotted key (`path.waypoints[3]`,
+//! `controller.transversal.kp`) becomes a file, line and column, and where serde's
+//! messages become errors that name the key and the nearest valid name.
+//!
+//! Scenario files and path files both read through [`Source`]: the loaders check and
+//! build typed values, and report a problem as a key and a message; [`Source::error`]
+//! places it. Nothing here knows what the keys mean.
+
+use std::ops::Range;
+
+use serde::de::DeserializeOwned;
+use thiserror::Error;
+use toml::de::{DeTable, DeValue};
+
+/// An input-file error: where, which key, what.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error(
+    "{file}:{line}:{column}: {}{message}",
+    if .key.is_empty() { String::new() } else { format!("`{}`: ", .key) }
+)]
+pub struct SpecError {
+    /// The file (or `builtin:NAME`).
+    pub file: String,
+    /// 1-based line (0 when the file could not be read).
+    pub line: usize,
+    /// 1-based column (characters).
+    pub column: usize,
+    /// The dotted key path.
+    pub key: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl SpecError {
+    /// An error about a whole file that has no position (it could not be read).
+    pub fn unreadable(file: &str, cause: &std::io::Error) -> Self {
+        SpecError {
+            file: file.to_string(),
+            line: 0,
+            column: 0,
+            key: String::new(),
+            message: format!("cannot read: {cause}"),
+        }
+    }
+}
+
+/// A problem found after parsing, before it is given a position: the dotted key it is
+/// about and what is wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Issue {
+    /// Dotted key path, e.g. `controller.redundancy.bias.ranges[0]`.
+    pub key: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// An [`Issue`] at `key`.
+pub fn issue(key: impl Into<String>, message: impl Into<String>) -> Issue {
+    Issue {
+        key: key.into(),
+        message: message.into(),
+    }
+}
+
+/// A parsed TOML text that can place keys: its name, the text and the spanned document.
+pub struct Source<'a> {
+    name: &'a str,
+    text: &'a str,
+    doc: toml::Spanned<DeTable<'a>>,
+}
+
+impl<'a> Source<'a> {
+    /// Parses `text` (named `name` in errors); a syntax error names the key it is in.
+    pub fn parse(name: &'a str, text: &'a str) -> Result<Self, SpecError> {
+        let doc = DeTable::parse(text).map_err(|e| {
+            // Name the key the syntax error is in, from what parses around it.
+            let (partial, _) = DeTable::parse_recoverable(text);
+            let mut key = e.span().map(|s| key_at(&partial, &s).0).unwrap_or_default();
+            // A duplicate key's span is the second occurrence, which the partial table does
+            // not hold: name it from the text, in the table of the key before it.
+            if let Some(dup) = e.span().and_then(|s| text.get(s)).filter(|t| {
+                e.message().contains("duplicate key")
+                    && !t.is_empty()
+                    && t.chars().all(|c| c.is_alphanumeric() || c == '_' || c == '-')
+            }) {
+                key = match key.rsplit_once('.') {
+                    Some((table, _)) => format!("{table}.{dup}"),
+                    None => dup.to_string(),
+                };
+            }
+            let (line, column) = line_col(text, e.span());
+            SpecError {
+                file: name.to_string(),
+                line,
+                column,
+                key,
+                message: e.message().trim().to_string(),
+            }
+        })?;
+        Ok(Source { name, text, doc })
+    }
+
+    /// The file's name as errors give it.
+    pub fn name(&self) -> &str {
+        self.name
+    }
+
+    /// Deserializes the whole document; an unknown key or variant names the nearest
+    /// valid one, a missing key names its table.
+    pub fn deserialize<T: DeserializeOwned>(&self) -> Result<T, SpecError> {
+        toml::from_str(self.text).map_err(|e| {
+            let (key, message, span) = explain(&self.doc, e.span(), e.message().trim());
+            self.error_at(&key, message, span)
+        })
+    }
+
+    /// The [`SpecError`] of an issue, placed at its key (or the deepest part of it that
+    /// the file holds).
+    pub fn error(&self, issue: Issue) -> SpecError {
+        self.error_at(&issue.key, issue.message, None)
+    }
+
+    fn error_at(&self, key: &str, message: String, span: Option<Range<usize>>) -> SpecError {
+        let span = span.or_else(|| span_of(&self.doc, key));
+        let (line, column) = line_col(self.text, span);
+        SpecError {
+            file: self.name.to_string(),
+            line,
+            column,
+            key: key.to_string(),
+            message,
+        }
+    }
+}
+
+fn line_col(src: &str, span: Option<Range<usize>>) -> (usize, usize) {
+    match span {
+        Some(r) => {
+            let before = &src[..r.start.min(src.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            (line, column)
+        }
+        None => (1, 1),
+    }
+}
+
+enum Seg<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+/// The span of the value at a dotted key path (with `[i]` indices); the deepest
+/// existing prefix if the full path is absent.
+fn span_of(doc: &toml::Spanned<DeTable>, key: &str) -> Option<Range<usize>> {
+    let mut segments = Vec::new();
+    for part in key.split('.') {
+        let mut rest = part;
+        if let Some(i) = rest.find('[') {
+            segments.push(Seg::Key(&rest[..i]));
+            rest = &rest[i..];
+            while let Some(end) = rest.find(']') {
+                if let Ok(n) = rest[1..end].parse() {
+                    segments.push(Seg::Index(n));
+                }
+                rest = &rest[end + 1..];
+            }
+        } else {
+            segments.push(Seg::Key(rest));
+        }
+    }
+    let mut best = None;
+    let mut table = Some(doc.get_ref());
+    let mut array: Option<&[toml::Spanned<DeValue>]> = None;
+    for seg in segments {
+        let found = match seg {
+            Seg::Key(k) => table
+                .and_then(|t| t.iter().find(|(name, _)| name.get_ref() == k))
+                .map(|(name, v)| {
+                    // Point at the key itself (its line), not the value's table body.
+                    best = Some(name.span());
+                    v
+                }),
+            Seg::Index(i) => array.and_then(|a| a.get(i)).inspect(|v| best = Some(v.span())),
+        };
+        let Some(v) = found else { break };
+        table = v.get_ref().as_table();
+        array = v.get_ref().as_array().map(|a| &a[..]);
+    }
+    best
+}
+
+/// Every entry of the document: (dotted path, key span, value span, string value).
+type Entry = (String, Range<usize>, Range<usize>, Option<String>);
+
+fn entries(doc: &toml::Spanned<DeTable>) -> Vec<Entry> {
+    fn walk(table: &DeTable, prefix: &str, out: &mut Vec<Entry>) {
+        for (k, v) in table.iter() {
+            let path = if prefix.is_empty() {
+                k.get_ref().to_string()
+            } else {
+                format!("{prefix}.{}", k.get_ref())
+            };
+            let text = v.get_ref().as_str().map(str::to_string);
+            out.push((path.clone(), k.span(), v.span(), text));
+            if let Some(t) = v.get_ref().as_table() {
+                walk(t, &path, out);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(doc.get_ref(), "", &mut out);
+    out
+}
+
+/// The key path of the deepest key whose key or value contains `span` (else the nearest
+/// key before it), with that key's span.
+fn key_at(doc: &toml::Spanned<DeTable>, span: &Range<usize>) -> (String, Option<Range<usize>>) {
+    let all = entries(doc);
+    let contains = |r: &Range<usize>| r.start < r.end && r.start <= span.start && span.end <= r.end;
+    let inside = all
+        .iter()
+        .filter(|(_, ks, vs, _)| contains(ks) || contains(vs))
+        .max_by_key(|(p, _, _, _)| p.len());
+    let before = || {
+        all.iter()
+            .filter(|(_, ks, _, _)| ks.start <= span.start)
+            .max_by_key(|(_, ks, _, _)| ks.start)
+    };
+    match inside.or_else(before) {
+        Some((p, ks, _, _)) => (p.clone(), Some(ks.clone())),
+        None => (String::new(), None),
+    }
+}
+
+/// Of `all`, the entry inside `within`, else the first after its start, else any.
+fn pick(all: &[Entry], within: &Range<usize>) -> Option<(String, Range<usize>)> {
+    let inside = all
+        .iter()
+        .find(|(_, ks, _, _)| within.start <= ks.start && ks.end <= within.end);
+    let after = || {
+        all.iter()
+            .filter(|(_, ks, _, _)| ks.start >= within.start)
+            .min_by_key(|(_, ks, _, _)| ks.start)
+    };
+    inside
+        .or_else(after)
+        .or(all.first())
+        .map(|(p, ks, _, _)| (p.clone(), ks.clone()))
+}
+
+/// Backticked words of a serde message: the first is the offending name, the rest the
+/// valid ones.
+fn backticked(message: &str) -> Vec<&str> {
+    message.split('`').skip(1).step_by(2).collect()
+}
+
+/// The nearest of `candidates` to `word`, if near enough to be a likely typo: the
+/// fewest edits (Damerau-Levenshtein, at most max(2, |word|/3)) or a Jaro-Winkler
+/// similarity ≥ 0.8.
+pub fn nearest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
+    let limit = 2.max(word.chars().count() / 3);
+    candidates
+        .iter()
+        .map(|c| {
+            (
+                strsim::damerau_levenshtein(word, c),
+                strsim::jaro_winkler(word, c),
+                *c,
+            )
+        })
+        .filter(|(d, jw, _)| *d <= limit || *jw >= 0.8)
+        .min_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)))
+        .map(|(_, _, c)| c)
+}
+
+/// "; did you mean `x`?" for the name among `names` nearest to `word`, else "".
+pub fn suggestion(word: &str, names: &[&str]) -> String {
+    match nearest(word, names) {
+        Some(n) => format!("; did you mean `{n}`?"),
+        None => String::new(),
+    }
+}
+
+/// Turns a deserialization error into (key path, message, span).
+fn explain(
+    doc: &toml::Spanned<DeTable>,
+    span: Option<Range<usize>>,
+    message: &str,
+) -> (String, String, Option<Range<usize>>) {
+    let span = span.unwrap_or(0..0);
+    let (table_key, table_span) = key_at(doc, &span);
+    let words = backticked(message);
+    let unknown_field = message.starts_with("unknown field");
+    if (unknown_field || message.starts_with("unknown variant")) && !words.is_empty() {
+        let word = words[0];
+        let msg = format!("{message}{}", suggestion(word, &words[1..]));
+        let all = entries(doc);
+        let matching: Vec<Entry> = if unknown_field {
+            all.into_iter()
+                .filter(|(p, _, _, _)| p.rsplit('.').next() == Some(word))
+                .collect()
+        } else {
+            all.into_iter()
+                .filter(|(_, _, _, v)| v.as_deref() == Some(word))
+                .collect()
+        };
+        if let Some((key, ks)) = pick(&matching, &span) {
+            return (key, msg, Some(ks));
+        }
+        return (table_key, msg, table_span.or(Some(span)));
+    }
+    if message.starts_with("missing field") && !words.is_empty() {
+        let key = if table_key.is_empty() {
+            words[0].to_string()
+        } else {
+            format!("{table_key}.{}", words[0])
+        };
+        return (key, message.to_string(), table_span.or(Some(span)));
+    }
+    (table_key, message.to_string(), Some(span))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_are_placed_at_their_line_and_column() {
+        let text = "[a]\nx = 1\nlist = [[1.0, 2.0],\n  [3.0, 4.0]]\n";
+        let s = Source::parse("f.toml", text).expect("parses");
+        let e = s.error(issue("a.list[1]", "bad row"));
+        assert_eq!((e.line, e.column), (4, 3), "{e}");
+        assert_eq!(e.to_string(), "f.toml:4:3: `a.list[1]`: bad row");
+        // A key the file lacks is placed at the deepest part it has.
+        let e = s.error(issue("a.missing", "needed"));
+        assert_eq!((e.line, e.column), (1, 2), "{e}");
+    }
+
+    #[test]
+    fn typos_name_the_nearest_valid_name_and_never_the_same_one() {
+        assert_eq!(nearest("perod", &["period", "duration"]), Some("period"));
+        assert_eq!(nearest("zzz", &["period", "duration"]), None);
+        assert_eq!(suggestion("perod", &["period"]), "; did you mean `period`?");
+    }
+}
