@@ -8,10 +8,10 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use pathfollow::path::file::CurveByDimension;
-use pathfollow::scenario::ScenarioError;
-use pathfollow::scenario::load::Scenario;
-use pathfollow::scenario::runner::{self, Outcome, RunHooks};
+use pathfollow::experiment::{self, Outcome, RunHooks};
+use pathfollow::path::file::{AnyPath, PathVisitor};
+use pathfollow::scenario::{Scenario, ScenarioError};
+use pathfollow::sim::Log;
 use pathfollow::sim::metrics::{Measures, cross_track_distances};
 use pathfollow_report::from_log::path_polyline;
 use pathfollow_report::overlay::{self, OverlayRun};
@@ -121,23 +121,9 @@ fn overlay_run(label: &str, scenario: &Scenario, o: &Outcome) -> OverlayRun {
             [at(0), at(1), if log.output_dim >= 3 { at(2) } else { 0.0 }]
         })
         .collect();
-    macro_rules! by_dim {
-        ($c:expr, $p:literal) => {{
-            let (pts, closed) = path_polyline($c, 64);
-            let d = if log.output_dim >= $p {
-                cross_track_distances::<$p, _>(log, $c)
-            } else {
-                Vec::new()
-            };
-            (pts, closed, d)
-        }};
-    }
-    let (path, closed, cross_track) = match scenario.path.as_ref().map(|p| &p.curve) {
-        Some(CurveByDimension::P2(c)) => by_dim!(c, 2),
-        Some(CurveByDimension::P3(c)) => by_dim!(c, 3),
-        Some(CurveByDimension::P4(c)) => by_dim!(c, 4),
-        Some(CurveByDimension::P5(c)) => by_dim!(c, 5),
-        Some(CurveByDimension::P6(c)) => by_dim!(c, 6),
+    let loaded = scenario.simulation().ok().and_then(|sim| sim.path.loaded());
+    let (path, closed, cross_track) = match loaded {
+        Some(p) => p.path.visit(Traced(log)),
         None => (Vec::new(), false, log.channel("distance").unwrap_or_default()),
     };
     OverlayRun {
@@ -150,6 +136,22 @@ fn overlay_run(label: &str, scenario: &Scenario, o: &Outcome) -> OverlayRun {
     }
 }
 
+/// The path as a polyline and the distance of each logged output to it.
+struct Traced<'a>(&'a Log);
+
+impl PathVisitor for Traced<'_> {
+    type Output = (Vec<[f64; 3]>, bool, Vec<f64>);
+    fn visit<const P: usize>(self, path: &AnyPath<P>) -> Self::Output {
+        let (pts, closed) = path_polyline(path.curve(), 64);
+        let d = if self.0.output_dim >= P {
+            cross_track_distances::<P, _>(self.0, path.curve())
+        } else {
+            Vec::new()
+        };
+        (pts, closed, d)
+    }
+}
+
 /// Runs the scenarios and writes the table and the overlays.
 pub fn compare(args: &CompareArgs) -> Result<()> {
     if args.scenarios.len() < 2 {
@@ -157,7 +159,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     }
     let mut runs = Vec::new();
     for arg in &args.scenarios {
-        let (s, _) = resolve_simulation(arg, args.duration).with_context(|| format!("scenario `{arg}`"))?;
+        let s = resolve_simulation(arg, args.duration).with_context(|| format!("scenario `{arg}`"))?;
         runs.push(s);
     }
     // Labels: the scenario names, made unique by a suffix when one repeats.
@@ -195,7 +197,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     let outcomes: Vec<Result<Outcome, ScenarioError>> = runs
         .par_iter()
         .map(|s| {
-            runner::run(
+            experiment::run(
                 s,
                 RunHooks {
                     progress: None,

@@ -7,9 +7,8 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use pathfollow::path::any::AnyCurve;
 use pathfollow::path::convexity::{ConvexityTest, PathWindow, path_window};
-use pathfollow::path::file::{CurveByDimension, FrameName, LoadedPath, load};
-use pathfollow::path::frame::FrameChoice;
-use pathfollow::path::projection::{ProjectionSettings, global_search};
+use pathfollow::path::file::{AnyPath, LoadedPath, PathVisitor, load};
+use pathfollow::path::projection::global_search;
 use pathfollow::path::{Curve, FramedPath, MAX_DERIVATIVE, TubeMap, Vector};
 use serde::Serialize;
 
@@ -18,49 +17,41 @@ const INFO_SAMPLES: usize = 64;
 /// Samples per segment of the global search of `path project`.
 const PROJECT_SAMPLES: usize = 1024;
 
-pub(crate) fn frame_choice(name: FrameName) -> FrameChoice {
-    match name {
-        FrameName::Auto => FrameChoice::Auto,
-        FrameName::Frenet => FrameChoice::Frenet,
-        FrameName::Planar => FrameChoice::Planar,
-        FrameName::RotationMinimizing => FrameChoice::RotationMinimizing,
+fn load_path(file: &Path) -> Result<LoadedPath> {
+    Ok(load(file)?)
+}
+
+/// `gather_info` at the path's dimension.
+struct InfoOf<'a> {
+    file: &'a Path,
+    period: f64,
+}
+
+impl PathVisitor for InfoOf<'_> {
+    type Output = Info;
+    fn visit<const P: usize>(self, path: &AnyPath<P>) -> Info {
+        gather_info(self.file, path, self.period)
     }
 }
 
-/// Calls `$body` with `$path: FramedPath<P, AnyCurve<P>>` for the file's dimension P.
-macro_rules! with_path {
-    ($loaded:expr, $file:expr, |$path:ident| $body:expr) => {{
-        let loaded: LoadedPath = $loaded;
-        let choice = frame_choice(loaded.frame);
-        let settings = ProjectionSettings::default();
-        let ctx = || format!("{}: building the path's frame", $file.display());
-        match loaded.curve {
-            CurveByDimension::P2(c) => {
-                let $path = FramedPath::new(c, choice, settings).with_context(ctx)?;
-                $body
-            }
-            CurveByDimension::P3(c) => {
-                let $path = FramedPath::new(c, choice, settings).with_context(ctx)?;
-                $body
-            }
-            CurveByDimension::P4(c) => {
-                let $path = FramedPath::new(c, choice, settings).with_context(ctx)?;
-                $body
-            }
-            CurveByDimension::P5(c) => {
-                let $path = FramedPath::new(c, choice, settings).with_context(ctx)?;
-                $body
-            }
-            CurveByDimension::P6(c) => {
-                let $path = FramedPath::new(c, choice, settings).with_context(ctx)?;
-                $body
-            }
-        }
-    }};
+/// `sample_csv` at the path's dimension.
+struct SampleOf(usize);
+
+impl PathVisitor for SampleOf {
+    type Output = String;
+    fn visit<const P: usize>(self, path: &AnyPath<P>) -> String {
+        sample_csv(path, self.0)
+    }
 }
 
-fn load_path(file: &Path) -> Result<LoadedPath> {
-    Ok(load(file)?)
+/// `project_csv` at the path's dimension.
+struct ProjectOf<'a>(&'a Path);
+
+impl PathVisitor for ProjectOf<'_> {
+    type Output = Result<String>;
+    fn visit<const P: usize>(self, path: &AnyPath<P>) -> Result<String> {
+        project_csv(path, self.0)
+    }
 }
 
 /// What `path info` reports.
@@ -185,7 +176,7 @@ pub fn info(file: &Path, json: bool, period: f64) -> Result<()> {
     if !(period.is_finite() && period > 0.0) {
         bail!("--period must be a positive number of seconds, got {period}");
     }
-    let info = with_path!(load_path(file)?, file, |path| gather_info(file, &path, period));
+    let info = load_path(file)?.path.visit(InfoOf { file, period });
     let text = if json {
         serde_json::to_string_pretty(&info)? + "\n"
     } else {
@@ -249,7 +240,7 @@ pub fn sample(file: &Path, n: usize) -> Result<()> {
     if n == 0 {
         bail!("--n must be at least 1");
     }
-    let csv = with_path!(load_path(file)?, file, |path| sample_csv(&path, n));
+    let csv = load_path(file)?.path.visit(SampleOf(n));
     std::io::stdout().write_all(csv.as_bytes())?;
     Ok(())
 }
@@ -303,7 +294,7 @@ fn project_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, points: &Path)
 
 /// `pathfollow path project FILE --points CSV`.
 pub fn project(file: &Path, points: &Path) -> Result<()> {
-    let csv = with_path!(load_path(file)?, file, |path| project_csv(&path, points)?);
+    let csv = load_path(file)?.path.visit(ProjectOf(points))?;
     std::io::stdout().write_all(csv.as_bytes())?;
     Ok(())
 }

@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use pathfollow::scenario::load::Scenario;
-use pathfollow::scenario::runner::Outcome;
+use pathfollow::experiment::Outcome;
+use pathfollow::scenario::Scenario;
 use pathfollow_report::from_scenario::record;
 use pathfollow_report::{ReportFiles, ReportOptions, write_report};
 

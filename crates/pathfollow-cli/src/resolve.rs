@@ -1,12 +1,12 @@
 //! What the scenario-running subcommands share: resolving a built-in name or a scenario
-//! file to a checked [`Scenario`], the `--duration` override, and the SIGINT flag.
+//! file to a built [`Scenario`], the `--duration` override, and the SIGINT flag.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use anyhow::{Result, anyhow, bail};
-use pathfollow::scenario::builtin;
-use pathfollow::scenario::load::{Scenario, check, load_file};
+use anyhow::{Context, Result, bail};
+use pathfollow::scenario::load::load_file;
+use pathfollow::scenario::{Scenario, builtin};
 
 /// Set by the SIGINT handler ([`install_sigint`]).
 pub static CANCEL: AtomicBool = AtomicBool::new(false);
@@ -23,17 +23,15 @@ impl std::fmt::Display for Interrupted {
 
 impl std::error::Error for Interrupted {}
 
-/// Resolves the argument: a built-in name (default S3), else a scenario file. Returns the
-/// scenario and the directory its relative paths are resolved against (files only).
-pub fn resolve(arg: Option<&str>) -> Result<(Scenario, Option<PathBuf>)> {
+/// Resolves the argument: a built-in name (default S3), else a scenario file.
+pub fn resolve(arg: Option<&str>) -> Result<Scenario> {
     let name = arg.unwrap_or(builtin::DEFAULT);
     if let Some(b) = builtin::find(name) {
-        return Ok((b.load()?, None));
+        return Ok(b.load()?);
     }
     let file = Path::new(name);
     if file.is_file() {
-        let base = file.parent().map(Path::to_path_buf).unwrap_or_default();
-        return Ok((load_file(file)?, Some(base)));
+        return Ok(load_file(file)?);
     }
     let list: Vec<&str> = builtin::BUILTINS.iter().map(|b| b.name).collect();
     if name.ends_with(".toml") {
@@ -45,27 +43,31 @@ pub fn resolve(arg: Option<&str>) -> Result<(Scenario, Option<PathBuf>)> {
     )
 }
 
-/// Re-checks `scenario` after its spec was changed (e.g. by a command-line override).
-pub fn recheck(scenario: &Scenario, base: Option<&Path>, what: &str) -> Result<Scenario> {
-    check(scenario.spec.clone(), &scenario.source, base)
-        .map_err(|i| anyhow!("{what}: `{}`: {}", i.key, i.message))
+/// `scenario` with `--duration d` (the spec edited and built again), or unchanged.
+pub fn with_duration(scenario: Scenario, duration: Option<f64>) -> Result<Scenario> {
+    let Some(d) = duration else {
+        return Ok(scenario);
+    };
+    if scenario.spec.simulation.is_none() {
+        bail!(
+            "--duration applies to simulations; `{}` is an analysis",
+            scenario.name()
+        );
+    }
+    scenario
+        .edited(|spec| {
+            if let Some(sim) = spec.simulation.as_mut() {
+                sim.duration = d;
+            }
+        })
+        .with_context(|| format!("--duration {d}"))
 }
 
 /// Resolves a simulation scenario and applies `--duration`; an analysis is refused.
-/// Returns the scenario and its file's directory (as [`resolve`]).
-pub fn resolve_simulation(arg: &str, duration: Option<f64>) -> Result<(Scenario, Option<PathBuf>)> {
-    let (mut scenario, base) = resolve(Some(arg))?;
-    let Some(sim) = scenario.spec.simulation.as_mut() else {
-        bail!(
-            "`{}` is an analysis, not a simulation: it has no run to measure",
-            scenario.spec.scenario.name
-        );
-    };
-    if let Some(d) = duration {
-        sim.duration = d;
-        scenario = recheck(&scenario, base.as_deref(), &format!("--duration {d}"))?;
-    }
-    Ok((scenario, base))
+pub fn resolve_simulation(arg: &str, duration: Option<f64>) -> Result<Scenario> {
+    let scenario = resolve(Some(arg))?;
+    scenario.simulation()?;
+    with_duration(scenario, duration)
 }
 
 /// Installs the SIGINT handler: the first SIGINT sets [`CANCEL`], a second ends the

@@ -2,7 +2,7 @@
 //!
 //! A built-in name (see `pathfollow list`) runs the built-in's embedded scenario file;
 //! a path runs that file: both go through `pathfollow::scenario::load` and
-//! `pathfollow::scenario::runner`, the same code. A simulation writes `timeseries.csv`
+//! `pathfollow::experiment::run`, the same code. A simulation writes `timeseries.csv`
 //! (every control step), `path.csv` (the path sampled with its frame), and last
 //! `summary.json` (the SPEC-NOTES §5 measures, the scenario echoed, the version); the
 //! analyses S4 and S6 write their own files and a `summary.json`. Every file is written
@@ -16,22 +16,20 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
-use anyhow::{Context, Result, anyhow, bail};
-use pathfollow::path::FramedPath;
-use pathfollow::path::any::AnyCurve;
+use anyhow::{Context, Result, anyhow};
+use pathfollow::analysis::zero_dynamics::{PortraitSpec, ZeroDynamicsConfig, portrait, write_portrait_csv};
+use pathfollow::analysis::convexity;
+use pathfollow::experiment::{self, LapBounds, Outcome, RunHooks};
 use pathfollow::path::convexity::{ConvexityTest, path_window};
-use pathfollow::path::file::{CurveByDimension, LoadedPath};
-use pathfollow::path::projection::ProjectionSettings;
-use pathfollow::scenario::load::Scenario;
-use pathfollow::scenario::runner::{self, Outcome, RunHooks};
-use pathfollow::scenario::spec::AnalysisKind;
-use pathfollow::scenario::{ScenarioError, builtin};
+use pathfollow::path::file::{AnyPath, LoadedPath, PathVisitor};
+use pathfollow::scenario::built::{Analysis, Content, Simulation};
+use pathfollow::scenario::{Scenario, ScenarioError, builtin};
 use pathfollow::sim::Log;
 use pathfollow_report::from_log::series_from_log;
 
 use crate::output::write_atomic;
-use crate::path_cmd::{frame_choice, sample_csv};
-use crate::resolve::{CANCEL, Interrupted, install_sigint, recheck, resolve};
+use crate::path_cmd::sample_csv;
+use crate::resolve::{CANCEL, Interrupted, install_sigint, resolve, with_duration};
 
 /// What `run` was asked.
 #[derive(Debug, Clone, Default)]
@@ -83,18 +81,8 @@ fn write_partial(dir: &Path, what: &str) -> Result<()> {
 
 /// Runs a scenario and writes its outputs.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let (mut scenario, base) = resolve(args.scenario.as_deref())?;
-    if let Some(d) = args.duration {
-        let Some(sim) = scenario.spec.simulation.as_mut() else {
-            bail!(
-                "--duration applies to simulations; `{}` is an analysis",
-                scenario.spec.scenario.name
-            );
-        };
-        sim.duration = d;
-        scenario = recheck(&scenario, base.as_deref(), &format!("--duration {d}"))?;
-    }
-    let name = scenario.spec.scenario.name.clone();
+    let scenario = with_duration(resolve(args.scenario.as_deref())?, args.duration)?;
+    let name = scenario.name().to_string();
     let dir = args
         .out
         .clone()
@@ -109,12 +97,14 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
     }
     install_sigint();
-    let (mut summary, outcome) = match scenario.spec.analysis {
-        Some(a) => match a.kind {
-            AnalysisKind::ConvexityWindow => (run_s4()?, None),
-            AnalysisKind::ZeroDynamicsPortrait => (run_s6(&dir)?, None),
-        },
-        None => simulate(&scenario, &dir)?,
+    let (mut summary, outcome) = match &scenario.content {
+        Content::Analysis(Analysis::ConvexityWindow { path, period, samples }) => {
+            (run_s4(&name, path, *period, *samples)?, None)
+        }
+        Content::Analysis(Analysis::ZeroDynamics { config, portrait }) => {
+            (run_s6(&name, config, portrait, &dir)?, None)
+        }
+        Content::Simulation(sim) => simulate(&scenario, sim, &dir)?,
     };
     if CANCEL.load(Ordering::SeqCst) {
         write_partial(&dir, "interrupted by SIGINT")?;
@@ -163,52 +153,40 @@ fn progress_bar(steps: usize) -> indicatif::ProgressBar {
     pb
 }
 
-/// Calls `$body` with `$curve: AnyCurve<P>` for the loaded path's dimension.
-macro_rules! with_curve {
-    ($loaded:expr, |$curve:ident| $body:expr) => {
-        match &$loaded.curve {
-            CurveByDimension::P2($curve) => $body,
-            CurveByDimension::P3($curve) => $body,
-            CurveByDimension::P4($curve) => $body,
-            CurveByDimension::P5($curve) => $body,
-            CurveByDimension::P6($curve) => $body,
-        }
-    };
-}
+/// `path.csv`: the path sampled with its frame.
+struct PathCsv(usize);
 
-fn path_csv(loaded: &LoadedPath, n: usize) -> Result<String> {
-    fn one<const P: usize>(c: &AnyCurve<P>, loaded: &LoadedPath, n: usize) -> Result<String> {
-        let framed = FramedPath::new(
-            c.clone(),
-            frame_choice(loaded.frame),
-            ProjectionSettings::default(),
-        )?;
-        Ok(sample_csv(&framed, n))
+impl PathVisitor for PathCsv {
+    type Output = String;
+    fn visit<const P: usize>(self, path: &AnyPath<P>) -> String {
+        sample_csv(path, self.0)
     }
-    with_curve!(loaded, |c| one(c, loaded, n))
 }
 
-fn safe_speed(loaded: &LoadedPath, period: f64) -> f64 {
-    fn one<const P: usize>(c: &AnyCurve<P>, period: f64) -> f64 {
-        path_window(c, ConvexityTest::SquaredDistance, 64).safe_speed(period)
+fn path_csv(loaded: &LoadedPath, n: usize) -> String {
+    loaded.path.visit(PathCsv(n))
+}
+
+/// Algorithm 1's safe speed on the path at `period` (E4).
+struct SafeSpeed(f64);
+
+impl PathVisitor for SafeSpeed {
+    type Output = f64;
+    fn visit<const P: usize>(self, path: &AnyPath<P>) -> f64 {
+        path_window(path.curve(), ConvexityTest::SquaredDistance, 64).safe_speed(self.0)
     }
-    with_curve!(loaded, |c| one(c, period))
 }
 
-fn simulate(scenario: &Scenario, dir: &Path) -> Result<(serde_json::Value, Option<Outcome>)> {
-    let name = &scenario.spec.scenario.name;
-    let steps = runner::steps(scenario);
-    let sim = scenario
-        .spec
-        .simulation
-        .as_ref()
-        .context("a simulation scenario has [simulation]")?;
-    for w in &scenario.warnings {
+fn simulate(scenario: &Scenario, sim: &Simulation, dir: &Path) -> Result<(serde_json::Value, Option<Outcome>)> {
+    let name = scenario.name();
+    let steps = sim.steps();
+    let period = sim.config.control_period;
+    for w in &sim.warnings {
         eprintln!("warning: {w}");
     }
     eprintln!(
-        "running {name}: {} s of simulated time at a {} s control period ({steps} steps) …",
-        sim.duration, sim.period
+        "running {name}: {} s of simulated time at a {period} s control period ({steps} steps) …",
+        sim.duration
     );
     let speed = scenario
         .spec
@@ -222,19 +200,18 @@ fn simulate(scenario: &Scenario, dir: &Path) -> Result<(serde_json::Value, Optio
             }),
             _ => None,
         });
-    if let (Some(path), Some(v)) = (&scenario.path, speed) {
-        let safe = safe_speed(path, sim.period);
+    if let (Some(path), Some(v)) = (sim.path.loaded(), speed) {
+        let safe = path.path.visit(SafeSpeed(period));
         if v > safe {
             eprintln!(
-                "warning: η2_ref = {v} m/s exceeds Algorithm 1's safe speed {safe:.3} m/s at a {} s period (E4)",
-                sim.period
+                "warning: η2_ref = {v} m/s exceeds Algorithm 1's safe speed {safe:.3} m/s at a {period} s period (E4)"
             );
         }
     }
     let progress = AtomicUsize::new(0);
     let done = AtomicBool::new(false);
     let pb = progress_bar(steps);
-    pb.set_message(name.clone());
+    pb.set_message(name.to_string());
     let result = std::thread::scope(|scope| {
         scope.spawn(|| {
             while !done.load(Ordering::Relaxed) {
@@ -242,7 +219,7 @@ fn simulate(scenario: &Scenario, dir: &Path) -> Result<(serde_json::Value, Optio
                 std::thread::sleep(Duration::from_millis(100));
             }
         });
-        let r = runner::run(
+        let r = experiment::run(
             scenario,
             RunHooks {
                 progress: Some(&progress),
@@ -271,7 +248,7 @@ fn simulate(scenario: &Scenario, dir: &Path) -> Result<(serde_json::Value, Optio
     if CANCEL.load(Ordering::SeqCst) {
         return Ok((serde_json::Value::Null, None));
     }
-    let outputs = scenario.spec.outputs.clone().unwrap_or_default();
+    let outputs = sim.outputs;
     let mut written = Vec::new();
     if outputs.timeseries {
         write_atomic(
@@ -280,12 +257,12 @@ fn simulate(scenario: &Scenario, dir: &Path) -> Result<(serde_json::Value, Optio
         )?;
         written.push("timeseries.csv");
     }
-    if let Some(path) = &scenario.path
+    if let Some(path) = sim.path.loaded()
         && outputs.path_samples > 0
     {
         write_atomic(
             &dir.join("path.csv"),
-            path_csv(path, outputs.path_samples)?.as_bytes(),
+            path_csv(path, outputs.path_samples).as_bytes(),
         )?;
         written.push("path.csv");
     }
@@ -296,7 +273,7 @@ fn simulate(scenario: &Scenario, dir: &Path) -> Result<(serde_json::Value, Optio
     let summary = serde_json::json!({
         "convergence_rule": format!(
             "after convergence = t ≥ {} s (outputs.settle_time of the scenario)",
-            outputs.settle_time
+            sim.measures.settle_time
         ),
         "measures": outcome.measures,
         "extras": outcome.extras,
@@ -332,7 +309,7 @@ fn print_summary(name: &str, o: &Outcome) {
         );
     }
     if let Some(m) = &o.extras.mobile {
-        let lap = |f: fn(&pathfollow::scenario::mobile_measures::LapBounds) -> f64| {
+        let lap = |f: fn(&LapBounds) -> f64| {
             m.per_lap
                 .iter()
                 .map(|b| format!("{:.3}", f(b)))
@@ -366,59 +343,44 @@ fn print_summary(name: &str, o: &Outcome) {
     }
 }
 
-fn run_s4() -> Result<serde_json::Value> {
-    use pathfollow::path::Vector;
-    use pathfollow::path::analytic::Ellipse;
-    use pathfollow::path::convexity::window_at;
-    let ellipse = Ellipse::new(
-        Vector::<2>::zeros(),
-        Vector::<2>::new(2.0, 0.0),
-        Vector::<2>::new(0.0, 1.0),
-    )?;
-    let thesis = window_at(&ellipse, ConvexityTest::Distance, 0, 0.0);
-    let squared = window_at(&ellipse, ConvexityTest::SquaredDistance, 0, 0.0);
-    let whole_thesis = path_window(&ellipse, ConvexityTest::Distance, 256);
-    let whole = path_window(&ellipse, ConvexityTest::SquaredDistance, 256);
+/// The convexity analysis (S4) of `path`.
+fn run_s4(name: &str, path: &LoadedPath, period: f64, samples: usize) -> Result<serde_json::Value> {
+    let r = convexity::analyse(path, period, samples);
     say!(
-        "S4: at λ* = 0, Δλ = {thesis:.4} by (4.7) as printed (thesis: 1.5136), {squared:.4} squared (E4: 2.0358); \
-         whole path {:.4} (printed, degenerate where ⟨σ',σ''⟩ ≠ 0) and {:.4} (squared); safe speed at 20 ms {:.2} m/s",
-        whole_thesis.delta_lambda,
-        whole.delta_lambda,
-        whole.safe_speed(0.02)
+        "{name}: at λ* = 0, Δλ = {:.4} by (4.7) as printed, {:.4} squared (E4); whole path {:.4} (printed, \
+         degenerate where ⟨σ',σ''⟩ ≠ 0) and {:.4} (squared); safe speed at {} s {:.2} m/s",
+        r.window_at_0.thesis_4_7,
+        r.window_at_0.squared,
+        r.whole_path.thesis_4_7.delta_lambda,
+        r.whole_path.squared.delta_lambda,
+        r.period,
+        r.safe_speed
     );
-    Ok(serde_json::json!({
-        "window_at_0": { "thesis_4_7": thesis, "squared": squared },
-        "whole_path": { "thesis_4_7": whole_thesis, "squared": whole },
-        "safe_speed_20ms": whole.safe_speed(0.02),
-    }))
+    Ok(serde_json::to_value(&r)?)
 }
 
-fn run_s6(dir: &Path) -> Result<serde_json::Value> {
-    use pathfollow::scenario::s6;
-    let model = s6::S6::new(s6::S6Config::default())?;
-    let (lo, hi) = model.zeta1_range();
-    let grid = s6::PortraitGrid::uniform((0.92 * lo, 0.92 * hi), 5, (-1.0, 1.0), 3, s6::Elbow::Up, 40.0);
+/// The zero-dynamics portrait (S6): portrait.csv and the equilibria.
+fn run_s6(name: &str, config: &ZeroDynamicsConfig, grid: &PortraitSpec, dir: &Path) -> Result<serde_json::Value> {
     eprintln!(
-        "running S6: {} trajectories of the zero dynamics …",
-        grid.zeta1.len() * grid.zeta2.len()
+        "running {name}: {} trajectories of the zero dynamics …",
+        grid.zeta1_count * grid.zeta2_count
     );
-    let portrait = model.phase_portrait(&grid)?;
-    let equilibria = model.equilibria(400)?;
+    let outcome = portrait(config, grid)?;
     let mut csv = Vec::new();
-    s6::write_portrait_csv(&portrait, &mut csv)?;
+    write_portrait_csv(&outcome.trajectories, &mut csv)?;
     write_atomic(&dir.join("portrait.csv"), &csv)?;
-    let eq: Vec<String> = equilibria.iter().map(|e| format!("{e:?}")).collect();
+    let eq: Vec<String> = outcome.equilibria.iter().map(|e| format!("{e:?}")).collect();
     say!(
-        "S6: {} trajectories; {} equilibria on the zero-dynamics manifold",
-        portrait.len(),
-        equilibria.len()
+        "{name}: {} trajectories; {} equilibria on the zero-dynamics manifold",
+        outcome.trajectories.len(),
+        eq.len()
     );
     for e in &eq {
         say!("  {e}");
     }
     say!("wrote {}/portrait.csv", dir.display());
     Ok(serde_json::json!({
-        "trajectories": portrait.len(),
+        "trajectories": outcome.trajectories.len(),
         "equilibria": eq,
     }))
 }

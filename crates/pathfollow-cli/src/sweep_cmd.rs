@@ -22,11 +22,12 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use pathfollow::scenario::runner::{self, RunHooks};
+use pathfollow::experiment::{self, RunHooks};
+use pathfollow::scenario::built::Departure;
 use pathfollow::scenario::spec::{EffectRangesSpec, PlantSpec, ScalingRangesSpec, ScenarioSpec};
 use pathfollow_report::histogram::{self, Histogram};
 
-use crate::resolve::{CANCEL, Interrupted, install_sigint, recheck, resolve_simulation};
+use crate::resolve::{CANCEL, Interrupted, install_sigint, resolve_simulation};
 use crate::sweep::{self, SampleRecord, SweepHeader, SweepSummary};
 
 /// What `sweep` was asked.
@@ -265,14 +266,15 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     if !(args.criterion_rms.is_finite() && args.criterion_rms > 0.0) {
         bail!("--criterion-rms must be a positive length in metres (e.g. 0.002)");
     }
-    let (mut scenario, base) = resolve_simulation(&args.scenario, args.duration)?;
-    let ranges = apply_ranges(&mut scenario.spec, args.mass_range, args.motor_range)?;
-    let scenario = recheck(&scenario, base.as_deref(), "the sweep's plant ranges")?;
-    let name = scenario.spec.scenario.name.clone();
-    let settle = scenario.spec.outputs.as_ref().map_or_else(
-        || pathfollow::scenario::spec::OutputsSpec::default().settle_time,
-        |o| o.settle_time,
-    );
+    let scenario = resolve_simulation(&args.scenario, args.duration)?;
+    let mut spec = scenario.spec.clone();
+    let ranges = apply_ranges(&mut spec, args.mass_range, args.motor_range)?;
+    let scenario = scenario
+        .edited(|s| *s = spec)
+        .context("the sweep's plant ranges")?;
+    let name = scenario.name().to_string();
+    let sim = scenario.simulation()?;
+    let settle = sim.measures.settle_time;
     let mut what = args.scenario.clone();
     if let Some([lo, hi]) = args.mass_range {
         what.push_str(&format!(" --mass-range {lo},{hi}"));
@@ -303,7 +305,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         "sweep {name}: {} samples, seed {}, {} s each, on {} threads; {ranges}",
         args.samples,
         args.seed,
-        scenario.spec.simulation.as_ref().map_or(0.0, |s| s.duration),
+        sim.duration,
         rayon::current_num_threads()
     );
     install_sigint();
@@ -314,7 +316,9 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     let started = Instant::now();
     let sample = |index: usize, seed: u64| -> SampleRecord {
         let mut s = scenario.clone();
-        if let Some(PlantSpec::Ranges { seed: at, .. }) = s.spec.plant.as_mut() {
+        if let Ok(sim) = s.simulation_mut()
+            && let Departure::Ranges { seed: at, .. } = &mut sim.plant.departure
+        {
             *at = seed;
         }
         let failed = |e: String| SampleRecord {
@@ -324,7 +328,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
             values: BTreeMap::new(),
             error: Some(e),
         };
-        match runner::run(&s, RunHooks::default()) {
+        match experiment::run(&s, RunHooks::default()) {
             Ok(outcome) => match outcome.measures {
                 Some(m) => {
                     let success =

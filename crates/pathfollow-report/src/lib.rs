@@ -28,7 +28,7 @@ mod html;
 pub mod overlay;
 mod plots;
 mod record;
-pub mod s3;
+
 
 use std::path::{Path, PathBuf};
 

@@ -143,12 +143,14 @@ fn report_of_a_mobile_manipulator_works_in_headless_chromium() {
 /// back together.
 #[test]
 fn report_of_a_real_s7_run_works_in_headless_chromium() {
-    use pathfollow::scenario::{builtin, load, runner};
-    let mut spec = builtin::find("S7").expect("S7").load().expect("load").spec;
-    spec.simulation.as_mut().expect("simulation").duration = 12.0;
-    spec.outputs.as_mut().expect("outputs").settle_time = 6.0;
-    let s = load::from_spec(&spec, None).expect("check");
-    let o = runner::run(&s, runner::RunHooks::default()).expect("S7 runs");
+    let s = pathfollow::scenario::builtin::load("S7")
+        .expect("S7")
+        .edited(|spec| {
+            spec.simulation.as_mut().expect("simulation").duration = 12.0;
+            spec.outputs.as_mut().expect("outputs").settle_time = 6.0;
+        })
+        .expect("edited");
+    let o = pathfollow::experiment::run(&s, Default::default()).expect("S7 runs");
     let summary = serde_json::json!({
         "measures": o.measures,
         "extras": o.extras,

@@ -3,7 +3,6 @@
 
 #![allow(dead_code)]
 
-use pathfollow::scenario::s3::S3Options;
 use pathfollow_report::{BasePose, LimitedChannel, RunRecord, Scene, SceneFrame, TimeSeries};
 
 /// Steps of the synthetic record.
@@ -121,16 +120,25 @@ pub fn synthetic_mobile() -> RunRecord {
     }
 }
 
-/// A real S3 run of `duration` seconds.
+/// A real S3 run of `duration` seconds: the built-in file through the runner and
+/// `from_scenario::record`, as `pathfollow run S3` writes it.
 pub fn s3_record(duration: f64) -> RunRecord {
-    pathfollow_report::s3::run_s3_record(
-        S3Options {
-            duration,
+    let s = pathfollow::scenario::builtin::load("S3")
+        .expect("S3")
+        .edited(|spec| {
+            spec.simulation.as_mut().expect("simulation").duration = duration;
             // The "after convergence" window must start inside the run.
-            settle_time: S3Options::default().settle_time.min(0.5 * duration),
-            ..Default::default()
-        },
-        2000,
-    )
-    .expect("S3 runs")
+            let o = spec.outputs.as_mut().expect("outputs");
+            o.settle_time = o.settle_time.min(0.5 * duration);
+        })
+        .expect("S3 edited");
+    let o = pathfollow::experiment::run(&s, Default::default()).expect("S3 runs");
+    let summary = serde_json::json!({
+        "scenario": "S3",
+        "measures": o.measures,
+        "control_steps": o.log.len(),
+    });
+    pathfollow_report::from_scenario::record(&s, &o, &summary, 2000)
+        .expect("record")
+        .expect("an arm and a path")
 }
