@@ -17,8 +17,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 use anyhow::{Context, Result, anyhow};
-use pathfollow::analysis::zero_dynamics::{PortraitSpec, ZeroDynamicsConfig, portrait, write_portrait_csv};
 use pathfollow::analysis::convexity;
+use pathfollow::analysis::zero_dynamics::{PortraitSpec, ZeroDynamicsConfig, portrait, write_portrait_csv};
 use pathfollow::experiment::{self, LapBounds, Outcome, RunHooks};
 use pathfollow::path::convexity::{ConvexityTest, path_window};
 use pathfollow::path::file::{AnyPath, LoadedPath, PathVisitor};
@@ -98,9 +98,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
     }
     install_sigint();
     let (mut summary, outcome) = match &scenario.content {
-        Content::Analysis(Analysis::ConvexityWindow { path, period, samples }) => {
-            (run_s4(&name, path, *period, *samples)?, None)
-        }
+        Content::Analysis(Analysis::ConvexityWindow {
+            path,
+            period,
+            samples,
+        }) => (run_s4(&name, path, *period, *samples)?, None),
         Content::Analysis(Analysis::ZeroDynamics { config, portrait }) => {
             (run_s6(&name, config, portrait, &dir)?, None)
         }
@@ -177,7 +179,11 @@ impl PathVisitor for SafeSpeed {
     }
 }
 
-fn simulate(scenario: &Scenario, sim: &Simulation, dir: &Path) -> Result<(serde_json::Value, Option<Outcome>)> {
+fn simulate(
+    scenario: &Scenario,
+    sim: &Simulation,
+    dir: &Path,
+) -> Result<(serde_json::Value, Option<Outcome>)> {
     let name = scenario.name();
     let steps = sim.steps();
     let period = sim.config.control_period;
@@ -360,7 +366,12 @@ fn run_s4(name: &str, path: &LoadedPath, period: f64, samples: usize) -> Result<
 }
 
 /// The zero-dynamics portrait (S6): portrait.csv and the equilibria.
-fn run_s6(name: &str, config: &ZeroDynamicsConfig, grid: &PortraitSpec, dir: &Path) -> Result<serde_json::Value> {
+fn run_s6(
+    name: &str,
+    config: &ZeroDynamicsConfig,
+    grid: &PortraitSpec,
+    dir: &Path,
+) -> Result<serde_json::Value> {
     eprintln!(
         "running {name}: {} trajectories of the zero dynamics …",
         grid.zeta1_count * grid.zeta2_count

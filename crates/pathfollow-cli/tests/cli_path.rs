@@ -95,7 +95,7 @@ fn unknown_and_misplaced_keys() {
     );
     refuses(
         "[path]\nkind = \"spline\"\nradius = 1.0\nwaypoints = [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]]\n",
-        &["path.radius", "does not apply to kind Spline"],
+        &["path.radius", "does not apply to kind = \"spline\""],
     );
     refuses("[path]\nkind = \"spiral\"\n", &["unknown variant `spiral`"]);
 }

@@ -292,7 +292,7 @@ fn missing_or_broken_path_files() {
     let o = run_file(dir.path(), &t);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("`path.file`") && err.contains("p.toml: 3:"), "{err}");
+    assert!(err.contains("`path.file`") && err.contains("p.toml:3:"), "{err}");
     assert!(err.contains("at least 2"), "{err}");
     // With `file`, no other path key.
     let t = format!("{}file = \"p.toml\"\nclosed = true\n\n{}", &s[..start], &s[end..]);
@@ -311,12 +311,12 @@ fn inconsistent_dimensions() {
         &s[end..]
     );
     refuses(&t, Some("waypoints ="), "path.waypoints", &["R^2", "P = 3"]);
-    // Mixed waypoint dimensions: the path file's own message, at the path key.
+    // Mixed waypoint dimensions: the path schema's own message, at the waypoint.
     let t = edit("[0.45, 0.0, 0.35],\n    [0.54", "[0.45, 0.0],\n    [0.54");
     refuses(
         &t,
-        Some("waypoints ="),
-        "path.waypoints",
+        Some("[0.54"),
+        "path.waypoints[1]",
         &["waypoint 1 has 3 coordinates"],
     );
     let t = edit(
@@ -391,7 +391,7 @@ fn syntax_missing_keys_and_misplaced_tables() {
         "simulation.duration",
         &["missing field `duration`"],
     );
-    let t = "[scenario]\nname = \"A\"\n\n[analysis]\nkind = \"convexity_window\"\n\n[robot]\nmodel = \"cpm\"\noutput = \"tool_point\"\n";
+    let t = "[scenario]\nname = \"A\"\n\n[analysis]\nkind = \"convexity_window\"\nperiod = 0.02\nsamples = 64\n\n[robot]\nmodel = \"cpm\"\noutput = \"tool_point\"\n";
     refuses(t, Some("[robot]"), "robot", &["takes no [robot] table"]);
     let t = edit("kind = \"spline\"", "kind = \"axis\"");
     refuses(

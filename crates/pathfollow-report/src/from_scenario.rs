@@ -90,7 +90,8 @@ pub fn record(
         _ => {
             let refs: Vec<&str> = arm_names.iter().map(String::as_str).collect();
             let (joints, inputs) = limit_channels(robot.limits(), &refs, &[], unit, &preferred);
-            let scene = arm_scene(arm, &outcome.log, max_frames).map_err(|e| invalid("the stick figure", e))?;
+            let scene =
+                arm_scene(arm, &outcome.log, max_frames).map_err(|e| invalid("the stick figure", e))?;
             (joints, inputs, scene)
         }
     };

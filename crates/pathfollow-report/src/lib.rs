@@ -29,7 +29,6 @@ pub mod overlay;
 mod plots;
 mod record;
 
-
 use std::path::{Path, PathBuf};
 
 pub use html::render_html;

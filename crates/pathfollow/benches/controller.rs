@@ -9,24 +9,29 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pathfollow::control::PathFollower;
-use pathfollow::path::spline::Spline;
-use pathfollow::path::{Curve, FramedPath, Vector};
-use pathfollow::scenario::s3::{WristRange, path, settings};
+use pathfollow::path::file::AnyPath;
+use pathfollow::path::{Curve, Vector};
+use pathfollow::scenario::built::Robot;
 use pathfollow::system::params::DEG;
-use pathfollow::system::{CpmArm, CpmOutput, EulerLagrange, MechanicalModel};
+use pathfollow::system::{CpmArm, EulerLagrange, MechanicalModel};
+
+mod common;
 
 /// The S3 controller (closed form, or the constrained QP) at a state near the path.
-type S3Follower = PathFollower<3, EulerLagrange<CpmArm>, FramedPath<3, Spline<3>>>;
+type S3Follower = PathFollower<3, EulerLagrange<CpmArm>, AnyPath<3>>;
 
 fn s3_controller(constrained: bool) -> (S3Follower, [f64; 8]) {
-    let arm = CpmArm::representative(CpmOutput::ToolPoint);
-    let path = path().expect("S3 path");
+    let s3 = common::scenario("S3");
+    let Robot::Cpm(arm) = common::robot(&s3).clone() else {
+        panic!("S3 is the CPM")
+    };
+    let path = common::path3(&s3);
     let y = path.curve().point(2, 0.03) + Vector::<3>::new(0.001, -0.002, 0.001);
     let q = arm
         .tool_ik_wrist_joint(&[y[0], y[1], y[2]], 20.0 * DEG, true)
         .expect("IK");
     let limits = arm.limits().clone();
-    let mut s = settings(WristRange::Low);
+    let mut s = common::settings(&s3);
     s.redundancy.constrained = constrained;
     let controller = PathFollower::new(EulerLagrange::new(arm), path, &s, &limits, 4).expect("controller");
     let mut x = [0.0; 8];

@@ -9,34 +9,25 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pathfollow::control::PathFollower;
-use pathfollow::scenario::s7;
-use pathfollow::system::params::DEG;
-use pathfollow::system::vehicle::Vehicle;
+use pathfollow::scenario::built::Robot;
+
+mod common;
 
 fn bench(c: &mut Criterion) {
-    let sys = s7::system(Vehicle::husky(), -10.0).expect("S7 system");
-    let path = s7::path().expect("S7 path");
-    let mut x = s7::initial_state(
-        &sys,
-        &path,
-        10.0 * DEG,
-        s7::START_HEADING,
-        &s7::PathStart::default(),
-    )
-    .expect("S7 start");
+    let s7 = common::scenario("S7");
+    let Robot::MobileCpm(sys) = common::robot(&s7).clone() else {
+        panic!("S7 is the CPM on a base")
+    };
+    let sys = *sys;
+    let path = common::path3(&s7);
+    let mut x = common::sim(&s7).x0.clone();
     let l = sys.layout();
     x[l.base_velocity()] = 0.05;
     x[l.base_velocity() + 1] = 0.02;
     x[l.joint_velocity()] = 0.01;
     let limits = sys.limits().clone();
-    let mut controller = PathFollower::new(
-        sys,
-        path,
-        &s7::settings(10.0 * DEG, s7::weights()),
-        &limits,
-        l.config_dim(),
-    )
-    .expect("controller");
+    let mut controller =
+        PathFollower::new(sys, path, &common::settings(&s7), &limits, l.config_dim()).expect("controller");
     let mut u = [0.0; 6];
     controller.compute(0.0, &x, &mut u).expect("first step");
     let mut t = 0.0;

@@ -6,12 +6,14 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use pathfollow::path::file::AnyPath;
 use pathfollow::path::projection::project;
-use pathfollow::path::spline::Spline;
-use pathfollow::path::{Curve, FramedPath, TubeMap, Vector};
+use pathfollow::path::{Curve, TubeMap, Vector};
 
-fn s3() -> FramedPath<3, Spline<3>> {
-    pathfollow::scenario::s3::path().expect("S3 path")
+mod common;
+
+fn s3() -> AnyPath<3> {
+    common::path3(&common::scenario("S3"))
 }
 
 fn bench(c: &mut Criterion) {

@@ -2,18 +2,24 @@
 //! the bounds are inactive; inside the bounds with the path rows kept first when they are
 //! active; and it reports when it cannot keep them.
 
+mod common;
 mod counting_alloc;
 
 use nalgebra::DVector;
 use pathfollow::control::PathFollower;
+use pathfollow::path::file::AnyPath;
 use pathfollow::path::{Curve, Vector};
-use pathfollow::scenario::s3::{WristRange, path, settings};
 use pathfollow::system::params::DEG;
 use pathfollow::system::{CpmArm, CpmOutput, EulerLagrange, Limits, MechanicalModel};
 
+/// The S3 path.
+fn path() -> AnyPath<3> {
+    common::path3(&common::scenario("S3"))
+}
+
 fn state() -> [f64; 8] {
     let arm = CpmArm::representative(CpmOutput::ToolPoint);
-    let p = path().expect("S3");
+    let p = path();
     let y = p.curve().point(4, 0.02) + Vector::<3>::new(0.004, -0.003, 0.005);
     let q = arm
         .tool_ik_wrist_joint(&[y[0], y[1], y[2]], 25.0 * DEG, true)
@@ -31,11 +37,10 @@ fn solve(
     Option<pathfollow::control::qp::ConstrainedOutcome>,
 ) {
     let arm = CpmArm::representative(CpmOutput::ToolPoint);
-    let mut s = settings(WristRange::Low);
+    let mut s = common::settings(&common::scenario("S3"));
     s.redundancy.constrained = constrained;
     s.saturate = true;
-    let mut c =
-        PathFollower::new(EulerLagrange::new(arm), path().expect("S3"), &s, limits, 4).expect("controller");
+    let mut c = PathFollower::new(EulerLagrange::new(arm), path(), &s, limits, 4).expect("controller");
     let mut u = [0.0; 4];
     let r = *c.compute(0.0, &state(), &mut u).expect("step");
     let bu = c.beta() * DVector::from_column_slice(&u);

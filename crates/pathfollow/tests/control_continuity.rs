@@ -7,18 +7,20 @@
 //! steps before and the five after (measured: at most 0.998 of it).
 //! Exact sensing and the nominal plant, so that encoder steps do not mask the comparison.
 
-use pathfollow::scenario::s3::{S3Options, WristRange, run};
+mod common;
+
+use pathfollow::scenario::spec::{PlantSpec, SensorModel};
 
 #[test]
 fn s3_input_has_no_jump_at_stitches() {
-    let r = run(S3Options {
-        wrist: WristRange::Low,
-        duration: 20.0,
-        model_error: false,
-        encoders: false,
-        settle_time: 5.0,
-    })
-    .expect("S3");
+    let s = common::edited("S3", |spec| {
+        spec.plant = Some(PlantSpec::Perfect);
+        let sim = spec.simulation.as_mut().expect("simulation");
+        sim.duration = 20.0;
+        sim.sensors.model = SensorModel::Exact;
+        spec.outputs.as_mut().expect("outputs").settle_time = 5.0;
+    });
+    let r = pathfollow::experiment::run(&s, Default::default()).expect("S3");
     let log = &r.log;
     let switches = log.channel("segment_switches").expect("channel");
     let m = log.input_dim;

@@ -2,12 +2,13 @@
 //! loop ξ1 follows the designed linear response off the path (E1/E6 exactness), and bad
 //! input — dexterity, preferred ranges, ρ — gives typed errors or warnings.
 
+mod common;
+
 use pathfollow::control::continuous::simulate_continuous;
 use pathfollow::control::outer::{SpeedProfile, TangentialLaw, TransversalLaw};
 use pathfollow::control::redundancy::BiasSettings;
 use pathfollow::control::{ControlError, ControllerSettings, PathFollower};
 use pathfollow::path::{Curve, Vector};
-use pathfollow::scenario::s7::{self, MobileOptions};
 use pathfollow::system::mobile::{MobileError, MobileManipulator, MobileSettings, MobileWarning};
 use pathfollow::system::params::DEG;
 use pathfollow::system::vehicle::{Vehicle, VehicleKind, VehicleLimits};
@@ -17,7 +18,7 @@ const KP: f64 = 16.0;
 const KD: f64 = 8.0;
 
 fn pd_settings() -> ControllerSettings {
-    let mut s = s7::settings(10.0 * DEG, s7::weights());
+    let mut s = common::settings(&common::scenario("S7"));
     s.tangential = TangentialLaw::SpeedPi {
         kp: 4.0,
         ki: 4.0,
@@ -38,11 +39,11 @@ fn designed_xi(x0: f64, v0: f64, t: f64) -> f64 {
 
 #[test]
 fn xi_follows_the_designed_response_on_a_perfect_mobile_model() {
-    let sys = s7::system(Vehicle::husky(), -10.0).expect("system");
-    let path = s7::path().expect("path");
+    let s7 = common::scenario("S7");
+    let sys = common::mobile_cpm(&s7);
+    let path = common::path3(&s7);
     // The S7 start (3 cm off the path), base moving at 5 cm/s.
-    let mut x0 =
-        s7::initial_state(&sys, &path, 10.0 * DEG, s7::START_HEADING, &Default::default()).expect("x0");
+    let mut x0 = common::sim(&s7).x0.clone();
     let l = sys.layout();
     x0[l.base_velocity()] = 0.05;
     let limits = sys.limits().clone();
@@ -207,12 +208,17 @@ fn bad_input_gives_typed_errors_and_warnings() {
 
 #[test]
 fn preferred_ranges_outside_the_limits_are_refused() {
-    let path = s7::path().expect("path");
+    let s7 = common::scenario("S7");
+    let path = common::path3(&s7);
     // The waist's limits are ±170°: 165° ± 10° leaves them.
-    let sys = s7::system(Vehicle::husky(), -10.0).expect("system");
+    let sys = common::mobile_cpm(&s7);
     let limits = sys.limits().clone();
     let d = sys.layout().config_dim();
-    let s = s7::settings(165.0 * DEG, s7::weights());
+    let waist_165 = BiasSettings::PreferredRanges {
+        ranges: vec![(0, 155.0 * DEG, 175.0 * DEG)],
+    };
+    let mut s = common::settings(&s7);
+    s.redundancy.bias = waist_165.clone();
     let Err(e) = PathFollower::new(sys.clone(), path.clone(), &s, &limits, d) else {
         panic!("a waist range outside the limits must be refused")
     };
@@ -227,19 +233,17 @@ fn preferred_ranges_outside_the_limits_are_refused() {
         "{e}"
     );
     println!("waist: {e}");
-    let Err(e) = s7::run(MobileOptions {
-        waist: 165.0 * DEG,
-        duration: 0.1,
-        ..Default::default()
+    let Err(e) = s7.edited(|spec| {
+        spec.controller.as_mut().expect("controller").redundancy.bias = waist_165;
     }) else {
         panic!("a waist range outside the limits must be refused")
     };
     assert!(e.to_string().contains("preferred range"), "{e}");
     // The car's steering (state 7) preferred ±70° leaves its ±60° limits; ±40° is fine.
-    let car = s7::system(Vehicle::example6_car(), -10.0).expect("car");
+    let car = common::mobile_cpm(&common::scenario("S8"));
     let limits = car.limits().clone();
     let d = car.layout().config_dim();
-    let mut s = s7::settings(10.0 * DEG, vec![1.0; 6]);
+    let mut s = common::settings(&s7);
     s.redundancy.bias = BiasSettings::PreferredRanges {
         ranges: vec![(7, -70.0 * DEG, 70.0 * DEG)],
     };

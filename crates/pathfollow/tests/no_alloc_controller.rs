@@ -1,18 +1,19 @@
 //! The control step allocates nothing: a counting global allocator around 2000 steps of
 //! the S3 controller along a moving state.
 
+mod common;
 mod counting_alloc;
 
 use pathfollow::control::PathFollower;
 use pathfollow::path::{Curve, TubeMap, Vector};
-use pathfollow::scenario::s3::{WristRange, path, settings};
 use pathfollow::system::params::DEG;
-use pathfollow::system::{CpmArm, CpmOutput, EulerLagrange, MechanicalModel};
+use pathfollow::system::{EulerLagrange, MechanicalModel};
 
 #[test]
 fn the_control_step_does_not_allocate() {
-    let arm = CpmArm::representative(CpmOutput::ToolPoint);
-    let path = path().expect("S3 path");
+    let s3 = common::scenario("S3");
+    let arm = common::cpm(&s3);
+    let path = common::path3(&s3);
     // States along the path (by IK), prepared before counting.
     let mut states = Vec::with_capacity(2000);
     for i in 0..2000 {
@@ -25,14 +26,8 @@ fn the_control_step_does_not_allocate() {
     }
     assert!(path.length() > 1.0);
     let limits = arm.limits().clone();
-    let mut controller = PathFollower::new(
-        EulerLagrange::new(arm),
-        path,
-        &settings(WristRange::Low),
-        &limits,
-        4,
-    )
-    .expect("controller");
+    let mut controller = PathFollower::new(EulerLagrange::new(arm), path, &common::settings(&s3), &limits, 4)
+        .expect("controller");
     let mut u = [0.0; 4];
     let allocations = counting_alloc::allocations_in_steps(&states, |t, x| {
         controller.compute(t, x, &mut u).expect("step").tube.yhat[0]

@@ -1,175 +1,122 @@
-//! Scenario files in the library: every built-in parses and checks; the embedded S3 file
-//! holds exactly the S3 waypoints of `s3::waypoints`; the generic runner on the built-in
-//! files reproduces the hand-written scenario runners (S3, S5) exactly; a spec built in
-//! code round-trips through TOML; docs/scenarios.md is up to date with the schema.
+//! Scenario files in the library: every built-in parses and builds; the runner on a
+//! built scenario is the loop one assembles by hand from its built pieces (S1, S2-pid,
+//! S3: the level-set, trajectory-tracking and frame branches); a spec built in code
+//! round-trips through TOML; interruption and progress; docs/scenarios.md is up to date
+//! with the schema; files written here run the planar arm and a ranges plant.
 
+mod common;
+
+use pathfollow::experiment::{self as runner, RunHooks};
 use pathfollow::scenario::builtin::{self, BUILTINS};
 use pathfollow::scenario::load::{self, from_spec};
-use pathfollow::scenario::runner::{self, RunHooks};
-use pathfollow::scenario::s3::{self, S3Options, WristRange};
-use pathfollow::scenario::s5;
-use pathfollow::scenario::spec::SimulationSpec;
 
 #[test]
-fn every_builtin_parses_and_checks() {
+fn every_builtin_parses_and_builds() {
     for b in BUILTINS {
         let s = b.load().unwrap_or_else(|e| panic!("{}: {e}", b.name));
         assert_eq!(s.spec.scenario.name, b.name);
         assert!(!s.spec.scenario.description.is_empty() && !s.spec.scenario.figure.is_empty());
         let analysis = s.spec.analysis.is_some();
         assert_eq!(analysis, matches!(b.name, "S4" | "S6"), "{}", b.name);
-        if !analysis {
-            assert!(!s.x0.is_empty(), "{}: no initial state", b.name);
-            assert!(runner::steps(&s) > 0);
+        assert_eq!(analysis, s.simulation().is_err(), "{}", b.name);
+        if let Ok(sim) = s.simulation() {
+            assert!(!sim.x0.is_empty(), "{}: no initial state", b.name);
+            assert!(sim.steps() > 0);
         }
     }
     assert!(builtin::find(builtin::DEFAULT).is_some());
 }
 
-#[test]
-fn the_embedded_s3_path_is_the_s3_path() {
-    let t: toml::Table = toml::from_str(builtin::find("S3").expect("S3").text).expect("TOML");
-    let w = t["path"]["waypoints"].as_array().expect("waypoints");
-    let expected = s3::waypoints();
-    assert_eq!(w.len(), expected.len());
-    for (row, e) in w.iter().zip(&expected) {
-        let row: Vec<f64> = row
-            .as_array()
-            .expect("row")
-            .iter()
-            .map(|x| x.as_float().expect("float"))
-            .collect();
-        assert_eq!(row, e.as_slice().to_vec(), "waypoints differ (bitwise)");
-    }
-}
-
-fn with_duration(name: &str, duration: f64) -> load::Scenario {
-    let mut spec = builtin::find(name).expect("built-in").load().expect("load").spec;
-    let sim: &mut SimulationSpec = spec.simulation.as_mut().expect("simulation");
-    sim.duration = duration;
-    if let Some(o) = spec.outputs.as_mut() {
-        o.settle_time = o.settle_time.min(duration);
-    }
-    from_spec(&spec, None).expect("check")
-}
-
-/// The hand-built S3 of issue 4 (the construction `s3::run` had before scenarios were
-/// files), kept as an independent reference for the file-based runner.
-fn reference_s3(options: S3Options) -> (pathfollow::sim::Log, pathfollow::sim::metrics::Measures) {
-    use pathfollow::control::PathFollower;
-    use pathfollow::path::{Curve, Vector};
-    use pathfollow::sim::metrics::{MeasureSettings, measure};
-    use pathfollow::sim::{IntegratorConfig, SensorConfig, SimConfig, Simulator, Timed};
-    use pathfollow::system::uncertainty::Plant;
-    use pathfollow::system::{CpmArm, CpmOutput, EulerLagrange, MechanicalModel};
-    let arm = CpmArm::representative(CpmOutput::ToolPoint);
-    let path = s3::path().expect("path");
-    let (lo, hi) = options.wrist.bounds();
-    let y0 = path.curve().point(0, 0.0) + Vector::<3>::new(-0.01, 0.01, -0.015);
-    let q0 = arm
-        .tool_ik_wrist_joint(&[y0[0], y0[1], y0[2]], 0.5 * (lo + hi), true)
-        .expect("ik");
-    let limits = arm.limits().clone();
-    let plant = if options.model_error {
-        s3::plant(&arm).expect("plant")
-    } else {
-        Plant::perfect(arm.clone())
-    };
-    let sensors = if options.encoders {
-        SensorConfig::cpm_encoders(arm.model())
-    } else {
-        SensorConfig::exact(4)
-    };
-    let x0 = plant.initial_state(&q0, &[0.0; 4]).expect("x0");
-    let controller = PathFollower::new(
-        EulerLagrange::new(arm.clone()),
-        path.clone(),
-        &s3::settings(options.wrist),
-        &limits,
-        4,
-    )
-    .expect("controller");
-    let config = SimConfig {
-        control_period: s3::PERIOD,
-        integrator: IntegratorConfig::Rk4 { max_step: 1e-3 },
-        saturate: true,
-    };
-    let mut sim = Simulator::new(plant, sensors, config).expect("sim");
-    let mut timed = Timed::new(controller, sim.steps_for(options.duration));
-    let log = sim.run(&mut timed, x0.as_slice(), options.duration).expect("run");
-    let measures = measure(
-        &log,
-        path.curve(),
-        &MeasureSettings {
-            settle_time: options.settle_time,
-            speed_reference: Some(s3::SPEED),
-            joint_limits: (&limits.q_min, &limits.q_max),
-            length: pathfollow::path::TubeMap::length(&path),
-            step_times: Some(&timed.times),
-        },
-    );
-    (log, measures)
-}
-
-#[test]
-fn the_generic_runner_reproduces_s3() {
-    for (name, wrist, model_error, encoders) in [
-        ("S3", WristRange::Low, true, true),
-        ("S3-high", WristRange::High, true, true),
-        ("S3 nominal, exact sensing", WristRange::Low, false, false),
-    ] {
-        let options = S3Options {
-            wrist,
-            duration: 12.0,
-            model_error,
-            encoders,
-            ..Default::default()
-        };
-        // s3::run is the built-in file through the generic runner.
-        let generic = s3::run(options).expect("s3::run");
-        let (log, reference) = reference_s3(options);
-        let (mut a, mut b) = (generic.measures.clone(), reference);
-        println!(
-            "{name}: file steady RMS {:.6} mm, hand-built {:.6} mm",
-            a.cross_track.rms_after * 1e3,
-            b.cross_track.rms_after * 1e3
-        );
-        a.step_time = None;
-        b.step_time = None;
-        assert_eq!(a, b, "{name}: the file and the hand-built scenario differ");
-        assert_eq!(generic.log.state, log.state, "{name}: states differ");
-    }
-    // And the CLI's path: the built-in loaded by name.
-    let file = with_duration("S3", 12.0);
-    let cli = runner::run(&file, RunHooks::default()).expect("generic run");
-    let api = s3::run(S3Options {
-        duration: 12.0,
-        ..Default::default()
+fn with_duration(name: &str, duration: f64) -> pathfollow::scenario::Scenario {
+    common::edited(name, |spec| {
+        spec.simulation.as_mut().expect("simulation").duration = duration;
+        if let Some(o) = spec.outputs.as_mut() {
+            o.settle_time = o.settle_time.min(duration);
+        }
     })
-    .expect("s3::run");
-    assert_eq!(cli.log.state, api.log.state);
 }
 
+/// The loop of a fixed-base CPM scenario assembled by hand from the scenario's built
+/// pieces (plant, sensors, loop settings, controller, x0), without the runner.
+fn hand_assembled(s: &pathfollow::scenario::Scenario) -> pathfollow::sim::Log {
+    use nalgebra::Vector3;
+    use pathfollow::control::PathFollower;
+    use pathfollow::control::baseline::{CpmPathReference, TrajectoryPid};
+    use pathfollow::path::file::PathByDimension;
+    use pathfollow::path::level_set::LevelSetCircle;
+    use pathfollow::scenario::built::{ControllerChoice, SimPath};
+    use pathfollow::sim::{Controller, Simulator};
+    use pathfollow::system::{EulerLagrange, MechanicalModel};
+    fn loop_of<C: Controller>(sim: &pathfollow::scenario::Simulation, controller: C) -> pathfollow::sim::Log {
+        let Robot::Cpm(arm) = &sim.robot else {
+            panic!("the CPM")
+        };
+        let plant = sim.plant.build(arm).expect("plant");
+        let x0 = plant.initial_state(&sim.x0[..4], &sim.x0[4..]).expect("x0");
+        let mut simulator = Simulator::new(plant, sim.sensors.clone(), sim.config).expect("simulator");
+        let mut controller = controller;
+        simulator
+            .run(&mut controller, x0.as_slice(), sim.duration)
+            .expect("run")
+    }
+    use pathfollow::scenario::built::Robot;
+    let sim = common::sim(s);
+    let arm = common::cpm(s);
+    let limits = arm.limits().clone();
+    let model = EulerLagrange::new(arm.clone());
+    match (&sim.controller, &sim.path) {
+        (ControllerChoice::PathFollowing(settings), SimPath::LevelSet { circle, .. }) => {
+            let v = |a: [f64; 3]| Vector3::new(a[0], a[1], a[2]);
+            let level = LevelSetCircle::<4>::new(
+                v(circle.center),
+                circle.radius,
+                v(circle.axis1),
+                v(circle.axis2),
+                &circle.psi,
+            )
+            .expect("level set");
+            loop_of(
+                sim,
+                PathFollower::new(model, level, settings, &limits, 4).expect("controller"),
+            )
+        }
+        (ControllerChoice::PathFollowing(settings), SimPath::Frame(_)) => {
+            let path = common::path3(s);
+            loop_of(
+                sim,
+                PathFollower::new(model, path, settings, &limits, 4).expect("controller"),
+            )
+        }
+        (ControllerChoice::TrajectoryPid { pid, lambda0, rate }, SimPath::Frame(p)) => {
+            let PathByDimension::P4(path) = &p.path else {
+                panic!("R⁴")
+            };
+            let reference = CpmPathReference::new(arm.clone(), path.curve().clone(), *lambda0, *rate, true)
+                .expect("reference");
+            loop_of(
+                sim,
+                TrajectoryPid::new(pid, reference, &limits.u_min, &limits.u_max).expect("pid"),
+            )
+        }
+        _ => panic!("not a fixed-base CPM scenario"),
+    }
+}
+
+/// The runner is the loop assembled by hand, bit for bit, on every fixed-base CPM branch.
 #[test]
-fn the_generic_runner_reproduces_s5() {
-    let file = builtin::find("S5").expect("S5").load().expect("load");
-    let generic = runner::run(&file, RunHooks::default()).expect("generic run");
-    let direct = s5::run(&s5::S5Config::default()).expect("s5::run");
-    let b = generic.extras.blocks.expect("blocks");
-    println!(
-        "S5: generic x1 {:.12} (error {:.2e}); s5::run x1 {:.12}",
-        b.final_x1, b.x1_error, direct.final_x1
-    );
-    assert_eq!(b.expected_x1, direct.expected_x1);
-    assert!(
-        (b.final_x1 - direct.final_x1).abs() < 1e-12,
-        "{} vs {}",
-        b.final_x1,
-        direct.final_x1
-    );
-    assert!((b.final_eta1 - direct.final_eta1).abs() < 1e-12);
-    assert!(b.x1_error < 1e-9);
-    assert_eq!(generic.log.len(), direct.log.len());
+fn the_runner_is_the_loop_assembled_by_hand() {
+    for name in ["S1", "S2-pid", "S3", "S3-high"] {
+        let s = with_duration(name, 6.0);
+        let o = runner::run(&s, RunHooks::default()).expect("run");
+        let log = hand_assembled(&s);
+        println!(
+            "{name}: {} steps, steady RMS {:.6} mm",
+            o.log.len(),
+            o.measures.as_ref().expect("measures").cross_track.rms_after * 1e3
+        );
+        assert_eq!(o.log.state, log.state, "{name}: states differ");
+        assert_eq!(o.log.input_dim, log.input_dim);
+    }
 }
 
 #[test]
@@ -178,7 +125,9 @@ fn a_spec_built_in_code_round_trips_through_toml() {
         let s = b.load().expect("load");
         let again = from_spec(&s.spec, None).expect("from_spec");
         assert_eq!(again.spec, s.spec, "{}", b.name);
-        assert_eq!(again.x0, s.x0, "{}", b.name);
+        if let (Ok(a), Ok(b0)) = (again.simulation(), s.simulation()) {
+            assert_eq!(a.x0, b0.x0, "{}", b.name);
+        }
         let text = toml::to_string(&s.spec).expect("render");
         let reparsed = load::parse("rendered.toml", &text, None).expect("parse rendered");
         assert_eq!(reparsed.spec, s.spec, "{}", b.name);
@@ -188,7 +137,7 @@ fn a_spec_built_in_code_round_trips_through_toml() {
 #[test]
 fn interruption_stops_the_run_at_the_next_step() {
     use std::sync::atomic::{AtomicBool, AtomicUsize};
-    let file = builtin::find("S3").expect("S3").load().expect("load");
+    let file = common::scenario("S3");
     let cancel = AtomicBool::new(true);
     let progress = AtomicUsize::new(0);
     let r = runner::run(
@@ -240,135 +189,6 @@ fn docs_are_up_to_date_with_the_schema() {
         "x1_limits",
     ] {
         assert!(generated.contains(key), "docs lack {key}");
-    }
-}
-
-/// The hand-built Chapter 3 run of issue 4 (what `s1::run` and `s2::run` did before
-/// scenarios were files): S1's model error, the CPM's encoders, 20 ms, RK4 at 1 ms.
-fn reference_circle<C: pathfollow::sim::Controller>(
-    circle: &pathfollow::scenario::s1::CircleSpec,
-    q0: [f64; 4],
-    duration: f64,
-    settle_time: f64,
-    controller: C,
-) -> (
-    pathfollow::sim::metrics::Measures,
-    pathfollow::sim::metrics::Stats,
-) {
-    use pathfollow::scenario::plants::ModelError;
-    use pathfollow::scenario::s1::SPEED;
-    use pathfollow::sim::metrics::{MeasureSettings, measure};
-    use pathfollow::sim::{IntegratorConfig, SensorConfig, SimConfig, Simulator, Timed};
-    use pathfollow::system::params::CPM_CONTROL_PERIOD;
-    use pathfollow::system::{CpmArm, CpmOutput, MechanicalModel};
-    let arm = CpmArm::representative(CpmOutput::WristPose);
-    let plant = ModelError::default().plant(&arm).expect("plant");
-    let config = SimConfig {
-        control_period: CPM_CONTROL_PERIOD,
-        integrator: IntegratorConfig::Rk4 { max_step: 1e-3 },
-        saturate: true,
-    };
-    let mut sim = Simulator::new(plant, SensorConfig::cpm_encoders(arm.model()), config).expect("sim");
-    let x0 = sim.plant().initial_state(&q0, &[0.0; 4]).expect("x0");
-    let mut timed = Timed::new(controller, sim.steps_for(duration));
-    let log = sim.run(&mut timed, x0.as_slice(), duration).expect("run");
-    let limits = arm.limits();
-    let settings = MeasureSettings {
-        settle_time,
-        speed_reference: Some(SPEED),
-        joint_limits: (&limits.q_min, &limits.q_max),
-        length: std::f64::consts::TAU * circle.radius,
-        step_times: Some(&timed.times),
-    };
-    let measures = measure(&log, &circle.curve().expect("curve"), &settings);
-    let position = measure(&log, &circle.position_curve().expect("curve"), &settings).cross_track;
-    (measures, position)
-}
-
-#[test]
-fn the_generic_runner_reproduces_s1_and_s2() {
-    use pathfollow::control::PathFollower;
-    use pathfollow::control::baseline::{CpmPathReference, PidSettings, TrajectoryPid};
-    use pathfollow::scenario::{s1, s2};
-    use pathfollow::system::{CpmArm, CpmOutput, EulerLagrange, MechanicalModel};
-    let close = |name: &str, a: f64, b: f64| {
-        println!("{name}: file {a:.9e}, hand-built {b:.9e}");
-        assert!((a - b).abs() <= 1e-9 * b.abs().max(1e-6), "{name}: {a} vs {b}");
-    };
-    let arm = CpmArm::representative(CpmOutput::WristPose);
-    let ik = |circle: &s1::CircleSpec, lambda: f64, offset: [f64; 4]| {
-        let y = circle.point(lambda, offset);
-        arm.pose_ik(&[y[0], y[1], y[2]], y[3], true).expect("IK")
-    };
-    for variant in [s1::S1Variant::Robust, s1::S1Variant::Pd] {
-        let mut options = s1::S1Options::new(variant);
-        options.duration = 6.0;
-        // s1::run is the built-in file through the generic runner.
-        let file = s1::run(&options).expect("s1::run");
-        let q0 = ik(&s1::CIRCLE, options.start_lambda, options.start_offset);
-        let settings = options.gains.settings(variant == s1::S1Variant::Robust);
-        let follower = PathFollower::new(
-            EulerLagrange::new(arm.clone()),
-            s1::CIRCLE.level_set().expect("level set"),
-            &settings,
-            arm.limits(),
-            4,
-        )
-        .expect("controller");
-        let (m, p) = reference_circle(&s1::CIRCLE, q0, 6.0, options.settle_time, follower);
-        let name = format!("S1 {variant:?}");
-        close(
-            &name,
-            file.measures.cross_track.rms_after,
-            m.cross_track.rms_after,
-        );
-        close(&name, file.measures.cross_track.max, m.cross_track.max);
-        close(&name, file.position_cross_track.rms_after, p.rms_after);
-    }
-    for variant in [s2::S2Variant::PathFollowing, s2::S2Variant::TrajectoryTracking] {
-        let mut options = s2::S2Options::new(variant);
-        options.duration = 7.0;
-        let file = s2::run(&options).expect("s2::run");
-        let q0 = ik(&s2::CIRCLE, options.start_lambda, options.offset());
-        let (m, _) = match variant {
-            s2::S2Variant::PathFollowing => {
-                let follower = PathFollower::new(
-                    EulerLagrange::new(arm.clone()),
-                    s2::CIRCLE.level_set().expect("level set"),
-                    &options.gains.settings(true),
-                    arm.limits(),
-                    4,
-                )
-                .expect("controller");
-                reference_circle(&s2::CIRCLE, q0, 7.0, options.settle_time, follower)
-            }
-            s2::S2Variant::TrajectoryTracking => {
-                let reference = CpmPathReference::new(
-                    arm.clone(),
-                    s2::CIRCLE.curve().expect("curve"),
-                    0.0,
-                    s1::SPEED / s2::CIRCLE.radius,
-                    true,
-                )
-                .expect("reference");
-                let limits = arm.limits();
-                let pid = TrajectoryPid::new(
-                    &PidSettings::cpm(&arm, &q0),
-                    reference,
-                    &limits.u_min,
-                    &limits.u_max,
-                )
-                .expect("pid");
-                reference_circle(&s2::CIRCLE, q0, 7.0, options.settle_time, pid)
-            }
-        };
-        let name = format!("S2 {variant:?}");
-        close(&name, file.max_distance(), m.cross_track.max);
-        close(
-            &name,
-            file.run.measures.cross_track.rms_after,
-            m.cross_track.rms_after,
-        );
     }
 }
 
@@ -454,7 +274,7 @@ fn a_planar_arm_follows_a_circle_from_a_file() {
 fn a_ranges_plant_is_drawn_from_its_seed() {
     use pathfollow::scenario::spec::{EffectRangesSpec, PlantSpec, ScalingRangesSpec};
     let run_with = |seed: u64| {
-        let mut spec = builtin::find("S3").expect("S3").load().expect("load").spec;
+        let mut spec = builtin::spec("S3").expect("S3");
         spec.plant = Some(PlantSpec::Ranges {
             scaling: ScalingRangesSpec {
                 mass: [0.7, 1.3],

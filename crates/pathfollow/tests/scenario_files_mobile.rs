@@ -1,152 +1,65 @@
-//! URDF arms and mobile manipulators as scenario files (issues 5–7): the built-in files
-//! S7, S7-rho0, S7-error, S8, S8-error, S9-90, S9-160, Panda and UR5 reproduce their Rust builders
-//! (`s7::run`, `s8::run`, `s9::run`, `panda::run`, `ur5::run`) through the one generic
-//! runner (cross-track RMS to 1e-12: the translation into files is exact); a URDF arm on
-//! a wheeled base (UR5-husky) follows its path; the other vehicle classes run from files;
-//! ρ ≥ 0 builds with its warning; a URDF file relative to the scenario file loads.
+//! URDF arms and mobile manipulators as scenario files (issues 5–7): the runner on a
+//! mobile scenario is the loop assembled by hand from its built pieces (bit for bit); a
+//! URDF arm on a wheeled base (UR5-husky) follows its path; the other vehicle classes run
+//! from files; ρ ≥ 0 builds with its warning; a URDF file relative to the scenario file
+//! loads as the shipped one; p = 2 from an explicit mobile start.
 
+mod common;
+
+use pathfollow::experiment::{self as runner, RunHooks};
 use pathfollow::scenario::builtin;
-use pathfollow::scenario::load::{self, from_spec};
-use pathfollow::scenario::panda::{self, ArmRunOptions};
-use pathfollow::scenario::runner::{self, Outcome, RunHooks};
-use pathfollow::scenario::s7::{self, MobileOptions};
-use pathfollow::scenario::{s8, s9, ur5};
-use pathfollow::sim::metrics::Measures;
+use pathfollow::scenario::load;
 
-fn with_duration(name: &str, duration: f64) -> load::Scenario {
-    let mut spec = builtin::find(name).expect("built-in").load().expect("load").spec;
-    let sim = spec.simulation.as_mut().expect("simulation");
-    sim.duration = duration;
-    if let Some(o) = spec.outputs.as_mut() {
-        o.settle_time = o.settle_time.min(duration);
-    }
-    from_spec(&spec, None).expect("check")
+/// The loop of a CPM-on-a-base scenario assembled by hand from its built pieces.
+fn hand_assembled(s: &pathfollow::scenario::Scenario) -> pathfollow::sim::Log {
+    use pathfollow::control::PathFollower;
+    use pathfollow::sim::Simulator;
+    use pathfollow::system::mobile::MobilePlant;
+    let sim = common::sim(s);
+    let sys = common::mobile_cpm(s);
+    let plant = MobilePlant::new(
+        sim.plant.build(sys.arm()).expect("arm plant"),
+        &sys,
+        sim.plant.base.clone(),
+    )
+    .expect("plant");
+    let x0 = plant.initial_state(&sim.x0).expect("x0");
+    let limits = sys.limits().clone();
+    let d = sys.layout().config_dim();
+    let mut controller =
+        PathFollower::new(sys, common::path3(s), &common::settings(s), &limits, d).expect("controller");
+    let mut simulator = Simulator::new(plant, sim.sensors.clone(), sim.config).expect("simulator");
+    simulator.run(&mut controller, &x0, sim.duration).expect("run")
 }
 
-fn run_file(name: &str, duration: f64) -> Outcome {
-    runner::run(&with_duration(name, duration), RunHooks::default()).unwrap_or_else(|e| panic!("{name}: {e}"))
-}
-
-fn same(name: &str, file: &Measures, rust: &Measures) {
-    let (a, b) = (file.cross_track.rms_after, rust.cross_track.rms_after);
-    println!(
-        "{name}: file steady RMS {:.9} mm, Rust builder {:.9} mm (|Δ| = {:.1e} m), max {:.4} mm",
-        a * 1e3,
-        b * 1e3,
-        (a - b).abs(),
-        file.cross_track.max * 1e3
-    );
-    assert!(a.is_finite() && a > 0.0, "{name}: RMS {a}");
-    assert!((a - b).abs() < 1e-12, "{name}: file {a} vs Rust {b}");
-    assert!(
-        (file.cross_track.max - rust.cross_track.max).abs() < 1e-12,
-        "{name}: max"
-    );
-    assert_eq!(file.joint_limit_violations, rust.joint_limit_violations, "{name}");
-}
-
+/// The runner is the loop assembled by hand on every mobile built-in with the CPM, and
+/// only ρ ≥ 0 warns.
 #[test]
-fn the_mobile_files_reproduce_the_rust_builders() {
-    // 30 s: the start, the convergence and a third of a lap; settle at 20 s as S7-S9.
-    let d = 30.0;
-    let o = |rho: f64| MobileOptions {
-        rho,
-        duration: d,
-        settle_time: 20.0,
-        ..Default::default()
-    };
-    let backing = |rho: f64| MobileOptions {
-        initial_heading: s7::START_HEADING,
-        ..o(rho)
-    };
-    let cases: Vec<(&str, s7::MobileRun)> = vec![
-        ("S7", s7::run(backing(-10.0)).expect("s7")),
-        ("S7-rho0", s7::run(backing(0.0)).expect("s7 rho 0")),
-        (
-            "S7-error",
-            s7::run(MobileOptions {
-                model_error: true,
-                ..backing(-10.0)
-            })
-            .expect("s7 model error"),
-        ),
-        (
-            "S8",
-            s8::run(MobileOptions {
-                duration: d,
-                ..s8::options()
-            })
-            .expect("s8"),
-        ),
-        (
-            "S8-error",
-            s8::run(MobileOptions {
-                duration: d,
-                model_error: true,
-                ..s8::options()
-            })
-            .expect("s8 model error"),
-        ),
-        ("S9-90", s9::run(s9::WAIST[0], o(-10.0)).expect("s9 90")),
-        ("S9-160", s9::run(s9::WAIST[1], o(-10.0)).expect("s9 160")),
-    ];
-    for (name, rust) in cases {
-        let file = run_file(name, d);
-        same(name, file.measures.as_ref().expect("measures"), &rust.measures);
-        assert_eq!(file.log.len(), rust.log.len());
-        let m = file.extras.mobile.as_ref().expect("mobile measures");
-        let r = &rust.mobile;
-        assert!(
-            (m.heading_change - r.heading_change).abs() < 1e-12,
-            "{name}: heading {} vs {}",
-            m.heading_change,
-            r.heading_change
+fn the_mobile_runner_is_the_loop_assembled_by_hand() {
+    for name in ["S7", "S7-rho0", "S7-error", "S8", "S8-error", "S9-90", "S9-160"] {
+        let s = common::edited(name, |spec| {
+            spec.simulation.as_mut().expect("simulation").duration = 30.0;
+        });
+        let o = runner::run(&s, RunHooks::default()).expect("run");
+        let log = hand_assembled(&s);
+        println!(
+            "{name}: {} steps, steady RMS {:.6} mm (20-30 s)",
+            o.log.len(),
+            o.measures.as_ref().expect("measures").cross_track.rms_after * 1e3
         );
-        assert_eq!(m.reversals, r.reversals, "{name}");
-        assert_eq!(m.steering_saturated_steps, r.steering_saturated_steps, "{name}");
-        assert!((m.steering_max - r.steering_max).abs() < 1e-12, "{name}");
-        // The waist's reference is the centre of the file's preferred range (equal to
-        // the builder's angle to rounding).
-        assert!(
-            (m.waist_max_deviation - r.waist_max_deviation).abs() < 1e-9,
-            "{name}"
+        assert_eq!(o.log.state, log.state, "{name}: states differ");
+        assert_eq!(
+            o.extras.warnings.is_empty(),
+            name != "S7-rho0",
+            "{name}: warnings"
         );
-        // The base distance is measured from the path's centroid, (0, 1.5) for S7-S9.
-        assert_eq!(m.per_lap.len(), r.per_lap.len());
-        for (a, b) in m.per_lap.iter().zip(&r.per_lap) {
-            assert!((a.base_distance - b.base_distance).abs() < 1e-9, "{name}");
-        }
-        assert_eq!(file.extras.warnings, rust.warnings, "{name}: warnings");
-        assert_eq!(file.extras.warnings.is_empty(), name != "S7-rho0", "{name}");
     }
-}
-
-#[test]
-fn the_urdf_arm_files_reproduce_the_rust_builders() {
-    let options = ArmRunOptions::default();
-    let rust = panda::run(options).expect("panda::run");
-    let file = run_file("Panda", options.duration);
-    same("Panda", file.measures.as_ref().expect("measures"), &rust.measures);
-    let rms = rust.measures.cross_track.rms_after;
-    assert!(rms < 1e-3, "Panda steady RMS {rms} under ±20 % inertial error");
-    let s = builtin::find("Panda").expect("Panda").load().expect("load");
-    assert_eq!(&s.x0[..7], rust.q0.as_slice(), "the IK start");
-    let options = ArmRunOptions {
-        duration: 6.0,
-        ..Default::default()
-    };
-    let rust = ur5::run(options).expect("ur5::run");
-    let file = run_file("UR5", options.duration);
-    same("UR5", file.measures.as_ref().expect("measures"), &rust.measures);
 }
 
 #[test]
 fn a_urdf_arm_on_a_wheeled_base_follows_its_path() {
-    let s = builtin::find("UR5-husky")
-        .expect("UR5-husky")
-        .load()
-        .expect("load");
-    let duration = s.spec.simulation.as_ref().expect("sim").duration;
+    let s = common::scenario("UR5-husky");
+    let duration = common::sim(&s).duration;
     let o = runner::run(&s, RunHooks::default()).expect("run");
     let m = o.measures.as_ref().expect("measures");
     let mobile = o.extras.mobile.as_ref().expect("mobile");
@@ -202,10 +115,10 @@ fn every_vehicle_class_runs_from_a_file() {
             &format!("weights = [{weights}]"),
             1,
         );
-        let mut s =
-            load::parse(&format!("{kind}.toml"), &text, None).unwrap_or_else(|e| panic!("{kind}: {e}"));
-        s.spec.simulation.as_mut().expect("sim").duration = 30.0;
-        let s = from_spec(&s.spec, None).expect("check");
+        let s = load::parse(&format!("{kind}.toml"), &text, None)
+            .unwrap_or_else(|e| panic!("{kind}: {e}"))
+            .edited(|spec| spec.simulation.as_mut().expect("sim").duration = 30.0)
+            .expect("edited");
         let o = runner::run(&s, RunHooks::default()).unwrap_or_else(|e| panic!("{kind}: {e}"));
         let m = o.measures.as_ref().expect("measures");
         println!(
@@ -237,12 +150,9 @@ fn a_urdf_file_relative_to_the_scenario_loads_as_the_shipped_one() {
     let file = dir.join("ur5.toml");
     std::fs::write(&file, text).expect("write");
     let from_file = load::load_file(&file).expect("load");
-    let shipped = builtin::find("UR5").expect("UR5").load().expect("load");
-    assert_eq!(from_file.x0, shipped.x0);
-    assert_eq!(
-        from_file.urdf.as_ref().expect("urdf").joints,
-        shipped.urdf.as_ref().expect("urdf").joints
-    );
+    let shipped = common::scenario("UR5");
+    assert_eq!(common::sim(&from_file).x0, common::sim(&shipped).x0);
+    assert_eq!(common::urdf(&from_file).joints, common::urdf(&shipped).joints);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -250,8 +160,9 @@ fn a_urdf_file_relative_to_the_scenario_loads_as_the_shipped_one() {
 /// arm and base on the figure-eight's planar projection, started where S7's file starts.
 #[test]
 fn a_planar_output_from_an_explicit_mobile_start() {
-    let s7 = builtin::find("S7").expect("S7").load().expect("load");
-    let (q, base) = (&s7.x0[..4], &s7.x0[4..7]);
+    let s7 = common::scenario("S7");
+    let x0 = common::sim(&s7).x0.clone();
+    let (q, base) = (&x0[..4], &x0[4..7]);
     let text = builtin::find("S7").expect("S7").text;
     // The waypoints without their height.
     let text = text.replace(", 0.4],", "],").replacen("\np = 3", "\np = 2", 1);
@@ -266,10 +177,11 @@ fn a_planar_output_from_an_explicit_mobile_start() {
         .replace("kp = [192.0, 192.0]", "kp = [192.0]")
         .replace("kd = [24.0, 24.0]", "kd = [24.0]")
         .replace("ki = [512.0, 512.0]", "ki = [512.0]");
-    let mut s = load::parse("planar.toml", &text, None).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(&s.x0[..7], &s7.x0[..7], "the explicit start is S7's");
-    s.spec.simulation.as_mut().expect("sim").duration = 30.0;
-    let s = from_spec(&s.spec, None).expect("check");
+    let s = load::parse("planar.toml", &text, None).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(&common::sim(&s).x0[..7], &x0[..7], "the explicit start is S7's");
+    let s = s
+        .edited(|spec| spec.simulation.as_mut().expect("sim").duration = 30.0)
+        .expect("edited");
     let o = runner::run(&s, RunHooks::default()).expect("run");
     let m = o.measures.as_ref().expect("measures");
     println!(

@@ -1,9 +1,26 @@
 //! S1 (thesis Figure 3.2): on the plant with model error, the transversal state feedback
 //! v_ξ = Kξ alone against the robust law (3.20) with the same K (plus, in the robust run,
-//! the integral on ξ1 and the shaped direction of `FollowerGains::s1`), through the
+//! the integral on ξ1 and the shaped direction Q of the S1 file), through the
 //! thesis's measurement chain at 20 ms. Figures print under `--nocapture`.
 
-use pathfollow::scenario::s1::{S1Variant, ScenarioRun, run_s1};
+mod common;
+
+use pathfollow::experiment::Outcome;
+use pathfollow::sim::metrics::{Measures, Stats};
+
+/// A Chapter 3 run: the §5 measures (R⁴) and the wrist position's alone.
+struct ScenarioRun {
+    measures: Measures,
+    position_cross_track: Stats,
+}
+
+fn run(name: &str) -> ScenarioRun {
+    let o: Outcome = pathfollow::experiment::run(&common::scenario(name), Default::default()).expect(name);
+    ScenarioRun {
+        measures: o.measures.expect("measures"),
+        position_cross_track: o.extras.position_cross_track.expect("wrist position"),
+    }
+}
 
 fn report(name: &str, r: &ScenarioRun) {
     let m = &r.measures;
@@ -26,8 +43,8 @@ fn report(name: &str, r: &ScenarioRun) {
 }
 
 fn runs() -> (ScenarioRun, ScenarioRun) {
-    let pd = run_s1(S1Variant::Pd).expect("S1 with the PD alone");
-    let robust = run_s1(S1Variant::Robust).expect("S1 with the robust law");
+    let pd = run("S1-pd");
+    let robust = run("S1");
     report("PD alone", &pd);
     report("robust (3.20)", &robust);
     (pd, robust)
@@ -56,7 +73,7 @@ fn pd_alone_leaves_at_least_three_times_the_robust_error() {
 }
 
 /// Met with S1's gains (≈ 0.43 mm): the integral on ξ1 and the shaped robust direction
-/// (see the S1 docs and `FollowerGains::s1`).
+/// (the S1 file's gains and its comments).
 #[test]
 fn robust_steady_rms_is_below_one_millimetre() {
     let (_, robust) = runs();

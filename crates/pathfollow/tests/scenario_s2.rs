@@ -10,7 +10,9 @@ use std::cell::Cell;
 
 use nalgebra::DVector;
 use pathfollow::control::baseline::{CpmPathReference, JointReference, PidSettings, TrajectoryPid};
-use pathfollow::scenario::s2::{CIRCLE, S2Run, S2Variant, run_s2};
+use pathfollow::path::any::AnyCurve;
+use pathfollow::path::file::PathByDimension;
+use pathfollow::sim::metrics::{Measures, Stats, cross_track_distances};
 use pathfollow::sim::{Controller, Measurement};
 use pathfollow::system::{CpmArm, CpmOutput, MechanicalModel};
 
@@ -35,8 +37,45 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+mod common;
+
+/// The S2 circle in R⁴ (wrist position and ψ), from the S2 file.
+fn circle() -> AnyCurve<4> {
+    let s = common::scenario("S2");
+    match &common::sim(&s).path.loaded().expect("circle").path {
+        PathByDimension::P4(p) => p.curve().clone(),
+        _ => panic!("S2's path is in R⁴"),
+    }
+}
+
+/// A run of S2 or S2-pid: the measures, the wrist position's cross-track error and the
+/// distance to the circle at every step.
+struct S2Run {
+    measures: Measures,
+    position_cross_track: Stats,
+    distance: Vec<f64>,
+}
+
+impl S2Run {
+    fn initial_distance(&self) -> f64 {
+        self.distance[0]
+    }
+    fn max_distance(&self) -> f64 {
+        self.distance.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+fn run(name: &str) -> S2Run {
+    let o = pathfollow::experiment::run(&common::scenario(name), Default::default()).expect(name);
+    S2Run {
+        distance: cross_track_distances::<4, _>(&o.log, &circle()),
+        measures: o.measures.expect("measures"),
+        position_cross_track: o.extras.position_cross_track.expect("wrist position"),
+    }
+}
+
 fn report(name: &str, r: &S2Run) {
-    let m = &r.run.measures;
+    let m = &r.measures;
     println!(
         "S2 {name}: distance at start {:.1} mm, max {:.1} mm (growth {:+.1} mm); steady RMS after {} s \
          {:.2} mm (R^4), {:.2} mm (wrist position); saturated {:.1} %; joint-limit steps {}",
@@ -45,7 +84,7 @@ fn report(name: &str, r: &S2Run) {
         (r.max_distance() - r.initial_distance()) * 1e3,
         m.settle_time,
         m.cross_track.rms_after * 1e3,
-        r.run.position_cross_track.rms_after * 1e3,
+        r.position_cross_track.rms_after * 1e3,
         m.saturated_fraction * 100.0,
         m.joint_limit_violations,
     );
@@ -53,8 +92,8 @@ fn report(name: &str, r: &S2Run) {
 
 #[test]
 fn trajectory_tracking_cuts_across_while_path_following_does_not() {
-    let pf = run_s2(S2Variant::PathFollowing).expect("S2 path following");
-    let tt = run_s2(S2Variant::TrajectoryTracking).expect("S2 trajectory tracking");
+    let pf = run("S2");
+    let tt = run("S2-pid");
     report("path following (robust)", &pf);
     report("trajectory tracking (PID)", &tt);
     let d0 = pf.initial_distance();
@@ -77,13 +116,13 @@ fn trajectory_tracking_cuts_across_while_path_following_does_not() {
     );
     // Both settle onto the circle (the steady window starts at 6 s).
     for (name, r) in [("PF", &pf), ("TT", &tt)] {
-        let rms = r.run.measures.cross_track.rms_after;
+        let rms = r.measures.cross_track.rms_after;
         assert!(rms < 0.02, "{name} does not settle: steady RMS {rms} m");
-        assert_eq!(r.run.measures.joint_limit_violations, 0, "{name}");
+        assert_eq!(r.measures.joint_limit_violations, 0, "{name}");
     }
     // Path following does not chatter: second-difference RMS of every input after
     // convergence below 0.5 % duty (the former gains K = (1, 100), ρ/μ = 12000: up to 10 %).
-    let chatter = &pf.run.measures.input_chatter_after;
+    let chatter = &pf.measures.input_chatter_after;
     println!("S2 path following: input chatter after convergence {chatter:.3?} % duty");
     assert!(
         chatter.iter().all(|c| *c < 0.5),
@@ -91,10 +130,9 @@ fn trajectory_tracking_cuts_across_while_path_following_does_not() {
     );
 }
 
-fn reference() -> CpmPathReference<pathfollow::path::analytic::Ellipse<4>> {
+fn reference() -> CpmPathReference<AnyCurve<4>> {
     let arm = CpmArm::representative(CpmOutput::WristPose);
-    let curve = CIRCLE.curve().expect("circle");
-    CpmPathReference::new(arm, curve, 0.3, 1.0, true).expect("reference")
+    CpmPathReference::new(arm, circle(), 0.3, 1.0, true).expect("reference")
 }
 
 #[test]

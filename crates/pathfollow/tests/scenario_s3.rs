@@ -3,7 +3,35 @@
 //! keep the wrist inside its range after convergence; η and ξ agree between the runs
 //! while the redundant states differ.
 
-use pathfollow::scenario::s3::{S3Options, S3Run, WristRange, run};
+mod common;
+
+use pathfollow::control::redundancy::BiasSettings;
+use pathfollow::sim::Log;
+use pathfollow::sim::metrics::Measures;
+
+/// A run of a built-in S3 file, with the wrist's preferred range of its bias (4.18).
+struct S3Run {
+    name: &'static str,
+    log: Log,
+    measures: Measures,
+    wrist: (f64, f64),
+}
+
+fn run(name: &'static str) -> S3Run {
+    let s = common::scenario(name);
+    let BiasSettings::PreferredRanges { ranges } = common::settings(&s).redundancy.bias else {
+        panic!("{name}: S3 prefers a wrist range");
+    };
+    let &(joint, lo, hi) = ranges.first().expect("one range");
+    assert_eq!(joint, 3, "the wrist");
+    let o = pathfollow::experiment::run(&s, Default::default()).expect(name);
+    S3Run {
+        name,
+        log: o.log,
+        measures: o.measures.expect("measures"),
+        wrist: (lo, hi),
+    }
+}
 
 fn report(name: &str, r: &S3Run) {
     let m = &r.measures;
@@ -39,18 +67,19 @@ fn wrist_after(r: &S3Run) -> (f64, f64) {
 }
 
 fn check(low: &S3Run, high: &S3Run, steady_rms_bound: f64) {
-    for (r, range) in [(low, WristRange::Low), (high, WristRange::High)] {
+    for r in [low, high] {
+        let range = r.name;
         let rms = r.measures.cross_track.rms_after;
         assert!(
             rms < steady_rms_bound,
-            "{range:?}: steady RMS {:.2} mm ≥ {:.1} mm",
+            "{range}: steady RMS {:.2} mm ≥ {:.1} mm",
             rms * 1e3,
             steady_rms_bound * 1e3
         );
         let (lo, hi) = wrist_after(r);
-        let (a, b) = range.bounds();
+        let (a, b) = r.wrist;
         println!(
-            "{range:?}: wrist after convergence {:.1}° … {:.1}° (range {:.0}° … {:.0}°)",
+            "{range}: wrist after convergence {:.1}° … {:.1}° (range {:.0}° … {:.0}°)",
             lo.to_degrees(),
             hi.to_degrees(),
             a.to_degrees(),
@@ -58,33 +87,25 @@ fn check(low: &S3Run, high: &S3Run, steady_rms_bound: f64) {
         );
         assert!(
             lo >= a && hi <= b,
-            "{range:?}: wrist left its range after convergence"
+            "{range}: wrist left its range after convergence"
         );
-        assert!(r.measures.laps > 1.0, "{range:?}: {} laps", r.measures.laps);
+        assert!(r.measures.laps > 1.0, "{range}: {} laps", r.measures.laps);
         assert_eq!(r.measures.joint_limit_violations_after, 0);
         // No chattering (thesis, Figure 4.13): the second-difference RMS of every input
         // after convergence stays below 0.5 % duty. The former tuning (ρ/μ = 1000 s⁻²)
         // oscillated at the sampling rate by 3–4 % duty.
         let chatter = &r.measures.input_chatter_after;
-        println!("{range:?}: input chatter after convergence {chatter:.3?} % duty");
+        println!("{range}: input chatter after convergence {chatter:.3?} % duty");
         assert!(
             chatter.iter().all(|c| *c < 0.5),
-            "{range:?}: inputs chatter: {chatter:?} % duty"
+            "{range}: inputs chatter: {chatter:?} % duty"
         );
     }
 }
 
 fn both() -> (S3Run, S3Run) {
-    let low = run(S3Options {
-        wrist: WristRange::Low,
-        ..Default::default()
-    })
-    .expect("S3 low");
-    let high = run(S3Options {
-        wrist: WristRange::High,
-        ..Default::default()
-    })
-    .expect("S3 high");
+    let low = run("S3");
+    let high = run("S3-high");
     report("S3 wrist 0–45°", &low);
     report("S3 wrist 45–90°", &high);
     (low, high)

@@ -1,21 +1,33 @@
 //! S6 — Example 4 of the thesis (Figure 4.8): the zero dynamics of the planar 3-DOF arm
 //! holding a point of a circle under (4.19) with the joint-limit bias (4.18).
 
+mod common;
+
 use nalgebra::Vector3;
-use pathfollow::scenario::s6::{
-    Elbow, Equilibrium, PortraitGrid, S6, S6Config, Stability, Trajectory, eigenvalues_2x2,
-    write_portrait_csv,
+use pathfollow::analysis::zero_dynamics::{
+    Elbow, Equilibrium, PortraitGrid, Stability, Trajectory, ZeroDynamics, ZeroDynamicsConfig,
+    eigenvalues_2x2, write_portrait_csv,
 };
+use pathfollow::scenario::Content;
+use pathfollow::scenario::built::Analysis;
+
+/// Example 4's settings, from the S6 file.
+fn s6_config() -> ZeroDynamicsConfig {
+    match common::scenario("S6").content {
+        Content::Analysis(Analysis::ZeroDynamics { config, .. }) => config,
+        _ => panic!("S6 is the zero-dynamics analysis"),
+    }
+}
 use pathfollow::sim::{IntegratorConfig, SensorConfig, SimConfig, Simulator};
 use pathfollow::system::params::PlanarParams;
 
-fn scenario(viscous_friction: f64) -> S6 {
-    S6::new(S6Config {
+fn scenario(viscous_friction: f64) -> ZeroDynamics {
+    ZeroDynamics::new(ZeroDynamicsConfig {
         arm: PlanarParams {
             viscous_friction,
             ..PlanarParams::default()
         },
-        ..S6Config::default()
+        ..s6_config()
     })
     .expect("S6")
 }
@@ -270,9 +282,9 @@ fn the_unstable_equilibrium_and_the_singular_configurations() {
 
     // The bias (4.18) is −k(q − q*) with one k for all joints here, so the equilibria do
     // not depend on the (unpublished) width of the limits: halve it and check.
-    let narrow = S6::new(S6Config {
+    let narrow = ZeroDynamics::new(ZeroDynamicsConfig {
         limit_half_width: std::f64::consts::FRAC_PI_2,
-        ..S6Config::default()
+        ..s6_config()
     })
     .expect("S6");
     let eq2 = narrow.equilibria(720).expect("equilibria");
@@ -333,9 +345,9 @@ fn without_friction_the_mid_limits_equilibrium_is_not_asymptotically_stable() {
 fn phase_portrait_data_and_csv() {
     // With Example 4's input limits ±10 and without them (the ideal zero dynamics).
     for saturate in [true, false] {
-        let s = S6::new(S6Config {
+        let s = ZeroDynamics::new(ZeroDynamicsConfig {
             saturate,
-            ..S6Config::default()
+            ..s6_config()
         })
         .expect("S6");
         let (lo, hi) = s.zeta1_range();

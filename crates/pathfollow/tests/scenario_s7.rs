@@ -4,8 +4,9 @@
 //! five laps. Nominal and with model error (arm plant of S3, lagging base with wheel-speed
 //! limits, encoders and odometry noise).
 
-use pathfollow::path::TubeMap;
-use pathfollow::scenario::s7::{self, MobileOptions, MobileRun, run};
+mod common;
+
+use common::MobileRun;
 
 fn print(label: &str, r: &MobileRun) {
     let m = &r.measures;
@@ -27,27 +28,20 @@ fn print(label: &str, r: &MobileRun) {
     }
 }
 
-fn laps(n: f64) -> f64 {
-    let length = s7::path().expect("path").length();
-    n * length / s7::SPEED + 3.0
+/// S7 with ρ = `rho` over `laps` laps.
+fn s7_with(rho: f64, laps: f64) -> MobileRun {
+    let duration = common::laps(&common::scenario("S7"), laps);
+    common::mobile_run(&common::edited("S7", |spec| {
+        spec.vehicle.as_mut().expect("vehicle").rho = rho;
+        spec.simulation.as_mut().expect("simulation").duration = duration;
+    }))
 }
 
 #[test]
 fn rho_minus_ten_stays_bounded_over_five_laps_and_rho_zero_warns() {
-    let duration = laps(5.0);
-    let zero = run(MobileOptions {
-        rho: 0.0,
-        duration,
-        ..MobileOptions::s7()
-    })
-    .expect("S7 ρ = 0");
+    let zero = s7_with(0.0, 5.0);
     print("S7 ρ = 0", &zero);
-    let damped = run(MobileOptions {
-        rho: -10.0,
-        duration,
-        ..MobileOptions::s7()
-    })
-    .expect("S7 ρ = −10");
+    let damped = s7_with(-10.0, 5.0);
     print("S7 ρ = −10", &damped);
     // Both follow the path.
     for r in [&zero, &damped] {
@@ -117,12 +111,11 @@ fn rho_minus_ten_stays_bounded_over_five_laps_and_rho_zero_warns() {
 
 #[test]
 fn with_model_error_and_a_lagging_base_the_error_stays_below_5_mm() {
-    let r = run(MobileOptions {
-        model_error: true,
-        duration: laps(1.0),
-        ..MobileOptions::s7()
-    })
-    .expect("S7 with error");
+    let s = common::scenario("S7-error");
+    let duration = common::laps(&s, 1.0);
+    let r = common::mobile_run(&common::edited("S7-error", |spec| {
+        spec.simulation.as_mut().expect("simulation").duration = duration;
+    }));
     print("S7 model error, base lag 50 ms", &r);
     assert!(r.measures.laps > 0.95);
     assert!(

@@ -4,18 +4,16 @@
 //! and then reverses to drive on (the manoeuvre the thesis reports). Nominal: the
 //! end-effector follows within 1 mm, the steering stays inside ±60° and no arm joint
 //! passes its limit. With the arm's model error, the lagging base and odometry noise:
-//! within 5 mm over two laps, and for other noise seeds too (see `pathfollow::scenario::s8`
-//! for why the arm faces ahead from the rear axle).
+//! within 5 mm over two laps, and for other noise seeds too (the S8 file says why the
+//! arm faces ahead from the rear axle).
 
-use pathfollow::path::TubeMap;
+mod common;
+
+use common::MobileRun;
 use pathfollow::scenario::builtin;
-use pathfollow::scenario::load::{self, from_spec};
-use pathfollow::scenario::runner::{self, RunHooks};
-use pathfollow::scenario::s7::{self, MobileOptions, MobileRun};
-use pathfollow::scenario::s8;
+use pathfollow::scenario::load;
 use pathfollow::sim::Log;
 use pathfollow::system::params::DEG;
-use pathfollow::system::vehicle::Vehicle;
 
 fn print(label: &str, r: &MobileRun) {
     let m = &r.measures;
@@ -37,7 +35,7 @@ fn print(label: &str, r: &MobileRun) {
 
 /// The largest excess of an arm joint over its limits (rad) in the run; 0 inside.
 fn arm_limit_excess(log: &Log) -> f64 {
-    let sys = s7::system_mounted(Vehicle::example6_car(), -10.0, s8::MOUNT).expect("S8 system");
+    let sys = common::mobile_cpm(&common::scenario("S8"));
     let (lo, hi) = (&sys.limits().q_min, &sys.limits().q_max);
     let dof = sys.layout().dof;
     (0..log.len())
@@ -49,7 +47,14 @@ fn arm_limit_excess(log: &Log) -> f64 {
 }
 
 fn one_lap() -> f64 {
-    s7::path().expect("path").length() / s7::SPEED + 3.0
+    common::laps(&common::scenario("S8"), 1.0)
+}
+
+/// The built-in `name` over `duration` seconds.
+fn s8_run(name: &str, duration: f64) -> MobileRun {
+    common::mobile_run(&common::edited(name, |spec| {
+        spec.simulation.as_mut().expect("simulation").duration = duration;
+    }))
 }
 
 /// What every S8 run must show: `laps` laps at most `rms` steady cross-track RMS, the
@@ -68,11 +73,7 @@ fn assert_follows(r: &MobileRun, laps: f64, rms: f64) {
 
 #[test]
 fn the_car_backs_then_reverses_and_follows_within_its_steering_limits() {
-    let nominal = s8::run(MobileOptions {
-        duration: one_lap(),
-        ..s8::options()
-    })
-    .expect("S8 nominal");
+    let nominal = s8_run("S8", one_lap());
     print("nominal", &nominal);
     assert_follows(&nominal, 1.0, 1e-3);
     let chatter = &nominal.measures.input_chatter_after;
@@ -85,12 +86,7 @@ fn the_car_backs_then_reverses_and_follows_within_its_steering_limits() {
 
 #[test]
 fn with_model_error_and_a_real_base_the_car_follows_within_5_mm_for_two_laps() {
-    let real = s8::run(MobileOptions {
-        duration: 2.0 * one_lap(),
-        model_error: true,
-        ..s8::options()
-    })
-    .expect("S8 with model error");
+    let real = s8_run("S8-error", 2.0 * one_lap());
     print("model error, base lag 50 ms, odometry noise, two laps", &real);
     assert_follows(&real, 2.0, 5e-3);
 }
@@ -107,10 +103,11 @@ fn with_model_error_other_noise_seeds_follow_within_5_mm() {
             .map(|seed| {
                 let text = text.replacen("seed = 7\n", &format!("seed = {seed}\n"), 1);
                 scope.spawn(move || {
-                    let mut s = load::parse("s8-error.toml", &text, None).expect("parse");
-                    s.spec.simulation.as_mut().expect("simulation").duration = one_lap();
-                    let s = from_spec(&s.spec, None).expect("check");
-                    let o = runner::run(&s, RunHooks::default()).expect("run");
+                    let s = load::parse("s8-error.toml", &text, None)
+                        .expect("parse")
+                        .edited(|spec| spec.simulation.as_mut().expect("simulation").duration = one_lap())
+                        .expect("edited");
+                    let o = pathfollow::experiment::run(&s, Default::default()).expect("run");
                     let m = o.measures.expect("measures");
                     (seed, m.cross_track.rms_after, m.laps)
                 })

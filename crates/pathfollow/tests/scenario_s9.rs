@@ -1,26 +1,32 @@
 //! S9 (thesis §5.3): the waist prefers 90° in one run and 160° in the other; after
 //! convergence it stays within 10° of that angle and the base takes another route.
 
-use pathfollow::path::TubeMap;
-use pathfollow::scenario::s7::{self, MobileOptions};
-use pathfollow::scenario::s9;
+mod common;
+
+use pathfollow::control::redundancy::BiasSettings;
 use pathfollow::system::params::DEG;
 
 #[test]
 fn the_waist_keeps_its_preferred_angle_and_the_base_changes_route() {
-    let duration = s7::path().expect("path").length() / s7::SPEED + 3.0;
+    let duration = common::laps(&common::scenario("S9-90"), 1.0);
     let mut runs = Vec::new();
-    for w in s9::WAIST {
+    for name in ["S9-90", "S9-160"] {
+        let BiasSettings::PreferredRanges { ranges } =
+            common::settings(&common::scenario(name)).redundancy.bias
+        else {
+            panic!("{name} prefers a waist range");
+        };
+        let w = 0.5 * (ranges[0].1 + ranges[0].2);
         for model_error in [false, true] {
-            let r = s9::run(
-                w,
-                MobileOptions {
-                    duration,
-                    model_error,
-                    ..Default::default()
-                },
-            )
-            .expect("S9");
+            let set_duration = |spec: &mut pathfollow::scenario::spec::ScenarioSpec| {
+                spec.simulation.as_mut().expect("simulation").duration = duration;
+            };
+            let s = if model_error {
+                common::with_errors_of(name, "S7-error", set_duration)
+            } else {
+                common::edited(name, set_duration)
+            };
+            let r = common::mobile_run(&s);
             let m = &r.mobile;
             println!(
                 "S9 waist {:.0}° (model error {model_error}): cross-track RMS after {:.0} s = {:.4} mm, waist within 10° {:.1} % of the time, median |q1 − pref| {:.2}°, max {:.2}°",
@@ -50,9 +56,7 @@ fn the_waist_keeps_its_preferred_angle_and_the_base_changes_route() {
     }
     // Route: the mean distance between the two bases at equal times after convergence.
     let (a, b) = (&runs[0], &runs[1]);
-    let l = s7::system(pathfollow::system::vehicle::Vehicle::husky(), -10.0)
-        .expect("system")
-        .layout();
+    let l = common::mobile_cpm(&common::scenario("S9-90")).layout();
     let (mut sum, mut count) = (0.0, 0usize);
     for k in 0..a.log.len().min(b.log.len()) {
         if a.log.time[k] < a.measures.settle_time {

@@ -1,17 +1,17 @@
 //! The URDF arms' per-step calls allocate nothing once the workspace exists (this binary
 //! holds this single test, so no other test allocates meanwhile).
 
+mod common;
 mod counting_alloc;
 
 use nalgebra::DVector;
-use pathfollow::scenario::panda;
 use pathfollow::system::{
     ControlAffineSystem, DynamicalSystem, DynamicsTerms, EulerLagrange, KinematicsTerms, MechanicalModel,
 };
 
 #[test]
 fn panda_model_calls_do_not_allocate() {
-    let arm = panda::arm().expect("Panda");
+    let arm = common::urdf(&common::scenario("Panda"));
     let model = arm.model;
     let q = [0.1, -0.4, 0.3, -1.6, 0.2, 1.5, 0.3];
     let qd = [0.2, 0.5, -0.3, 0.1, 0.0, 0.4, -0.2];

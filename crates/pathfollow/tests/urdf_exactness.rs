@@ -9,9 +9,9 @@ use pathfollow::control::continuous::simulate_continuous;
 use pathfollow::control::outer::{SpeedProfile, TangentialLaw, TransversalLaw};
 use pathfollow::control::redundancy::{BiasSettings, RedundancySettings};
 use pathfollow::control::{ControllerSettings, PathFollower};
-use pathfollow::path::spline::Spline;
-use pathfollow::path::{Curve, FramedPath, Vector};
-use pathfollow::scenario::panda::{arm, closed_path, input_weights, start_configuration, waypoints};
+use pathfollow::path::file::AnyPath;
+use pathfollow::path::{Curve, Vector};
+use pathfollow::system::ik::start_configuration;
 use pathfollow::system::uncertainty::Plant;
 use pathfollow::system::{ArmModel, EulerLagrange, KinematicsTerms, MechanicalModel};
 
@@ -21,7 +21,8 @@ const PI_KP: f64 = 4.0;
 const PI_KI: f64 = 4.0;
 const SPEED: f64 = 0.1;
 
-fn settings(limits: &pathfollow::system::Limits) -> ControllerSettings {
+/// PD and PI laws of the witness, with the Panda file's input weights and bias.
+fn settings() -> ControllerSettings {
     ControllerSettings {
         tangential: TangentialLaw::SpeedPi {
             kp: PI_KP,
@@ -34,19 +35,20 @@ fn settings(limits: &pathfollow::system::Limits) -> ControllerSettings {
         },
         redundancy: RedundancySettings {
             bias: BiasSettings::JointLimits,
-            weights: input_weights(limits),
+            weights: common::settings(&common::scenario("Panda")).redundancy.weights,
             ..Default::default()
         },
         saturate: false,
     }
 }
 
-type Follower = PathFollower<3, EulerLagrange<ArmModel>, FramedPath<3, Spline<3>>>;
+type Follower = PathFollower<3, EulerLagrange<ArmModel>, AnyPath<3>>;
 
 fn start(s0: f64, offset: Vector<3>, tangent_speed: f64) -> (Follower, Plant<ArmModel>, Vec<f64>) {
-    let panda = arm().expect("Panda");
+    let scenario = common::scenario("Panda");
+    let panda = common::urdf(&scenario);
     let model = panda.model.clone();
-    let path = closed_path(&waypoints()).expect("path");
+    let path = common::path3(&scenario);
     let (k, l) = path.arclength().locate(path.curve(), s0);
     let mut d = [Vector::<3>::zeros(); 2];
     path.curve().eval(k, l, &mut d);
@@ -63,14 +65,8 @@ fn start(s0: f64, offset: Vector<3>, tangent_speed: f64) -> (Follower, Plant<Arm
         * (j * j.transpose()).try_inverse().expect("regular J")
         * nalgebra::DVector::from_column_slice(e1.as_slice());
     let limits = model.limits().clone();
-    let controller = PathFollower::new(
-        EulerLagrange::new(model.clone()),
-        path,
-        &settings(&limits),
-        &limits,
-        7,
-    )
-    .expect("controller");
+    let controller = PathFollower::new(EulerLagrange::new(model.clone()), path, &settings(), &limits, 7)
+        .expect("controller");
     let plant = Plant::perfect(model);
     let x0 = plant
         .initial_state(&q0, qd0.as_slice())

@@ -169,9 +169,15 @@ impl PortraitSpec {
     pub fn validate(&self) -> Result<(), (String, String)> {
         let bad = |k: &str, m: String| Err((k.to_string(), m));
         if !(self.zeta1_fraction > 0.0 && self.zeta1_fraction < 1.0) {
-            return bad("zeta1_fraction", format!("must be in (0, 1), got {}", self.zeta1_fraction));
+            return bad(
+                "zeta1_fraction",
+                format!("must be in (0, 1), got {}", self.zeta1_fraction),
+            );
         }
-        for (k, n) in [("zeta1_count", self.zeta1_count), ("zeta2_count", self.zeta2_count)] {
+        for (k, n) in [
+            ("zeta1_count", self.zeta1_count),
+            ("zeta2_count", self.zeta2_count),
+        ] {
             if !(1..=1000).contains(&n) {
                 return bad(k, format!("must be 1 to 1000, got {n}"));
             }
@@ -181,7 +187,10 @@ impl PortraitSpec {
             return bad("zeta2", format!("needs finite lo ≤ hi, got [{lo}, {hi}]"));
         }
         if !(self.duration.is_finite() && self.duration > 0.0 && self.duration <= 1e4) {
-            return bad("duration", format!("must be in (0, 1e4] s, got {}", self.duration));
+            return bad(
+                "duration",
+                format!("must be in (0, 1e4] s, got {}", self.duration),
+            );
         }
         if !(2..=1_000_000).contains(&self.equilibrium_samples) {
             return bad(
@@ -203,7 +212,10 @@ pub struct PortraitOutcome {
 }
 
 /// Runs the portrait of `portrait` for `config`.
-pub fn portrait(config: &ZeroDynamicsConfig, portrait: &PortraitSpec) -> Result<PortraitOutcome, AnalysisError> {
+pub fn portrait(
+    config: &ZeroDynamicsConfig,
+    portrait: &PortraitSpec,
+) -> Result<PortraitOutcome, AnalysisError> {
     let model = ZeroDynamics::new(config.clone())?;
     let (lo, hi) = model.zeta1_range();
     let f = portrait.zeta1_fraction;
@@ -705,7 +717,11 @@ impl ZeroDynamics {
 
     /// The acceleration along the manifold at rest, nᵀq̈, as a function of the loop
     /// parameter τ: its zeros are the equilibria (at rest on the manifold q̈ ∈ ker J).
-    pub fn rest_drift(&self, controller: &mut ZeroDynamicsController, tau: f64) -> Result<f64, AnalysisError> {
+    pub fn rest_drift(
+        &self,
+        controller: &mut ZeroDynamicsController,
+        tau: f64,
+    ) -> Result<f64, AnalysisError> {
         let q = self.loop_configuration(tau);
         Ok(self
             .null_vector(&q)?
@@ -773,7 +789,11 @@ impl ZeroDynamics {
             .collect()
     }
 
-    fn equilibrium_at(&self, controller: &mut ZeroDynamicsController, tau: f64) -> Result<Equilibrium, AnalysisError> {
+    fn equilibrium_at(
+        &self,
+        controller: &mut ZeroDynamicsController,
+        tau: f64,
+    ) -> Result<Equilibrium, AnalysisError> {
         let q = self.loop_configuration(tau);
         let mut ws = self.arm.workspace();
         let (sigma_min_output, det_chart) = self.jacobian_measures(&mut ws, &q)?;

@@ -209,11 +209,18 @@ mod tests {
     use super::*;
     use crate::path::spline::{Spline, SplineOptions};
 
-    /// The S7 figure-eight is symmetric about (0, 1.5): its centroid is there.
+    /// A figure-eight symmetric about (0.3, −1.2) (t_k = 2πk/12, (1.5 sin 2t, 1.4 sin t)
+    /// shifted): its centroid is there.
     #[test]
-    fn the_s7_path_centroid_is_its_centre() {
-        let spline = Spline::new(&crate::scenario::s7::waypoints(), SplineOptions::closed()).expect("spline");
+    fn a_symmetric_path_has_its_centroid_at_its_centre() {
+        let points: Vec<Vector<3>> = (0..=12)
+            .map(|k| {
+                let t = std::f64::consts::TAU * (k % 12) as f64 / 12.0;
+                Vector::<3>::new(0.3 + 1.5 * (2.0 * t).sin(), -1.2 + 1.4 * t.sin(), 0.4)
+            })
+            .collect();
+        let spline = Spline::new(&points, SplineOptions::closed()).expect("spline");
         let c = planar_centroid(&spline, 64);
-        assert!(c[0].abs() < 1e-9 && (c[1] - 1.5).abs() < 1e-9, "{c:?}");
+        assert!((c[0] - 0.3).abs() < 1e-9 && (c[1] + 1.2).abs() < 1e-9, "{c:?}");
     }
 }

@@ -108,7 +108,9 @@ pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
         }
         (Robot::Cpm(arm), SimPath::Frame(loaded), ControllerChoice::TrajectoryPid { pid, lambda0, rate }) => {
             let PathByDimension::P4(path) = &loaded.path else {
-                return Err(unsupported("trajectory_pid follows a path in R⁴ (the CPM's wrist_pose)"));
+                return Err(unsupported(
+                    "trajectory_pid follows a path in R⁴ (the CPM's wrist_pose)",
+                ));
             };
             let reference = CpmPathReference::new(arm.clone(), path.curve().clone(), *lambda0, *rate, true)?;
             let limits = arm.limits();
@@ -118,9 +120,11 @@ pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
             let (log, times) = simulate(sim, plant, &x0, controller, hooks)?;
             Ok(finish(sim, log, &times, path.curve(), path.length(), limits))
         }
-        (_, SimPath::Frame(loaded) | SimPath::LevelSet { path: loaded, .. }, ControllerChoice::PathFollowing(settings)) => {
-            loaded.path.visit(Follow { sim, settings, hooks })
-        }
+        (
+            _,
+            SimPath::Frame(loaded) | SimPath::LevelSet { path: loaded, .. },
+            ControllerChoice::PathFollowing(settings),
+        ) => loaded.path.visit(Follow { sim, settings, hooks }),
         _ => Err(unsupported("this robot, path and controller do not go together")),
     }
 }
@@ -142,7 +146,7 @@ impl PathVisitor for Follow<'_> {
     fn visit<const P: usize>(self, path: &AnyPath<P>) -> Self::Output {
         match &self.sim.robot {
             Robot::Cpm(arm) => self.arm(arm, path),
-            Robot::Planar(arm) => self.arm(arm, path),
+            Robot::Arm(arm) => self.arm(arm, path),
             Robot::Urdf(arm) => self.arm(&arm.model, path),
             Robot::MobileCpm(sys) => self.mobile(sys, path),
             Robot::MobileUrdf { system, .. } => self.mobile(system, path),
@@ -153,7 +157,11 @@ impl PathVisitor for Follow<'_> {
 
 impl Follow<'_> {
     /// A fixed-base arm on the path's frame or on Chapter 3's level set.
-    fn arm<const P: usize, M: Perturbable + Clone>(self, model: &M, path: &AnyPath<P>) -> Result<Outcome, ScenarioError> {
+    fn arm<const P: usize, M: Perturbable + Clone>(
+        self,
+        model: &M,
+        path: &AnyPath<P>,
+    ) -> Result<Outcome, ScenarioError> {
         let sim = self.sim;
         let plant = sim.plant.build(model)?;
         let x0 = arm_state(sim, &plant)?;
@@ -198,7 +206,13 @@ impl Follow<'_> {
         let limits = sys.limits();
         let plant = MobilePlant::new(sim.plant.build(sys.arm())?, sys, sim.plant.base.clone())?;
         let x0 = plant.initial_state(&sim.x0)?;
-        let controller = PathFollower::new(sys.clone(), path.clone(), self.settings, limits, layout.config_dim())?;
+        let controller = PathFollower::new(
+            sys.clone(),
+            path.clone(),
+            self.settings,
+            limits,
+            layout.config_dim(),
+        )?;
         let (log, times) = simulate(sim, plant, &x0, controller, self.hooks)?;
         let mut out = finish(sim, log, &times, path.curve(), path.length(), limits);
         let waist = match &self.settings.redundancy.bias {
@@ -225,13 +239,23 @@ impl Follow<'_> {
 }
 
 /// Example 3: two blocks on the axis.
-fn blocks(sim: &Simulation, settings: &ControllerSettings, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
+fn blocks(
+    sim: &Simulation,
+    settings: &ControllerSettings,
+    hooks: RunHooks,
+) -> Result<Outcome, ScenarioError> {
     let Robot::TwoBlocks { model, limits } = &sim.robot else {
         return Err(unsupported("the axis is the two blocks' path"));
     };
     let plant = sim.plant.build(model)?;
     let x0 = arm_state(sim, &plant)?;
-    let controller = PathFollower::new(EulerLagrange::new(model.clone()), Axis::default(), settings, limits, 2)?;
+    let controller = PathFollower::new(
+        EulerLagrange::new(model.clone()),
+        Axis::default(),
+        settings,
+        limits,
+        2,
+    )?;
     let (log, _) = simulate(sim, plant, &x0, controller, hooks)?;
     let expected_x1 = expected_equilibrium(limits);
     let eta1_ref = match settings.tangential {
@@ -260,9 +284,15 @@ fn blocks(sim: &Simulation, settings: &ControllerSettings, hooks: RunHooks) -> R
 }
 
 /// The plant state of an arm plant at the scenario's x(0) = (q, q̇).
-fn arm_state<M: MechanicalModel>(sim: &Simulation, plant: &crate::system::Plant<M>) -> Result<Vec<f64>, ScenarioError> {
+fn arm_state<M: MechanicalModel>(
+    sim: &Simulation,
+    plant: &crate::system::Plant<M>,
+) -> Result<Vec<f64>, ScenarioError> {
     let h = sim.x0.len() / 2;
-    Ok(plant.initial_state(&sim.x0[..h], &sim.x0[h..])?.as_slice().to_vec())
+    Ok(plant
+        .initial_state(&sim.x0[..h], &sim.x0[h..])?
+        .as_slice()
+        .to_vec())
 }
 
 /// Checks the hooks each step, then steps the inner controller.
@@ -300,7 +330,7 @@ fn simulate<P: PhysicalPlant, C: Controller>(
     controller: C,
     hooks: RunHooks,
 ) -> Result<(Log, Vec<f64>), ScenarioError> {
-    let mut simulator = Simulator::new(plant, sim.sensors.clone(), sim.config.clone())?;
+    let mut simulator = Simulator::new(plant, sim.sensors.clone(), sim.config)?;
     let mut monitored = Monitored {
         inner: Timed::new(controller, simulator.steps_for(sim.duration)),
         hooks,

@@ -36,7 +36,7 @@ use super::frame::FrameChoice;
 use super::projection::ProjectionSettings;
 use super::spline::{Spline, SplineEnds, SplineOptions};
 use super::tube::FramedPath;
-use crate::source::{Issue, SpecError, Source, issue};
+use crate::source::{Issue, Source, SpecError, issue};
 
 /// The curve kinds of a `[path]` table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
@@ -295,10 +295,7 @@ impl PathSpec {
             CurveKind::Spline => {
                 let w = required("waypoints", "spline", &self.waypoints)?;
                 let first = w.first().ok_or_else(|| {
-                    issue(
-                        "path.waypoints",
-                        "a spline needs at least 2 waypoints, got none",
-                    )
+                    issue("path.waypoints", "a spline needs at least 2 waypoints, got none")
                 })?;
                 ("waypoints", first.len())
             }
@@ -331,7 +328,12 @@ impl PathSpec {
     /// `frame` (or the table, for the automatic choice), a degenerate curve at `key`.
     fn framed<const P: usize>(&self, kind: CurveKind, key: &str) -> Result<AnyPath<P>, Issue> {
         let curve = self.curve::<P>(kind)?;
-        FramedPath::new(curve, self.frame.unwrap_or_default(), ProjectionSettings::default()).map_err(|e| {
+        FramedPath::new(
+            curve,
+            self.frame.unwrap_or_default(),
+            ProjectionSettings::default(),
+        )
+        .map_err(|e| {
             let at = match (&e, self.frame) {
                 (PathError::FrameUndefined { .. }, Some(_)) => "path.frame".to_string(),
                 (PathError::FrameUndefined { .. }, None) => "path".to_string(),

@@ -1,10 +1,13 @@
 //! Scenarios as data: a TOML file describes a robot, its plant, a path, a controller and
 //! a run; loading it checks every key and builds the pieces once.
 //!
-//! * [`spec`] — the file format, one submodule per table (`[robot]`, `[plant]`, …; the
+//! * [`spec`] — the file format: every table's schema (`[robot]`, `[plant]`, …; the
 //!   `[path]` table is the path schema of [`crate::path::file`]).
 //! * [`load`] — TOML → checked, built [`Scenario`], errors at file:line:column with the
-//!   key, table by table.
+//!   key. Each table is one file holding its schema and its building: `robot.rs`
+//!   (`[robot]`, `[vehicle]`), `plant.rs`, `path.rs`, `controller.rs`, `simulation.rs`
+//!   (`[simulation]`, `[outputs]`), `initial.rs` (`[simulation.initial]`),
+//!   `analysis.rs`; `checks.rs` holds the value checks they share.
 //! * [`built`] — the built scenario: robot (or robot on its base), framed path, plant,
 //!   sensors, controller settings, initial state. The runner
 //!   ([`crate::experiment::run`]), the report, `compare` and `sweep` read it.
@@ -12,10 +15,18 @@
 //!   files (`crates/pathfollow/scenarios/*.toml`): a built-in is its file, nothing else.
 //! * [`docs`] — `docs/scenarios.md`, generated from the schema.
 
+mod analysis;
+mod checks;
+mod controller;
 mod error;
+mod initial;
+mod path;
+mod plant;
+mod robot;
+mod simulation;
 
-pub mod builtin;
 pub mod built;
+pub mod builtin;
 pub mod docs;
 pub mod load;
 pub mod spec;

@@ -4,7 +4,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Controller, Integrator, IntegratorConfig, Interrupt, Log, Measurement, SensorConfig, Sensors, SimError};
+use super::{
+    Controller, Integrator, IntegratorConfig, Interrupt, Log, Measurement, SensorConfig, Sensors, SimError,
+};
 use crate::system::PhysicalPlant;
 use crate::system::params::CPM_CONTROL_PERIOD;
 

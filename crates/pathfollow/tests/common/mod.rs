@@ -1,22 +1,89 @@
-//! Shared test fixtures: the reference paths of SPEC-NOTES §4.
+//! Shared test fixtures: the built-in scenarios and their pieces, the reference paths of
+//! SPEC-NOTES §4 read from the built-in files.
 #![allow(dead_code)]
 
+use pathfollow::control::ControllerSettings;
 use pathfollow::path::Vector;
+use pathfollow::path::file::{AnyPath, PathByDimension};
 use pathfollow::path::spline::{Spline, SplineOptions};
+use pathfollow::scenario::built::{ControllerChoice, Robot};
+use pathfollow::scenario::spec::ScenarioSpec;
+use pathfollow::scenario::{Scenario, Simulation, builtin};
+use pathfollow::system::CpmArm;
+use pathfollow::system::mobile::MobileManipulator;
+use pathfollow::system::urdf::UrdfArm;
 
-/// S3 waypoints: t_k = 2πk/14, k = 0..14 (the last equals the first).
-pub fn s3_waypoints() -> Vec<Vector<3>> {
-    pathfollow::scenario::s3::waypoints()
+/// The built-in `name`.
+pub fn scenario(name: &str) -> Scenario {
+    builtin::load(name).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-/// S7 waypoints: t_k = 2πk/12, k = 0..12.
+/// The built-in `name` with its spec edited by `edit`.
+pub fn edited(name: &str, edit: impl FnOnce(&mut ScenarioSpec)) -> Scenario {
+    scenario(name)
+        .edited(edit)
+        .unwrap_or_else(|e| panic!("{name} edited: {e}"))
+}
+
+/// The simulation of a scenario.
+pub fn sim(s: &Scenario) -> &Simulation {
+    s.simulation().expect("a simulation")
+}
+
+/// The framed path of a scenario in R³.
+pub fn path3(s: &Scenario) -> AnyPath<3> {
+    match &sim(s).path.loaded().expect("a curve").path {
+        PathByDimension::P3(p) => p.clone(),
+        other => panic!("the path is in R^{}", other.dimension()),
+    }
+}
+
+/// The path follower's settings of a scenario.
+pub fn settings(s: &Scenario) -> ControllerSettings {
+    match &sim(s).controller {
+        ControllerChoice::PathFollowing(c) => c.clone(),
+        ControllerChoice::TrajectoryPid { .. } => panic!("trajectory tracking"),
+    }
+}
+
+/// The CPM of a fixed-base scenario.
+pub fn cpm(s: &Scenario) -> CpmArm {
+    match &sim(s).robot {
+        Robot::Cpm(a) => a.clone(),
+        _ => panic!("not the CPM"),
+    }
+}
+
+/// The URDF arm of a fixed-base scenario.
+pub fn urdf(s: &Scenario) -> UrdfArm {
+    match &sim(s).robot {
+        Robot::Urdf(a) => a.clone(),
+        _ => panic!("not a URDF arm"),
+    }
+}
+
+/// The CPM on its base of a mobile scenario.
+pub fn mobile_cpm(s: &Scenario) -> MobileManipulator<CpmArm> {
+    match &sim(s).robot {
+        Robot::MobileCpm(m) => (**m).clone(),
+        _ => panic!("not the CPM on a base"),
+    }
+}
+
+fn waypoints(name: &str) -> Vec<Vector<3>> {
+    let spec = scenario(name).spec;
+    let w = spec.path.and_then(|p| p.waypoints).expect("waypoints");
+    w.iter().map(|r| Vector::<3>::from_column_slice(r)).collect()
+}
+
+/// S3 waypoints: t_k = 2πk/14, k = 0..14 (the last equals the first), from the S3 file.
+pub fn s3_waypoints() -> Vec<Vector<3>> {
+    waypoints("S3")
+}
+
+/// S7 waypoints: t_k = 2πk/12, k = 0..12, from the S7 file.
 pub fn s7_waypoints() -> Vec<Vector<3>> {
-    (0..=12)
-        .map(|k| {
-            let t = std::f64::consts::TAU * k as f64 / 12.0;
-            Vector::<3>::new(1.5 * (2.0 * t).sin(), 1.5 + 1.4 * t.sin(), 0.4)
-        })
-        .collect()
+    waypoints("S7")
 }
 
 /// The closed quintic through the S3 waypoints.
@@ -105,4 +172,47 @@ pub fn assert_designed_response(
         worst < 1e-6 * e0.abs(),
         "{label}: η2 departs from the PI design by {worst:e}"
     );
+}
+
+/// A mobile manipulator's run: the log, the §5 measures, the mobile measures.
+pub struct MobileRun {
+    /// Every control step.
+    pub log: pathfollow::sim::Log,
+    /// The §5 measures.
+    pub measures: pathfollow::sim::metrics::Measures,
+    /// Heading, per-lap bounds, steering, reversals, waist.
+    pub mobile: pathfollow::experiment::MobileMeasures,
+    /// The model's warnings.
+    pub warnings: Vec<String>,
+}
+
+/// Runs a mobile scenario.
+pub fn mobile_run(s: &Scenario) -> MobileRun {
+    let o =
+        pathfollow::experiment::run(s, Default::default()).unwrap_or_else(|e| panic!("{}: {e}", s.name()));
+    MobileRun {
+        measures: o.measures.expect("measures"),
+        mobile: o.extras.mobile.expect("mobile measures"),
+        warnings: o.extras.warnings,
+        log: o.log,
+    }
+}
+
+/// The time `laps` laps of the scenario's path take at its speed reference, plus 3 s.
+pub fn laps(s: &Scenario, laps: f64) -> f64 {
+    use pathfollow::path::TubeMap;
+    let speed = sim(s).measures.speed_reference.expect("a speed reference");
+    laps * path3(s).length() / speed + 3.0
+}
+
+/// `name`'s file with the model error, real base and sensors of `errors`'s file (its
+/// `[plant]` and `[simulation.sensors]` tables) and `edit` applied.
+pub fn with_errors_of(name: &str, errors: &str, edit: impl FnOnce(&mut ScenarioSpec)) -> Scenario {
+    let from = scenario(errors).spec;
+    edited(name, |spec| {
+        spec.plant = from.plant.clone();
+        let sensors = from.simulation.as_ref().expect("simulation").sensors.clone();
+        spec.simulation.as_mut().expect("simulation").sensors = sensors;
+        edit(spec);
+    })
 }

@@ -5,22 +5,18 @@
 //! Unknown keys and variants name the nearest valid one. Building goes table by table,
 //! each in its file and each checking what the types cannot say (dimensions against the
 //! robot's P, N and m, ranges and units, Hurwitz gains, reachability of the start):
-//! [`robot`] → [`plant`] → [`path`] → [`simulation`] → [`initial`] → [`controller`].
+//! `robot` → `plant` → `path` → `simulation` → `initial` → `controller` (one file
+//! each, with its table's schema).
 
 use std::path::Path;
 
+use super::analysis::AnalysisSpec;
 use super::built::{Analysis, Content, Robot, Scenario, Simulation};
-use super::spec::{AnalysisSpec, ScenarioSpec, TubeKind};
+use super::controller::TubeKind;
+use super::spec::ScenarioSpec;
+use super::{checks, controller, initial, path, plant, robot, simulation};
 use crate::control::baseline::PidSettings;
 use crate::source::{Issue, Source, SpecError, issue};
-
-mod checks;
-mod controller;
-mod initial;
-mod path;
-mod plant;
-mod robot;
-mod simulation;
 
 /// Reads and builds a scenario file (paths in it are relative to its directory).
 pub fn load_file(file: &Path) -> Result<Scenario, SpecError> {
@@ -72,7 +68,7 @@ fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
     if let Some(a) = &spec.analysis {
         return analysis(spec, a).map(Content::Analysis);
     }
-    let (robot, warnings) = robot::build(spec, base)?;
+    let (robot, warnings) = robot::build(spec.robot.as_ref(), spec.vehicle.as_ref(), base)?;
     let plant = plant::build(spec.plant.as_ref(), &robot, spec.vehicle.as_ref())?;
     let tube = spec.controller.as_ref().map_or(TubeKind::Frame, |c| c.tube);
     if tube == TubeKind::LevelSet && robot.mobile_layout().is_some() {
@@ -81,10 +77,15 @@ fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
             "a mobile manipulator follows the path's frame (tube = \"frame\")",
         ));
     }
-    let path = path::build(spec, base, &robot, tube)?;
-    let sim = simulation::build(spec, &robot)?;
-    let x0 = initial::build(spec, &robot, &path)?;
-    let controller = controller::build(spec, &robot, || default_pid(&robot, &x0))?;
+    let path = path::build(spec.path.as_ref(), spec.robot.as_ref(), base, &robot, tube)?;
+    let sim = simulation::build(
+        spec.simulation.as_ref(),
+        spec.outputs.as_ref(),
+        spec.controller.as_ref(),
+        &robot,
+    )?;
+    let x0 = initial::build(spec.simulation.as_ref(), spec.path.as_ref(), &robot, &path)?;
+    let controller = controller::build(spec.controller.as_ref(), &robot, || default_pid(&robot, &x0))?;
     Ok(Content::Simulation(Box::new(Simulation {
         robot,
         path,
@@ -135,7 +136,10 @@ fn analysis(spec: &ScenarioSpec, a: &AnalysisSpec) -> Result<Analysis, Issue> {
                 ));
             }
             let Some(table) = &spec.path else {
-                return Err(issue("path", "missing: the convexity window is computed on a [path]"));
+                return Err(issue(
+                    "path",
+                    "missing: the convexity window is computed on a [path]",
+                ));
             };
             if table.file.is_some() {
                 return Err(issue("path.file", "give the path inline in an [analysis] file"));
@@ -147,7 +151,9 @@ fn analysis(spec: &ScenarioSpec, a: &AnalysisSpec) -> Result<Analysis, Issue> {
             })
         }
         AnalysisSpec::ZeroDynamicsPortrait { model, portrait } => {
-            model.validate().map_err(|(k, m)| issue(format!("analysis.model.{k}"), m))?;
+            model
+                .validate()
+                .map_err(|(k, m)| issue(format!("analysis.model.{k}"), m))?;
             portrait
                 .validate()
                 .map_err(|(k, m)| issue(format!("analysis.portrait.{k}"), m))?;

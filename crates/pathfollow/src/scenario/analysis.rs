@@ -1,11 +1,13 @@
 //! `[analysis]`: the built-in analyses that are not closed-loop simulations.
 
+use crate::analysis::zero_dynamics::{PortraitSpec, ZeroDynamicsConfig};
+use crate::path::file::LoadedPath;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::zero_dynamics::{PortraitSpec, ZeroDynamicsConfig};
-
 /// Which analysis, with its settings.
+// Built once per scenario and moved rarely: the variants' sizes cost nothing here.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum AnalysisSpec {
@@ -38,4 +40,27 @@ impl AnalysisSpec {
             AnalysisSpec::ZeroDynamicsPortrait { .. } => &[],
         }
     }
+}
+
+/// The analyses of `[analysis]`.
+// Built once per scenario and moved rarely: the variants' sizes cost nothing here.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+pub enum Analysis {
+    /// Algorithm 1's convexity window (4.7) on `path`, printed and squared (E4).
+    ConvexityWindow {
+        /// The path.
+        path: LoadedPath,
+        /// Control period for the safe speed (s).
+        period: f64,
+        /// Grid samples per segment of the whole-path minimum.
+        samples: usize,
+    },
+    /// The planar arm's zero dynamics (Example 4, Figure 4.8).
+    ZeroDynamics {
+        /// The arm, circle and gains.
+        config: ZeroDynamicsConfig,
+        /// The portrait's grid and the equilibrium search.
+        portrait: PortraitSpec,
+    },
 }

@@ -1,17 +1,265 @@
-//! `[robot]` and `[vehicle]` → [`Robot`]: a built-in model with the file's overrides, an
-//! arm from URDF, and either mounted on a wheeled base (Chapter 5).
-
-use std::path::{Path, PathBuf};
+//! `[robot]` and `[vehicle]`: the model the controller uses (Chapter 2) and the wheeled
+//! base it may ride on (Chapter 5) — the schema, and its building into a [`Robot`]: a
+//! built-in model with the file's overrides, an arm from URDF, either mounted on a base.
 
 use super::checks::{finite_all, radians_hint};
-use crate::scenario::built::Robot;
-use crate::scenario::spec::{CpmOutputName, DriveSpec, RobotSpec, ScenarioSpec, VehicleSpec};
+use super::checks::{minus_ten, three, yes};
 use crate::source::{Issue, issue, suggestion};
+use crate::system::mobile::MobileLayout;
 use crate::system::mobile::{MobileError, MobileManipulator, MobileSettings};
 use crate::system::params::{BlocksParams, CpmParams, PlanarParams};
+use crate::system::urdf::ShippedUrdf;
 use crate::system::urdf::{UrdfArm, UrdfError, UrdfOptions, load_urdf_str};
+use crate::system::vehicle::VehicleClass;
 use crate::system::vehicle::{Vehicle, VehicleKind};
+use crate::system::{ArmModel, Perturbable, Transmission};
 use crate::system::{CpmArm, CpmOutput, DcMotor, Limits, MechanicalModel, MotorDrive, TwoBlocks, planar_arm};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// `[robot]`: a built-in model with parameter overrides (unset keys keep the defaults of
+/// `pathfollow::system::params`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RobotSpec {
+    /// The CPM-like arm (§2.1.1, SPEC-NOTES §3): waist, shoulder, elbow, wrist; inputs in
+    /// % duty cycle.
+    Cpm {
+        /// The output (2.4).
+        output: CpmOutputName,
+        /// Joint lower limits (rad), waist, shoulder, elbow, wrist.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        q_min: Option<[f64; 4]>,
+        /// Joint upper limits (rad).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        q_max: Option<[f64; 4]>,
+        /// Symmetric input limit (% duty cycle; default 50).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        input_limit: Option<f64>,
+        /// Gravity (m/s²; default 9.81).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gravity: Option<f64>,
+    },
+    /// The planar n-link arm of Example 4 (output: the tip in R², P = 2; torque inputs).
+    Planar {
+        /// Number of links (1 to 8; default 3).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        links: Option<usize>,
+        /// Link length (m; default 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        length: Option<f64>,
+        /// Link mass (kg; default 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        mass: Option<f64>,
+        /// Link inertia about its centre of mass (kg·m²; default 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        inertia: Option<f64>,
+        /// Gravity along −y (m/s²; default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gravity: Option<f64>,
+        /// Viscous joint friction (N·m·s/rad; default 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        viscous_friction: Option<f64>,
+        /// Symmetric torque limit (N·m; default 10).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        torque_limit: Option<f64>,
+        /// Lower limit of every joint (rad).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        q_min: Option<f64>,
+        /// Upper limit of every joint (rad).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        q_max: Option<f64>,
+    },
+    /// Example 3's two blocks (block 2 rides on block 1; output x₃, the position of
+    /// block 2, P = 1; the path must be `kind = "axis"`).
+    TwoBlocks {
+        /// Masses m₁, m₂ (kg; default 1, 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        mass: Option<[f64; 2]>,
+        /// Frictions b₁, b₂ (N·s/m; default 1, 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        friction: Option<[f64; 2]>,
+        /// Input gains (default 1, 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gain: Option<[f64; 2]>,
+        /// Limits [x₁min, x₁max] of block 1, the redundant state (m); block 2 is free.
+        x1_limits: [f64; 2],
+        /// Input limits [u_min, u_max] (N), both forces.
+        input_limits: [f64; 2],
+    },
+    /// Any arm from URDF (revolute, continuous, prismatic and fixed joints; fixed bodies
+    /// merged): rigid-body dynamics (2.2) with per-joint motor models; output the tip
+    /// point in the world frame (P = 3). Give exactly one of `urdf` and `file`.
+    Urdf {
+        /// A URDF shipped with the library (embedded: runs from anywhere).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        urdf: Option<ShippedUrdf>,
+        /// A URDF file, relative to the scenario file (meshes are not needed).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        file: Option<String>,
+        /// The link carrying the output point (default: the tip of the last movable body).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        tip_link: Option<String>,
+        /// The output point in the tip link's frame (m; default 0, 0, 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        tip_offset: Option<[f64; 3]>,
+        /// Joints locked at a value (rad or m), by URDF joint name: they become fixed.
+        #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+        locked: BTreeMap<String, f64>,
+        /// Motor models of some joints (the others: ideal torque sources bounded by the
+        /// URDF's `effort`).
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        drives: Vec<DriveSpec>,
+        /// Gravity along −z of the root link (m/s²; default 9.81).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        gravity: Option<f64>,
+    },
+}
+
+/// The motor model of some URDF joints (`pathfollow::system::MotorDrive`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DriveSpec {
+    /// The ideal torque source: u is the joint torque (N·m) or force (N), bounded by the
+    /// URDF's `effort`.
+    Torque {
+        /// The URDF joint names.
+        joints: Vec<String>,
+    },
+    /// A geared DC motor driven by its armature voltage u (V), the CPM's (2.5) for any
+    /// arm: A_ii = r K_t/R, back-EMF damping r² K_t K_b/R, armature r² J_m. Unbounded
+    /// `input_limit`: the bound that gives the URDF's effort limit, effort/A_ii.
+    DcVoltage {
+        /// The URDF joint names.
+        joints: Vec<String>,
+        /// Gear ratio r = q̇_motor/q̇ (> 0).
+        gear_ratio: f64,
+        /// Rotor inertia J_m on the motor side (kg·m²; default 5e-5).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rotor_inertia: Option<f64>,
+        /// Torque constant K_t (N·m/A; default 0.05).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        kt: Option<f64>,
+        /// Back-EMF constant K_b (V·s/rad; default 0.05).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        kb: Option<f64>,
+        /// Armature resistance R (Ω; default 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        resistance: Option<f64>,
+        /// Mechanical viscous friction on the joint side (N·m·s/rad; default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        viscous: Option<f64>,
+        /// Coulomb friction on the joint side (N·m; default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        coulomb: Option<f64>,
+        /// Bound |u| ≤ input_limit (V; default: effort/A_ii of the URDF).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        input_limit: Option<f64>,
+    },
+}
+
+impl DriveSpec {
+    /// The joints the drive applies to.
+    pub fn joints(&self) -> &[String] {
+        match self {
+            DriveSpec::Torque { joints } | DriveSpec::DcVoltage { joints, .. } => joints,
+        }
+    }
+}
+
+/// `[vehicle]`: the wheeled base of a mobile manipulator (§2.2, Chapter 5). Unset keys
+/// keep the defaults of `kind`. The state is x = (q, x_b, y_b, θ, σ | q̇, γ_b, 0) and the
+/// input u = (u_arm, u_b, γ_s) (5.2)–(5.6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// The wheel-configuration class.
+    pub kind: VehicleClass,
+    /// Unicycle, car-like: distance between the driven wheels (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub track: Option<f64>,
+    /// Wheel radius (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheel_radius: Option<f64>,
+    /// Car-like: length l between the axles; two-steering: between the steered wheels (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    /// Omnidirectional: half the wheelbase plus half the track (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_span: Option<f64>,
+    /// Bounds |γ_b,i| of the body velocities (δ_b entries; m/s or rad/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<Vec<f64>>,
+    /// Largest wheel angular speed (rad/s) of the real base.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheel_speed: Option<f64>,
+    /// Steering angle lower limits (δ_s entries; rad, inside (−π/2, π/2)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steer_min: Option<Vec<f64>>,
+    /// Steering angle upper limits (δ_s entries; rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steer_max: Option<Vec<f64>>,
+    /// Steering-rate bounds |γ_s,i| (δ_s entries; rad/s): inputs of (5.3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steer_rate: Option<Vec<f64>>,
+    /// ρ of the dynamic extension γ̇_b = ργ_b + u_b (5.1) (1/s; default −10). ρ ≥ 0 runs
+    /// with a warning: the internal dynamics (base heading) may grow without bound.
+    #[serde(default = "minus_ten")]
+    pub rho: f64,
+    /// Output dimension p of (2.15)/(5.5): 2 (the plane) or 3 (default).
+    #[serde(default = "three")]
+    pub p: usize,
+    /// Position p_m of the arm's base frame on the body (m; default 0, 0: the base's
+    /// reference point, the middle of the driven axle).
+    #[serde(default)]
+    pub mount_offset: [f64; 2],
+    /// Yaw φ of the arm's base frame on the body (rad; default 0).
+    #[serde(default)]
+    pub mount_yaw: f64,
+    /// Symmetric bounds on u_b (δ_b entries; m/s² or rad/s²; default 20 each).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_input_limit: Option<Vec<f64>>,
+    /// The plant's steering stops at its limits (σ̇ = 0 against a stop; default true).
+    #[serde(default = "yes")]
+    pub steering_stops: bool,
+}
+
+/// The CPM's outputs (2.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum CpmOutputName {
+    /// P = 3: the tool point (§4.3.1 with E8).
+    ToolPoint,
+    /// P = 4: the wrist position and the angle with the ground q₂ + q₃ + q₄ (§3.2.1).
+    WristPose,
+}
+
+impl RobotSpec {
+    /// The output dimension P.
+    pub fn output_dim(&self) -> usize {
+        match self {
+            RobotSpec::Cpm { output, .. } => match output {
+                CpmOutputName::ToolPoint => 3,
+                CpmOutputName::WristPose => 4,
+            },
+            RobotSpec::Planar { .. } => 2,
+            RobotSpec::TwoBlocks { .. } => 1,
+            RobotSpec::Urdf { .. } => 3,
+        }
+    }
+
+    /// The model's name as written in files.
+    pub fn model_name(&self) -> &'static str {
+        match self {
+            RobotSpec::Cpm { .. } => "cpm",
+            RobotSpec::Planar { .. } => "planar",
+            RobotSpec::TwoBlocks { .. } => "two_blocks",
+            RobotSpec::Urdf { .. } => "urdf",
+        }
+    }
+}
 
 /// `p.f = *f` for each named `Option` field `f` of the spec that is set: the file's
 /// overrides of a built-in model's defaults.
@@ -21,15 +269,156 @@ macro_rules! override_set {
 
 /// The robot of `[robot]`, mounted on the `[vehicle]` if there is one; with the model's
 /// warnings.
-pub(super) fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<(Robot, Vec<String>), Issue> {
-    let Some(robot) = &spec.robot else {
+/// The robot model the controller uses (and the plant departs from).
+// Built once per scenario and moved rarely: the variants' sizes cost nothing here.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+pub enum Robot {
+    /// The CPM-like arm (§2.1.1).
+    Cpm(CpmArm),
+    /// A rigid-body arm built in code from the file's parameters: the planar arm of
+    /// Example 4 (and any model that is an [`ArmModel`]), torque inputs.
+    Arm(ArmModel),
+    /// Example 3's two blocks, with the controller's limits (x₁ limited, x₃ free).
+    TwoBlocks {
+        /// The model.
+        model: TwoBlocks,
+        /// The limits the controller uses.
+        limits: Limits,
+    },
+    /// An arm from URDF.
+    Urdf(UrdfArm),
+    /// The CPM on a wheeled base (Chapter 5).
+    MobileCpm(Box<MobileManipulator<CpmArm>>),
+    /// A URDF arm on a wheeled base (Chapter 5).
+    MobileUrdf {
+        /// The arm as loaded (joint names, URDF data).
+        arm: Box<UrdfArm>,
+        /// The arm mounted on its base.
+        system: Box<MobileManipulator<ArmModel>>,
+    },
+}
+
+/// The CPM's joint names (§2.1.1).
+const CPM_JOINTS: [&str; 4] = ["waist q1", "shoulder q2", "elbow q3", "wrist q4"];
+
+impl Robot {
+    /// The output dimension P of the whole system.
+    pub fn output_dim(&self) -> usize {
+        match self {
+            Robot::Cpm(a) => a.output_dim(),
+            Robot::Arm(a) => a.output_dim(),
+            Robot::TwoBlocks { model, .. } => model.output_dim(),
+            Robot::Urdf(a) => a.model.output_dim(),
+            Robot::MobileCpm(m) => m.settings().p,
+            Robot::MobileUrdf { system, .. } => system.settings().p,
+        }
+    }
+
+    /// The limits the controller uses (for a mobile manipulator the whole system's:
+    /// N + 3 + δ_s coordinates, inputs (u_arm, u_b, γ_s)).
+    pub fn limits(&self) -> &Limits {
+        match self {
+            Robot::Cpm(a) => a.limits(),
+            Robot::Arm(a) => a.limits(),
+            Robot::TwoBlocks { limits, .. } => limits,
+            Robot::Urdf(a) => a.model.limits(),
+            Robot::MobileCpm(m) => m.limits(),
+            Robot::MobileUrdf { system, .. } => system.limits(),
+        }
+    }
+
+    /// The arm's rigid-body model (for the stick figure); none for the two blocks.
+    pub fn arm_model(&self) -> Option<&ArmModel> {
+        match self {
+            Robot::Cpm(a) => Some(a.model()),
+            Robot::MobileCpm(m) => Some(m.arm().model()),
+            Robot::Arm(a) => Some(a),
+            Robot::Urdf(a) => Some(&a.model),
+            Robot::MobileUrdf { system, .. } => Some(system.arm()),
+            Robot::TwoBlocks { .. } => None,
+        }
+    }
+
+    /// The arm's joint names (empty where the model has none).
+    pub fn joint_names(&self) -> Vec<String> {
+        match self {
+            Robot::Cpm(_) | Robot::MobileCpm(_) => CPM_JOINTS.iter().map(|s| s.to_string()).collect(),
+            Robot::Urdf(a) => a.joints.iter().map(|j| j.name.clone()).collect(),
+            Robot::MobileUrdf { arm, .. } => arm.joints.iter().map(|j| j.name.clone()).collect(),
+            Robot::Arm(_) | Robot::TwoBlocks { .. } => Vec::new(),
+        }
+    }
+
+    /// The unit of the arm's inputs.
+    pub fn input_unit(&self) -> &'static str {
+        match self {
+            Robot::Cpm(_) | Robot::MobileCpm(_) => "% duty",
+            Robot::Arm(_) => "N·m",
+            Robot::TwoBlocks { .. } => "N",
+            Robot::Urdf(_) | Robot::MobileUrdf { .. } => {
+                let torque = MotorDrive::torque();
+                let arm = self.arm_model().map_or(&[][..], |a| a.transmissions());
+                if arm
+                    .iter()
+                    .any(|t| matches!(t, Transmission::Motor(d) if *d != torque))
+                {
+                    "V or N·m"
+                } else {
+                    "N·m"
+                }
+            }
+        }
+    }
+
+    /// The nominal arm the plant departs from: (bodies, transmissions, joints, inputs);
+    /// for a mobile manipulator the arm's (the base's departure is [`BaseEffects`]).
+    pub fn plant_dims(&self) -> (usize, usize, usize, usize) {
+        fn dims<M: Perturbable>(m: &M) -> (usize, usize, usize, usize) {
+            (m.body_count(), m.transmission_count(), m.dof(), m.input_dim())
+        }
+        match self {
+            Robot::Cpm(a) => dims(a),
+            Robot::MobileCpm(m) => dims(m.arm()),
+            Robot::Arm(a) => dims(a),
+            Robot::Urdf(a) => dims(&a.model),
+            Robot::MobileUrdf { system, .. } => dims(system.arm()),
+            Robot::TwoBlocks { model, .. } => dims(model),
+        }
+    }
+
+    /// The mobile manipulator's layout, if the robot rides on a base.
+    pub fn mobile_layout(&self) -> Option<MobileLayout> {
+        match self {
+            Robot::MobileCpm(m) => Some(m.layout()),
+            Robot::MobileUrdf { system, .. } => Some(system.layout()),
+            _ => None,
+        }
+    }
+
+    /// The arm's number of inputs (a mobile manipulator's arm part).
+    pub fn arm_inputs(&self) -> usize {
+        match self {
+            Robot::MobileCpm(m) => m.arm().input_dim(),
+            Robot::MobileUrdf { system, .. } => system.arm().input_dim(),
+            _ => self.limits().u_min.len(),
+        }
+    }
+}
+
+pub(super) fn build(
+    robot: Option<&RobotSpec>,
+    vehicle: Option<&VehicleSpec>,
+    base: Option<&Path>,
+) -> Result<(Robot, Vec<String>), Issue> {
+    let Some(robot) = robot else {
         return Err(issue(
             "robot",
             "missing: a simulation needs a [robot] table (or give [analysis])",
         ));
     };
     let arm = arm(robot, base)?;
-    let Some(v) = &spec.vehicle else {
+    let Some(v) = vehicle else {
         return Ok((arm, Vec::new()));
     };
     let warnings = |w: &[crate::system::mobile::MobileWarning]| w.iter().map(|w| w.to_string()).collect();
@@ -148,7 +537,7 @@ fn arm(robot: &RobotSpec, base: Option<&Path>) -> Result<Robot, Issue> {
                 ));
             }
             let arm = planar_arm(&p).map_err(|e| issue("robot", e.to_string()))?;
-            Ok(Robot::Planar(arm))
+            Ok(Robot::Arm(arm))
         }
         RobotSpec::TwoBlocks {
             mass,
@@ -378,7 +767,9 @@ fn load_urdf(robot: &RobotSpec, base: Option<&Path>) -> Result<UrdfArm, Issue> {
             suggestion(word, &refs)
         };
         match &e {
-            UrdfError::OutputLink { link, .. } => issue("robot.tip_link", format!("{e}{}", suggest(link, true))),
+            UrdfError::OutputLink { link, .. } => {
+                issue("robot.tip_link", format!("{e}{}", suggest(link, true)))
+            }
             UrdfError::BadJointOption {
                 what: "locked", name, ..
             } => issue(

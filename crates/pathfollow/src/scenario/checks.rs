@@ -48,3 +48,18 @@ pub(super) fn sized(key: &str, v: &[f64], len: usize, what: &str) -> Result<(), 
         Err(issue(key, format!("has {} entries, {what} {len}", v.len())))
     }
 }
+
+/// The default `true` of a flag.
+pub(super) fn yes() -> bool {
+    true
+}
+
+/// The default ρ = −10 of the dynamic extension (5.1).
+pub(super) fn minus_ten() -> f64 {
+    -10.0
+}
+
+/// The default p = 3 of a mobile manipulator's output.
+pub(super) fn three() -> usize {
+    3
+}

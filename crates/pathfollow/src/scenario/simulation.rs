@@ -1,10 +1,16 @@
 //! `[simulation]` and `[outputs]`: duration, period, integrator, sensors, the start, and
-//! what a run measures and writes.
+//! what a run measures and writes — the schema, and its building into the sampled loop,
+//! the sensors and the measures' window (the start: [`super::initial`]).
 
+use super::checks::yes;
+use super::checks::{nonnegative, positive};
+use super::controller::ControllerSpec;
+use super::robot::Robot;
+use crate::control::outer::{PositionProfile, SpeedProfile, TangentialLaw};
+use crate::sim::{IntegratorConfig, JointSensor, SensorConfig, SimConfig, VelocitySource};
+use crate::source::{Issue, issue};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
-
-use super::yes;
 
 /// `[simulation]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -225,3 +231,199 @@ impl Default for OutputsSpec {
     }
 }
 
+/// What `[simulation]` and `[outputs]` give.
+pub(super) struct Loop {
+    pub config: SimConfig,
+    pub duration: f64,
+    pub sensors: SensorConfig,
+    pub measures: MeasureOptions,
+    pub outputs: OutputOptions,
+}
+
+/// The `[simulation]` table, or the error that it is missing.
+/// The measures' settings of `[outputs]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeasureOptions {
+    /// Start of the "after convergence" window (s).
+    pub settle_time: f64,
+    /// η2_ref of the speed-error measure (m/s): the file's, else the tangential law's.
+    pub speed_reference: Option<f64>,
+}
+
+/// The files of `[outputs]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutputOptions {
+    /// Write timeseries.csv.
+    pub timeseries: bool,
+    /// Samples per segment of path.csv (0: none).
+    pub path_samples: usize,
+}
+
+pub(super) fn table(simulation: Option<&SimulationSpec>) -> Result<&SimulationSpec, Issue> {
+    simulation.ok_or_else(|| issue("simulation", "missing: a simulation needs a [simulation] table"))
+}
+
+/// The loop, sensors and measures of `[simulation]` and `[outputs]` for `robot`; the
+/// speed-error measure's reference defaults to `controller`'s tangential law's.
+pub(super) fn build(
+    simulation: Option<&SimulationSpec>,
+    outputs: Option<&OutputsSpec>,
+    controller: Option<&ControllerSpec>,
+    robot: &Robot,
+) -> Result<Loop, Issue> {
+    let sim = table(simulation)?;
+    nonnegative("simulation.duration", sim.duration)?;
+    if sim.duration > 1e6 {
+        return Err(issue(
+            "simulation.duration",
+            format!("{} s is beyond any run (max 1e6 s)", sim.duration),
+        ));
+    }
+    positive("simulation.period", sim.period)?;
+    if sim.period > 1.0 {
+        return Err(issue(
+            "simulation.period",
+            format!(
+                "a control period of {} s is out of range (seconds, ≤ 1; did you give ms?)",
+                sim.period
+            ),
+        ));
+    }
+    let integrator = match sim.integrator {
+        IntegratorSpec::Rk4 { max_step } => {
+            positive("simulation.integrator.max_step", max_step)?;
+            IntegratorConfig::Rk4 { max_step }
+        }
+        IntegratorSpec::DormandPrince { rtol, atol, max_step } => {
+            positive("simulation.integrator.rtol", rtol)?;
+            positive("simulation.integrator.atol", atol)?;
+            if let Some(m) = max_step {
+                positive("simulation.integrator.max_step", m)?;
+            }
+            IntegratorConfig::DormandPrince {
+                rtol,
+                atol,
+                max_step: max_step.unwrap_or(f64::INFINITY),
+            }
+        }
+    };
+    let sensors = sensors(sim, robot)?;
+    let outputs = outputs.cloned().unwrap_or_default();
+    nonnegative("outputs.settle_time", outputs.settle_time)?;
+    if outputs.settle_time > sim.duration {
+        return Err(issue(
+            "outputs.settle_time",
+            format!(
+                "{} s is after the end of the run ({} s)",
+                outputs.settle_time, sim.duration
+            ),
+        ));
+    }
+    if let Some(v) = outputs.speed_reference
+        && !v.is_finite()
+    {
+        return Err(issue("outputs.speed_reference", "must be finite"));
+    }
+    Ok(Loop {
+        config: SimConfig {
+            control_period: sim.period,
+            integrator,
+            saturate: true,
+        },
+        duration: sim.duration,
+        sensors,
+        measures: MeasureOptions {
+            settle_time: outputs.settle_time,
+            speed_reference: speed_reference(controller, &outputs),
+        },
+        outputs: OutputOptions {
+            timeseries: outputs.timeseries,
+            path_samples: outputs.path_samples,
+        },
+    })
+}
+
+/// The sensors of `[simulation.sensors]`: exact, or the CPM's encoders on the arm (the
+/// base pose, steering and base velocities of a mobile manipulator read exactly), plus
+/// the file's noise (odometry on the base slots).
+fn sensors(sim: &SimulationSpec, robot: &Robot) -> Result<SensorConfig, Issue> {
+    let dof = robot.limits().q_min.len();
+    let s = &sim.sensors;
+    let mut c = match (s.model, robot) {
+        (SensorModel::Exact, _) => SensorConfig::exact(dof),
+        (SensorModel::CpmEncoders, Robot::Cpm(arm)) => SensorConfig::cpm_encoders(arm.model()),
+        (SensorModel::CpmEncoders, Robot::MobileCpm(m)) => {
+            let mut c = SensorConfig::cpm_encoders(m.arm().model());
+            c.joints
+                .extend(std::iter::repeat_n(JointSensor::Exact, dof - m.layout().dof));
+            c
+        }
+        (SensorModel::CpmEncoders, _) => {
+            return Err(issue(
+                "simulation.sensors.model",
+                "cpm_encoders are the CPM's; use \"exact\" for this robot",
+            ));
+        }
+    };
+    let what = if robot.mobile_layout().is_some() {
+        "the mobile manipulator has N + 3 + δ_s ="
+    } else {
+        "the robot has"
+    };
+    for (i, v) in s.position_noise.iter().enumerate() {
+        nonnegative(&format!("simulation.sensors.position_noise[{i}]"), *v)?;
+    }
+    if !s.position_noise.is_empty() && s.position_noise.len() != dof {
+        return Err(issue(
+            "simulation.sensors.position_noise",
+            format!("has {} entries, {what} {dof} coordinates", s.position_noise.len()),
+        ));
+    }
+    if !s.velocity_noise.is_empty() {
+        if s.velocity_noise.len() != dof {
+            return Err(issue(
+                "simulation.sensors.velocity_noise",
+                format!("has {} entries, {what} {dof} coordinates", s.velocity_noise.len()),
+            ));
+        }
+        let exact = match s.velocity {
+            Some(v) => v == VelocityName::Exact,
+            None => s.model == SensorModel::Exact,
+        };
+        if !exact {
+            return Err(issue(
+                "simulation.sensors.velocity_noise",
+                "applies to exact velocities (velocity = \"exact\"), not first-order differences",
+            ));
+        }
+        for (i, v) in s.velocity_noise.iter().enumerate() {
+            nonnegative(&format!("simulation.sensors.velocity_noise[{i}]"), *v)?;
+        }
+    }
+    c.position_noise = s.position_noise.clone();
+    c.velocity_noise = s.velocity_noise.clone();
+    c.seed = s.seed;
+    match s.velocity {
+        Some(VelocityName::Exact) => c.velocity = VelocitySource::Exact,
+        Some(VelocityName::Difference) => c.velocity = VelocitySource::FirstOrderDifference,
+        None => {}
+    }
+    Ok(c)
+}
+
+/// The speed the measures compare η2 with: the file's, else the tangential law's.
+fn speed_reference(controller: Option<&ControllerSpec>, outputs: &OutputsSpec) -> Option<f64> {
+    outputs.speed_reference.or_else(|| {
+        let law = controller.and_then(|c| c.tangential)?;
+        match law {
+            TangentialLaw::SpeedPi { reference, .. } => Some(match reference {
+                SpeedProfile::Constant { speed } | SpeedProfile::SmoothStart { speed, .. } => speed,
+            }),
+            TangentialLaw::PositionPd {
+                reference: PositionProfile::Cruise { speed, .. },
+                ..
+            } => Some(speed),
+            TangentialLaw::PositionPd { .. } => None,
+        }
+    })
+}

@@ -3,22 +3,37 @@
 //! manipulator's base placed for its tool, or Chapter 3's offset from a circle.
 
 use super::checks::{finite_all, radians_hint, sized};
+use super::path::{LevelSetCircleSpec, SimPath};
+use super::robot::Robot;
+use super::simulation::{InitialSpec, SimulationSpec};
+use crate::path::file::PathSpec;
 use crate::path::file::{AnyPath, LoadedPath, PathVisitor};
 use crate::path::{Curve, Vector};
-use crate::scenario::built::{LevelSetCircleSpec, Robot, SimPath};
-use crate::scenario::spec::{InitialSpec, ScenarioSpec};
 use crate::source::{Issue, issue};
 use crate::system::ik::start_configuration;
 use crate::system::mobile::{MobileLayout, MobileSettings, base_for_tool};
 use crate::system::urdf::UrdfArm;
 use crate::system::{CpmArm, Limits, MechanicalModel, SystemError};
 
-/// x(0) of `spec` for `robot` on `path`.
-pub(super) fn build(spec: &ScenarioSpec, robot: &Robot, path: &SimPath) -> Result<Vec<f64>, Issue> {
-    let initial = &super::simulation::table(spec)?.initial;
+/// x(0) of `[simulation.initial]` for `robot` on `path` (`table`: the `[path]` table, for
+/// Chapter 3's circle offsets).
+pub(super) fn build(
+    simulation: Option<&SimulationSpec>,
+    table: Option<&PathSpec>,
+    robot: &Robot,
+    path: &SimPath,
+) -> Result<Vec<f64>, Issue> {
+    let initial = &super::simulation::table(simulation)?.initial;
     let loaded = path.loaded();
     match robot {
-        Robot::MobileCpm(m) => mobile(initial, robot.limits(), m.layout(), m.settings(), Arm::Cpm(m.arm()), loaded),
+        Robot::MobileCpm(m) => mobile(
+            initial,
+            robot.limits(),
+            m.layout(),
+            m.settings(),
+            Arm::Cpm(m.arm()),
+            loaded,
+        ),
         Robot::MobileUrdf { arm, system } => mobile(
             initial,
             robot.limits(),
@@ -27,7 +42,7 @@ pub(super) fn build(spec: &ScenarioSpec, robot: &Robot, path: &SimPath) -> Resul
             Arm::Urdf(arm),
             loaded,
         ),
-        _ => fixed(initial, robot, path, spec.path.as_ref().and_then(super::path::inline_circle)),
+        _ => fixed(initial, robot, path, table.and_then(super::path::inline_circle)),
     }
 }
 
@@ -50,7 +65,9 @@ fn fixed(
     let not_cpm = |kind: &str| {
         issue(
             "simulation.initial.kind",
-            format!("`{kind}` uses the CPM's closed-form inverse kinematics; give kind = \"joints\" for this robot"),
+            format!(
+                "`{kind}` uses the CPM's closed-form inverse kinematics; give kind = \"joints\" for this robot"
+            ),
         )
     };
     let (q, qd) = match initial {
@@ -323,7 +340,10 @@ fn mobile(
             if *x < lo || *x > hi {
                 return Err(issue(
                     format!("simulation.initial.{key}[{i}]"),
-                    format!("{x} is outside the limits [{lo:.4}, {hi:.4}]{}", radians_hint(&[*x])),
+                    format!(
+                        "{x} is outside the limits [{lo:.4}, {hi:.4}]{}",
+                        radians_hint(&[*x])
+                    ),
                 ));
             }
         }

@@ -1,5 +1,5 @@
-//! The scenario file format: a TOML document whose tables are the serde types of this
-//! module, one submodule per table.
+//! The scenario file format: a TOML document whose tables are the serde types gathered
+//! here (each defined beside its building, one file per table).
 //!
 //! ```toml
 //! [scenario]                    # name, one line, the thesis figure it reproduces
@@ -31,7 +31,7 @@
 //! limits. Every table rejects unknown keys (the loader suggests the nearest valid key).
 //!
 //! Analyses that are not a closed-loop simulation (S4's convexity windows, S6's phase
-//! portrait of the zero dynamics) are files with an `[analysis]` table ([`analysis`]).
+//! portrait of the zero dynamics) are files with an `[analysis]` table ([`AnalysisSpec`]).
 //!
 //! Any arm from URDF is `model = "urdf"` in [`RobotSpec`]; a `[vehicle]` table
 //! ([`VehicleSpec`]) mounts the arm on a wheeled base (Chapter 5: the mobile manipulator
@@ -40,19 +40,13 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-pub mod analysis;
-pub mod controller;
-pub mod plant;
-pub mod robot;
-pub mod simulation;
-
-pub use analysis::AnalysisSpec;
-pub use controller::{ControllerKind, ControllerSpec, TubeKind};
-pub use plant::{
+pub use super::analysis::AnalysisSpec;
+pub use super::controller::{ControllerKind, ControllerSpec, TubeKind};
+pub use super::plant::{
     BaseEffectsSpec, EffectRangesSpec, EffectsSpec, PlantSpec, ScalingRangesSpec, ScalingSpec,
 };
-pub use robot::{CpmOutputName, DriveSpec, RobotSpec, VehicleSpec};
-pub use simulation::{
+pub use super::robot::{CpmOutputName, DriveSpec, RobotSpec, VehicleSpec};
+pub use super::simulation::{
     InitialSpec, IntegratorSpec, OutputsSpec, SensorModel, SensorsSpec, SimulationSpec, VelocityName,
 };
 
@@ -102,18 +96,6 @@ pub struct Meta {
     /// The thesis figure or section the scenario reproduces.
     #[serde(default)]
     pub figure: String,
-}
-
-fn yes() -> bool {
-    true
-}
-
-fn minus_ten() -> f64 {
-    -10.0
-}
-
-fn three() -> usize {
-    3
 }
 
 /// The JSON Schema of scenario files (for editors and checks).

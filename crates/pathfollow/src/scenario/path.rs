@@ -3,18 +3,77 @@
 
 use std::path::{Path, PathBuf};
 
+use super::controller::TubeKind;
+use super::robot::Robot;
+use super::robot::RobotSpec;
+use crate::path::file::LoadedPath;
 use crate::path::file::{CurveKind, PathSpec};
-use crate::scenario::built::{LevelSetCircleSpec, Robot, SimPath};
-use crate::scenario::spec::{RobotSpec, ScenarioSpec, TubeKind};
 use crate::source::{Issue, issue};
 
-/// The path of `spec` for `robot` with the transverse coordinates `tube`.
-pub(super) fn build(spec: &ScenarioSpec, base: Option<&Path>, robot: &Robot, tube: TubeKind) -> Result<SimPath, Issue> {
-    let Some(table) = &spec.path else {
+/// The path of `[path]` for `robot` (`spec`: its `[robot]` table, named in errors) with
+/// the transverse coordinates `tube`.
+/// The path of a simulation and its transverse coordinates.
+#[derive(Debug, Clone)]
+pub enum SimPath {
+    /// The path's moving frame (Chapter 4).
+    Frame(LoadedPath),
+    /// Chapter 3's level set (3.11)–(3.12) of a circle; `path` is the circle as a curve,
+    /// for the measures.
+    LevelSet {
+        /// The circle as a curve.
+        path: LoadedPath,
+        /// The level set's parameters (3.10): o_c, r, Y_c1, Y_c2, ψ.
+        circle: LevelSetCircleSpec,
+    },
+    /// The output line itself (P = 1, Example 3).
+    Axis,
+}
+
+impl SimPath {
+    /// The path as a curve (none for the axis).
+    pub fn loaded(&self) -> Option<&LoadedPath> {
+        match self {
+            SimPath::Frame(p) | SimPath::LevelSet { path: p, .. } => Some(p),
+            SimPath::Axis => None,
+        }
+    }
+
+    /// Which transverse coordinates.
+    pub fn tube(&self) -> TubeKind {
+        match self {
+            SimPath::LevelSet { .. } => TubeKind::LevelSet,
+            _ => TubeKind::Frame,
+        }
+    }
+}
+
+/// The circle (3.10) of a level-set tube, as the file gives it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelSetCircleSpec {
+    /// o_c (m).
+    pub center: [f64; 3],
+    /// r (m).
+    pub radius: f64,
+    /// Y_c1.
+    pub axis1: [f64; 3],
+    /// Y_c2.
+    pub axis2: [f64; 3],
+    /// The constant coordinates past the third (ψ), P − 3 of them.
+    pub psi: Vec<f64>,
+}
+
+pub(super) fn build(
+    table: Option<&PathSpec>,
+    spec: Option<&RobotSpec>,
+    base: Option<&Path>,
+    robot: &Robot,
+    tube: TubeKind,
+) -> Result<SimPath, Issue> {
+    let Some(table) = table else {
         return Err(issue("path", "missing: a simulation needs a [path] table"));
     };
     let p = robot.output_dim();
-    let model = spec.robot.as_ref().map_or("", RobotSpec::model_name);
+    let model = spec.map_or("", RobotSpec::model_name);
     let loaded = if let Some(f) = &table.file {
         if let Some(k) = table.curve_keys().first().copied().or(table.kind.map(|_| "kind")) {
             return Err(issue(
@@ -67,7 +126,7 @@ pub(super) fn build(spec: &ScenarioSpec, base: Option<&Path>, robot: &Robot, tub
             Some(CurveKind::Line) => "path.start",
             Some(_) => "path.center",
         };
-        let output = match spec.robot {
+        let output = match spec {
             Some(RobotSpec::Cpm { output, .. }) => format!(" (output {output:?})"),
             _ => String::new(),
         };
@@ -91,9 +150,13 @@ pub(super) fn build(spec: &ScenarioSpec, base: Option<&Path>, robot: &Robot, tub
 /// The circle (3.10) of an inline `kind = "circle"` table in R^P, P ≥ 3 (checked by the
 /// path's build).
 pub(super) fn inline_circle(table: &PathSpec) -> Option<LevelSetCircleSpec> {
-    let (Some(CurveKind::Circle), Some(c), Some(r), Some(a), Some(b)) =
-        (table.kind, &table.center, table.radius, &table.axis1, &table.axis2)
-    else {
+    let (Some(CurveKind::Circle), Some(c), Some(r), Some(a), Some(b)) = (
+        table.kind,
+        &table.center,
+        table.radius,
+        &table.axis1,
+        &table.axis2,
+    ) else {
         return None;
     };
     if c.len() < 3 || a.len() < 3 || b.len() < 3 {
