@@ -6,8 +6,9 @@
 //! * "After convergence" means t ≥ `settle_time`, a setting of the scenario (the rule is
 //!   stated in the summary it writes), so that every measure has the same window.
 //! * ξ1 as the controller saw it, the tangential speed error against η2_ref, laps,
-//!   joint-limit violations, saturation, Algorithm 1's iterations and segment switches,
-//!   and the compute time of the control step when the caller timed it.
+//!   joint-limit violations and the smallest joint-limit margin, saturation, Algorithm 1's
+//!   iterations and segment switches, and the compute time of the control step when the
+//!   caller timed it.
 
 use serde::Serialize;
 
@@ -79,6 +80,59 @@ impl TimeStats {
     }
 }
 
+/// Which of a joint's two limits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LimitSide {
+    /// q_min.
+    Lower,
+    /// q_max.
+    Upper,
+}
+
+/// The closest any joint came to one of its limits over a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct JointMargin {
+    /// The joint's index in q (column `q{joint}` of `timeseries.csv`).
+    pub joint: usize,
+    /// Distance to the nearer limit, min(q − q_min, q_max − q) as in
+    /// [`crate::system::Limits::joint_margins`] (rad or m, the joint's unit); negative when
+    /// the joint was beyond it, and then equal to −[`Measures::worst_joint_excess`].
+    pub margin: f64,
+    /// Which limit it was nearest.
+    pub limit: LimitSide,
+    /// When (s): the first step at which the margin was this small.
+    pub t: f64,
+}
+
+/// The smallest distance of any joint to its nearer limit over the steps of `log`
+/// (negative when violated). Infinite limits never bind and non-finite coordinates are
+/// skipped, as the violation count skips them; `None` when no joint has a finite limit
+/// or the log is empty.
+pub fn min_joint_margin(log: &Log, q_min: &[f64], q_max: &[f64]) -> Option<JointMargin> {
+    let mut best: Option<JointMargin> = None;
+    for k in 0..log.len() {
+        let q = &log.state(k)[..log.dof];
+        for (i, &qi) in q.iter().enumerate() {
+            let (Some(&lo), Some(&hi)) = (q_min.get(i), q_max.get(i)) else {
+                continue;
+            };
+            for (limit, margin) in [(LimitSide::Lower, qi - lo), (LimitSide::Upper, hi - qi)] {
+                // Strictly smaller: the first step and joint at the minimum are reported.
+                if margin.is_finite() && best.is_none_or(|b| margin < b.margin) {
+                    best = Some(JointMargin {
+                        joint: i,
+                        margin,
+                        limit,
+                        t: log.time[k],
+                    });
+                }
+            }
+        }
+    }
+    best
+}
+
 /// The §5 measures of one run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Measures {
@@ -96,6 +150,9 @@ pub struct Measures {
     pub joint_limit_violations: usize,
     /// Worst excess over a joint limit (rad or m), 0 if none.
     pub worst_joint_excess: f64,
+    /// The smallest distance of any joint to its nearer limit over the run (negative when
+    /// violated); `None` when no joint has a finite limit.
+    pub min_joint_margin: Option<JointMargin>,
     /// Steps with some joint outside its limits after convergence.
     pub joint_limit_violations_after: usize,
     /// Fraction of steps with a saturated input.
@@ -201,6 +258,7 @@ pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &M
         laps,
         joint_limit_violations: violations,
         worst_joint_excess: worst,
+        min_joint_margin: min_joint_margin(log, qmin, qmax),
         joint_limit_violations_after: violations_after,
         saturated_fraction: log.saturated_fraction(),
         iterations_mean: if iterations.is_empty() {
@@ -236,4 +294,83 @@ fn input_chatter(log: &Log, settle: f64) -> Vec<f64> {
     sum.iter()
         .map(|s| if n > 0 { (s / n as f64).sqrt() } else { f64::NAN })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path::analytic::Ellipse;
+
+    /// A log of a two-joint system whose output stays on the unit circle, with the joint
+    /// coordinates `q` per step at t = 0, 0.1, 0.2, …
+    fn log_of(q: &[[f64; 2]]) -> Log {
+        let mut log = Log::with_capacity(q.len(), 4, 2, 2, 0, Vec::new());
+        for (k, qk) in q.iter().enumerate() {
+            log.time.push(0.1 * k as f64);
+            log.state.extend_from_slice(&[qk[0], qk[1], 0.0, 0.0]);
+            log.output.extend_from_slice(&[1.0, 0.0]);
+        }
+        log
+    }
+
+    #[test]
+    fn the_smallest_margin_is_found_over_joints_steps_and_sides() {
+        // Joint 0 in [−1, 1] comes within 0.3 of its upper limit at step 2; joint 1 has
+        // only an upper limit, 2.0, and comes within 0.25 of it at step 1 (the minimum).
+        let log = log_of(&[[0.0, 0.0], [0.5, 1.75], [0.7, 1.0], [-0.2, 1.75]]);
+        let m = min_joint_margin(&log, &[-1.0, f64::NEG_INFINITY], &[1.0, 2.0]).expect("a margin");
+        assert_eq!(m.joint, 1);
+        assert_eq!(m.limit, LimitSide::Upper);
+        assert!((m.margin - 0.25).abs() < 1e-15, "{m:?}");
+        // The first step at the minimum, not the later equal one.
+        assert!((m.t - 0.1).abs() < 1e-15, "{m:?}");
+        // Near the lower limit.
+        let log = log_of(&[[0.0, 0.0], [-0.9, 1.0]]);
+        let m = min_joint_margin(&log, &[-1.0, -5.0], &[1.0, 5.0]).expect("a margin");
+        assert_eq!((m.joint, m.limit), (0, LimitSide::Lower));
+        assert!((m.margin - 0.1).abs() < 1e-12, "{m:?}");
+    }
+
+    #[test]
+    fn a_violated_limit_gives_a_negative_margin_equal_to_the_worst_excess() {
+        let log = log_of(&[[0.0, 0.0], [1.2, 0.0], [1.05, -1.5]]);
+        let (qmin, qmax) = ([-1.0, -1.4], [1.0, 1.4]);
+        let circle = Ellipse::new(
+            Vector::<2>::zeros(),
+            Vector::<2>::new(1.0, 0.0),
+            Vector::<2>::new(0.0, 1.0),
+        )
+        .expect("circle");
+        let settings = MeasureSettings {
+            settle_time: 0.0,
+            speed_reference: None,
+            joint_limits: (&qmin, &qmax),
+            length: 2.0 * std::f64::consts::PI,
+            step_times: None,
+        };
+        let m = measure(&log, &circle, &settings);
+        let margin = m.min_joint_margin.expect("a margin");
+        assert_eq!((margin.joint, margin.limit), (0, LimitSide::Upper));
+        assert!((margin.margin + 0.2).abs() < 1e-12, "{margin:?}");
+        assert!((margin.margin + m.worst_joint_excess).abs() < 1e-15);
+        assert_eq!(m.joint_limit_violations, 2);
+        // summary.json carries it under `measures`.
+        let json = serde_json::to_value(&m).expect("JSON");
+        assert_eq!(json["min_joint_margin"]["joint"], 0);
+        assert_eq!(json["min_joint_margin"]["limit"], "upper");
+        assert!((json["min_joint_margin"]["margin"].as_f64().expect("margin") + 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn unlimited_joints_and_non_finite_coordinates_give_no_margin() {
+        let inf = f64::INFINITY;
+        let log = log_of(&[[0.0, 3.0], [1e9, -1e9]]);
+        assert_eq!(min_joint_margin(&log, &[-inf, -inf], &[inf, inf]), None);
+        assert_eq!(min_joint_margin(&log_of(&[]), &[-1.0, -1.0], &[1.0, 1.0]), None);
+        // A NaN coordinate is skipped; the finite steps still count.
+        let log = log_of(&[[f64::NAN, 0.5], [0.0, 0.0]]);
+        let m = min_joint_margin(&log, &[-1.0, -1.0], &[1.0, 1.0]).expect("a margin");
+        assert_eq!(m.joint, 1);
+        assert!((m.margin - 0.5).abs() < 1e-15);
+    }
 }
