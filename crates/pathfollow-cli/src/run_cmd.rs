@@ -308,21 +308,20 @@ fn simulate(scenario: &Scenario, dir: &Path) -> Result<(serde_json::Value, Optio
 
 fn print_summary(name: &str, o: &Outcome) {
     if let Some(m) = &o.measures {
-        say!(
-            "{name}: cross-track max {:.2} mm, steady RMS {:.3} mm (t ≥ {} s); speed error RMS {:.4} m/s; laps {:.2}; \
-             saturated {:.1} % of steps; joint-limit steps {}; Algorithm 1 iterations mean {:.1}, max {}; \
-             control step median {:.1} µs",
-            m.cross_track.max * 1e3,
-            m.cross_track.rms_after * 1e3,
-            m.settle_time,
-            m.speed_error.map_or(f64::NAN, |s| s.rms_after),
-            m.laps,
-            m.saturated_fraction * 100.0,
-            m.joint_limit_violations,
-            m.iterations_mean,
-            m.iterations_max,
-            m.step_time.map_or(f64::NAN, |t| t.median * 1e6)
-        );
+        // The headline that opens report.html, read from the measures as summary.json
+        // holds them (one table for both, pathfollow_report::headline).
+        match serde_json::to_value(m) {
+            Ok(measures) => {
+                let summary =
+                    serde_json::Value::Object([("measures".to_string(), measures)].into_iter().collect());
+                let rows = pathfollow_report::headline::headline(&summary);
+                say!(
+                    "{name}:\n{}",
+                    pathfollow_report::headline::render_text(&rows, "  ").trim_end()
+                );
+            }
+            Err(e) => eprintln!("warning: {name}: the measures as JSON: {e}"),
+        }
     }
     if let Some(p) = &o.extras.position_cross_track {
         say!(

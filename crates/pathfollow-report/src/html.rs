@@ -3,6 +3,7 @@
 
 use std::fmt::Write as _;
 
+use crate::headline::{headline_with_joints, listing_unit};
 use crate::plots::{Figure, decimate};
 use crate::{ReportOptions, RunRecord};
 
@@ -178,6 +179,28 @@ fn flatten(prefix: &str, v: &serde_json::Value, rows: &mut Vec<(String, String)>
     }
 }
 
+/// The headline table ([`crate::headline`]) of the run's summary, with the record's joint
+/// names and units; empty when the summary has no measures.
+fn headline_html(r: &RunRecord) -> String {
+    let rows = headline_with_joints(&r.summary, &r.joints);
+    if rows.is_empty() {
+        return String::new();
+    }
+    let mut h = String::from("<table id=\"headline\">\n");
+    for row in rows {
+        let _ = writeln!(
+            h,
+            "<tr><th>{}</th><td class=\"v\">{}</td><td>{}</td><td class=\"note\">{}</td></tr>",
+            esc(&row.label),
+            esc(&row.value),
+            esc(&row.unit),
+            esc(&row.note)
+        );
+    }
+    h.push_str("</table>\n");
+    h
+}
+
 /// The page for `record` with the figures' SVG documents `svgs`.
 pub fn render_html(r: &RunRecord, svgs: &[(Figure, String)], o: &ReportOptions) -> String {
     let mut rows = Vec::new();
@@ -199,6 +222,9 @@ h2 {{ font-size: 1.2em; margin-top: 1.6em; border-bottom: 1px solid #ccc; }}
 table {{ border-collapse: collapse; font-size: 0.9em; }}
 td, th {{ border-bottom: 1px solid #e4e4e4; padding: 0.15em 0.8em 0.15em 0; text-align: left; vertical-align: top; }}
 td.v {{ font-family: "DejaVu Sans Mono", monospace; }}
+#headline td.v {{ text-align: right; }}
+#headline {{ font-size: 1em; margin: 0.6em 0 0.4em; }}
+td.note, td.u {{ color: #666; }}
 #viewer {{ width: 100%; height: 560px; border: 1px solid #ccc; position: relative; }}
 #controls {{ display: flex; gap: 0.8em; align-items: center; margin: 0.4em 0; }}
 #slider {{ flex: 1; }}
@@ -213,7 +239,7 @@ footer {{ margin-top: 2em; font-size: 0.8em; color: #666; }}
 <body>
 <h1>{title}</h1>
 <p>{desc}</p>
-<h2>3D playback</h2>
+{headline}<h2>3D playback</h2>
 <div id="viewer"></div>
 <div id="controls"><button id="play" type="button">Play</button>
 <input id="slider" type="range" min="0" max="0" step="1" value="0" aria-label="time">
@@ -225,9 +251,16 @@ footer {{ margin-top: 2em; font-size: 0.8em; color: #666; }}
 "#,
         title = esc(&title),
         desc = esc(&r.description),
+        headline = headline_html(r),
     );
     for (k, v) in &rows {
-        let _ = writeln!(h, "<tr><th>{}</th><td class=\"v\">{}</td></tr>", esc(k), esc(v));
+        let _ = writeln!(
+            h,
+            "<tr><th>{}</th><td class=\"v\">{}</td><td class=\"u\">{}</td></tr>",
+            esc(k),
+            esc(v),
+            esc(listing_unit(k))
+        );
     }
     h.push_str("</table>\n<h2>Figures</h2>\n");
     for (f, svg) in svgs {

@@ -14,6 +14,9 @@
 //! * `inputs` — u with its limits (Figure 4.13);
 //! * `algorithm1` — k*, λ* and the iterations of Algorithm 1 (Figure 4.10).
 //!
+//! The page and `pathfollow run` open with the [`headline`]: the measures a person looks
+//! at first, in mm, mm/s, µs and % of steps.
+//!
 //! Text is drawn with the embedded DejaVu Sans ([`font`]), never a system font. Every file
 //! is written under a temporary name in its directory and renamed when complete.
 
@@ -23,6 +26,7 @@ pub mod atomic;
 pub mod font;
 pub mod from_log;
 pub mod from_scenario;
+pub mod headline;
 pub mod histogram;
 mod html;
 pub mod overlay;
