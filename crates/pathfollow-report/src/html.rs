@@ -3,6 +3,8 @@
 
 use std::fmt::Write as _;
 
+use serde::{Serialize, Serializer};
+
 use crate::headline::{headline_with_joints, listing_unit};
 use crate::plots::{Figure, decimate};
 use crate::{ReportOptions, RunRecord};
@@ -24,35 +26,62 @@ fn script_safe(s: &str) -> String {
     s.replace("</", "<\\/")
 }
 
-/// A number with at most `dp` decimals and no trailing zeros (compact JSON).
-fn num(out: &mut String, v: f64, dp: usize) {
-    if !v.is_finite() {
-        out.push_str("null");
-        return;
+/// A number of the playback data, rounded to a few decimals for a compact page. It
+/// serializes as the shortest text that reads back (serde_json's), which for the nearest
+/// double to a decimal of at most `dp` places is that decimal, and a whole number as an
+/// integer (`2`, not `2.0`: zeros and whole seconds are a third of S3's numbers). A
+/// non-finite number serializes as `null`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Compact(f64);
+
+impl Serialize for Compact {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let v = self.0;
+        // NaN and ±∞ have a NaN fraction and go to serialize_f64, which writes `null`.
+        if v.fract() == 0.0 && v.abs() < 1e15 {
+            s.serialize_i64(v as i64)
+        } else {
+            s.serialize_f64(v)
+        }
     }
-    let s = format!("{v:.dp$}");
-    let s = if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.')
-    } else {
-        &s
-    };
-    out.push_str(if s == "-0" { "0" } else { s });
 }
 
-fn flat(out: &mut String, values: impl IntoIterator<Item = f64>, dp: usize) {
-    out.push('[');
-    for (i, v) in values.into_iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
-        num(out, v, dp);
-    }
-    out.push(']');
+/// `v` rounded to `dp` decimals; −0 becomes 0.
+fn round(v: f64, dp: i32) -> Compact {
+    let scale = 10f64.powi(dp);
+    let r = (v * scale).round() / scale;
+    Compact(if r == 0.0 { 0.0 } else { r })
+}
+
+fn rounded(values: impl IntoIterator<Item = f64>, dp: i32) -> Vec<Compact> {
+    values.into_iter().map(|v| round(v, dp)).collect()
+}
+
+/// The playback data viewer.js reads from `<script id="run-data">`. Flat arrays (x, y, z
+/// or x, y, θ per entry) keep the page small and the reader simple.
+#[derive(Serialize)]
+struct SceneData {
+    /// Frame times (s), to 1 ms.
+    t: Vec<Compact>,
+    /// The output at the frame times, 3 per frame (m), to 10 µm.
+    trace: Vec<Compact>,
+    /// The path's polyline, 3 per point (m).
+    path: Vec<Compact>,
+    /// Whether the polyline closes.
+    closed: bool,
+    /// Arm points per frame.
+    npts: usize,
+    /// The arm's points, `npts` × 3 per frame (m).
+    arm: Vec<Compact>,
+    /// The base pose, 3 per frame (m, m, rad); `null` for a fixed base.
+    base: Option<Vec<Compact>>,
+    /// The base's footprint polygon in its own frame (m).
+    footprint: Vec<[Compact; 2]>,
 }
 
 /// The playback data: frame times, the output at those times, the path, the arm's
 /// points and the base poses, positions rounded to 10 µm.
-fn scene_json(r: &RunRecord, o: &ReportOptions) -> String {
+fn scene_data(r: &RunRecord, o: &ReportOptions) -> SceneData {
     let t_all = r.series.time().unwrap_or(&[]);
     let trace_all = r.output_trace();
     let nearest = |t: f64| -> usize {
@@ -82,32 +111,10 @@ fn scene_json(r: &RunRecord, o: &ReportOptions) -> String {
     } else {
         scene_frames.iter().map(|f| (f.t, nearest(f.t))).unzip()
     };
-    let mut s = String::with_capacity(64 * times.len() + 32 * r.path.len());
-    s.push_str("{\"t\":");
-    flat(&mut s, times.iter().copied(), 3);
-    s.push_str(",\"trace\":");
-    flat(
-        &mut s,
-        trace_idx
-            .iter()
-            .flat_map(|&k| trace_all.get(k).copied().unwrap_or([0.0; 3])),
-        5,
-    );
-    s.push_str(",\"path\":");
-    flat(&mut s, r.path.iter().flatten().copied(), 5);
-    let _ = write!(s, ",\"closed\":{}", r.path_closed);
-    let npts = scene_frames.first().map_or(0, |f| f.arm.len());
-    let _ = write!(s, ",\"npts\":{npts},\"arm\":");
-    flat(
-        &mut s,
-        scene_frames.iter().flat_map(|f| f.arm.iter().flatten().copied()),
-        5,
-    );
-    s.push_str(",\"base\":");
-    if scene_frames.iter().any(|f| f.base.is_some()) {
-        flat(
-            &mut s,
+    let base = scene_frames.iter().any(|f| f.base.is_some()).then(|| {
+        rounded(
             scene_frames.iter().flat_map(|f| {
+                // A frame without a pose among frames with one: drawn at the origin.
                 let b = f.base.unwrap_or(crate::BasePose {
                     x: 0.0,
                     y: 0.0,
@@ -116,20 +123,37 @@ fn scene_json(r: &RunRecord, o: &ReportOptions) -> String {
                 [b.x, b.y, b.theta]
             }),
             5,
-        );
-    } else {
-        s.push_str("null");
+        )
+    });
+    let footprint = r.scene.as_ref().map_or(&[][..], |sc| sc.footprint.as_slice());
+    SceneData {
+        t: rounded(times, 3),
+        trace: rounded(
+            trace_idx
+                .iter()
+                .flat_map(|&k| trace_all.get(k).copied().unwrap_or([0.0; 3])),
+            5,
+        ),
+        path: rounded(r.path.iter().flatten().copied(), 5),
+        closed: r.path_closed,
+        npts: scene_frames.first().map_or(0, |f| f.arm.len()),
+        arm: rounded(
+            scene_frames.iter().flat_map(|f| f.arm.iter().flatten().copied()),
+            5,
+        ),
+        base,
+        footprint: footprint
+            .iter()
+            .map(|p| [round(p[0], 5), round(p[1], 5)])
+            .collect(),
     }
-    s.push_str(",\"footprint\":[");
-    let fp = r.scene.as_ref().map_or(&[][..], |sc| sc.footprint.as_slice());
-    for (i, p) in fp.iter().enumerate() {
-        if i > 0 {
-            s.push(',');
-        }
-        flat(&mut s, p.iter().copied(), 5);
-    }
-    s.push_str("]}");
-    s
+}
+
+/// [`scene_data`] as JSON. Serializing numbers, booleans and arrays into a string cannot
+/// fail (non-finite numbers become `null`); should it ever, the page still opens, with no
+/// frames to play (viewer.js says so for an empty `t`).
+fn scene_json(r: &RunRecord, o: &ReportOptions) -> String {
+    serde_json::to_string(&scene_data(r, o)).unwrap_or_else(|_| r#"{"t":[]}"#.into())
 }
 
 fn fmt_value(v: &serde_json::Value) -> String {
@@ -293,17 +317,39 @@ mod tests {
 
     #[test]
     fn numbers_are_compact_and_scripts_safe() {
-        let mut s = String::new();
-        num(&mut s, 1.23000, 5);
-        s.push(' ');
-        num(&mut s, -0.000001, 5);
-        s.push(' ');
-        num(&mut s, f64::NAN, 5);
-        s.push(' ');
-        num(&mut s, 2.0, 3);
-        assert_eq!(s, "1.23 0 null 2");
+        let v = rounded([1.23000, -0.000001, f64::NAN, 2.0, 0.123456789, -1.000004], 5);
+        assert_eq!(
+            serde_json::to_string(&[Compact(f64::INFINITY), Compact(1e15), Compact(-3.0)]).unwrap(),
+            "[null,1000000000000000.0,-3]"
+        );
+        assert_eq!(serde_json::to_string(&v).unwrap(), "[1.23,0,null,2,0.12346,-1]");
         assert_eq!(script_safe("a</script>b"), "a<\\/script>b");
         assert_eq!(esc("<a & \"b\">"), "&lt;a &amp; &quot;b&quot;&gt;");
+    }
+
+    #[test]
+    fn the_scene_data_has_the_keys_viewer_js_reads() {
+        let r = RunRecord {
+            scenario: "x".into(),
+            description: String::new(),
+            summary: serde_json::Value::Null,
+            series: {
+                let mut s = crate::TimeSeries::default();
+                s.push("t", vec![0.0, 0.02, 0.04]);
+                s.push("y0", vec![0.1, 0.2, 0.3]);
+                s
+            },
+            path: vec![[0.0, 0.0, 0.0], [1.0, 0.5, 0.0]],
+            path_closed: false,
+            joints: Vec::new(),
+            inputs: Vec::new(),
+            scene: None,
+        };
+        assert_eq!(
+            scene_json(&r, &ReportOptions::default()),
+            "{\"t\":[0,0.02,0.04],\"trace\":[0.1,0,0,0.2,0,0,0.3,0,0],\"path\":[0,0,0,1,0.5,0],\
+             \"closed\":false,\"npts\":0,\"arm\":[],\"base\":null,\"footprint\":[]}"
+        );
     }
 
     #[test]
