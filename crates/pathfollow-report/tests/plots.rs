@@ -6,7 +6,7 @@ mod common;
 
 use std::path::Path;
 
-use pathfollow_report::atomic::{partial_name, write_atomic, write_atomic_with};
+use pathfollow_report::atomic::{write_atomic, write_atomic_with};
 use pathfollow_report::{Figure, ReportOptions, RunRecord, render_png, render_svg, write_report};
 
 struct Png {
@@ -300,6 +300,43 @@ fn svg_is_well_formed_with_unicode_and_markup_in_names() {
     assert!(svg_texts(&doc).iter().any(|t| t.contains("a<b>&\"c\" η")));
 }
 
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Whether `name` is a temporary file of the atomic write of `target`:
+/// `.TARGET.XXXXXX.partial`, hidden and without `target`'s extension at its end.
+fn is_temporary_of(name: &str, target: &str) -> bool {
+    name.strip_prefix(&format!(".{target}."))
+        .and_then(|rest| rest.strip_suffix(".partial"))
+        .is_some_and(|random| !random.is_empty())
+}
+
+/// Env var that makes [`killed_writer`] act: the directory it writes `report.html` into.
+const KILLED_WRITER_DIR: &str = "PATHFOLLOW_TEST_KILLED_WRITER_DIR";
+
+/// Not a test of its own: the child process of
+/// `interrupted_writes_leave_no_complete_looking_file`, which dies half-way through a write
+/// (`process::exit` runs no destructor, as no code runs on SIGKILL). Does nothing unless
+/// the variable is set.
+#[test]
+fn killed_writer() {
+    let Ok(dir) = std::env::var(KILLED_WRITER_DIR) else {
+        return;
+    };
+    let _ = write_atomic_with(&Path::new(&dir).join("report.html"), |f| {
+        use std::io::Write;
+        f.write_all(b"<!DOCTYPE html>partial")?;
+        f.sync_all()?;
+        std::process::exit(9)
+    });
+}
+
 #[test]
 fn interrupted_writes_leave_no_complete_looking_file() {
     let dir = tempfile::tempdir().unwrap();
@@ -311,10 +348,8 @@ fn interrupted_writes_leave_no_complete_looking_file() {
         Err(std::io::Error::other("interrupted"))
     });
     assert!(err.is_err());
-    assert!(!target.exists());
-    assert!(!partial_name(&target).exists());
-    // A process killed while writing (here: a panic inside the write) leaves only the
-    // hidden `.report.html.partial`, never `report.html`.
+    assert!(names_in(dir.path()).is_empty(), "{:?}", names_in(dir.path()));
+    // A panic inside the write unwinds through the temporary file, which removes it.
     let t2 = target.clone();
     let r = std::panic::catch_unwind(move || {
         let _ = write_atomic_with(&t2, |f| {
@@ -324,23 +359,54 @@ fn interrupted_writes_leave_no_complete_looking_file() {
         });
     });
     assert!(r.is_err());
-    assert!(!target.exists());
-    let names: Vec<String> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    assert_eq!(names, vec![".report.html.partial".to_string()]);
+    assert!(names_in(dir.path()).is_empty(), "{:?}", names_in(dir.path()));
+    // A process killed while writing leaves only its hidden temporary
+    // `.report.html.XXXXXX.partial`, never `report.html`.
+    let status = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", "killed_writer", "--test-threads", "1"])
+        .env(KILLED_WRITER_DIR, dir.path())
+        .stdout(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert_eq!(status.code(), Some(9), "the child did not die inside the write");
+    let names = names_in(dir.path());
+    assert_eq!(names.len(), 1, "{names:?}");
+    assert!(is_temporary_of(&names[0], "report.html"), "{names:?}");
+    std::fs::remove_file(dir.path().join(&names[0])).unwrap();
     // An old complete file stays whole until the new one replaces it in one rename.
     write_atomic(&target, b"old").unwrap();
     assert!(write_atomic_with(&target, |_| Err(std::io::Error::other("x"))).is_err());
     assert_eq!(std::fs::read(&target).unwrap(), b"old");
     write_atomic(&target, b"new").unwrap();
     assert_eq!(std::fs::read(&target).unwrap(), b"new");
-    // Figures too: a PNG's temporary keeps no `.png` ending a viewer would pick up.
-    assert_eq!(
-        partial_name(&dir.path().join("inputs.png")).file_name().unwrap(),
-        ".inputs.png.partial"
-    );
+    assert_eq!(names_in(dir.path()), ["report.html"]);
+    // Figures too: while a PNG is written its temporary keeps no `.png` ending a viewer
+    // would pick up.
+    let mut during = Vec::new();
+    write_atomic_with(&dir.path().join("inputs.png"), |_| {
+        during = names_in(dir.path());
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(during.len(), 2, "{during:?}");
+    assert!(is_temporary_of(&during[0], "inputs.png"), "{during:?}");
+    assert!(!during[0].ends_with(".png"));
+    assert_eq!(names_in(dir.path()), ["inputs.png", "report.html"]);
+}
+
+/// The file is as readable as one `File::create` makes (0o666 less the umask), not
+/// owner-only as a bare `tempfile` would leave it.
+#[cfg(unix)]
+#[test]
+fn atomic_writes_get_the_permissions_of_a_created_file() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let created = dir.path().join("created");
+    std::fs::File::create(&created).unwrap();
+    let written = dir.path().join("summary.json");
+    write_atomic(&written, b"{}").unwrap();
+    let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode(&written), mode(&created));
 }
 
 #[test]
