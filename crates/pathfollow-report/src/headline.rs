@@ -45,8 +45,9 @@ impl HeadlineRow {
 /// The dash shown for a measure that is `null` (does not apply, or was not finite).
 const NONE: &str = "—";
 
-/// `v` with three significant digits, fixed-point between 10⁻³ and 10⁶ (no exponent for
-/// the usual sizes), scientific outside; "—" when not a finite number.
+/// `v` with three significant digits (all integer digits from 1000 on), fixed-point
+/// between 10⁻³ and 10⁶ (no exponent for the usual sizes), scientific outside; "—" when
+/// not a finite number.
 pub fn format_number(v: f64) -> String {
     if !v.is_finite() {
         return NONE.into();
@@ -58,7 +59,8 @@ pub fn format_number(v: f64) -> String {
     if !(1e-3..1e6).contains(&a) {
         return format!("{v:.2e}");
     }
-    // Digits after the point for three significant ones: 0.207, 2.07, 20.7, 207, 2070.
+    // Digits after the point for three significant ones (0.207, 2.07, 20.7, 207); none from
+    // 100 on, so 2066 keeps its four.
     let decimals = (2 - a.log10().floor() as i32).clamp(0, 5) as usize;
     format!("{v:.decimals$}")
 }
