@@ -28,6 +28,9 @@ fn follows(name: &str, error: f64) {
         }
     }
     let worst_margin = margins.iter().fold(f64::INFINITY, |a, b| a.min(*b));
+    // The summary's smallest joint-limit margin is the same figure.
+    let reported = m.min_joint_margin.expect("a margin");
+    assert_eq!(reported.margin, worst_margin, "{name}: the measure");
     println!(
         "{name}, inertial error {:+.0} %: cross-track RMS after {} s = {:.3e} m (max {:.3e} m), laps {:.2}, \
          saturated {:.1} %, joint margins {:?} (min {:.3} rad), step {:.1} µs median",

@@ -372,7 +372,7 @@ impl Robot {
     }
 
     /// The nominal arm the plant departs from: (bodies, transmissions, joints, inputs);
-    /// for a mobile manipulator the arm's (the base's departure is [`BaseEffects`]).
+    /// for a mobile manipulator the arm's (the base's departure is [`crate::system::mobile::BaseEffects`]).
     pub fn plant_dims(&self) -> (usize, usize, usize, usize) {
         fn dims<M: Perturbable>(m: &M) -> (usize, usize, usize, usize) {
             (m.body_count(), m.transmission_count(), m.dof(), m.input_dim())
