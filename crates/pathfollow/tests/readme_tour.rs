@@ -42,6 +42,12 @@ fn the_readme_tour_names_exactly_the_source_files() {
         .filter(|f| !named.contains(*f) && !implicit.contains(&f.as_str()))
         .collect();
     let stale: Vec<&String> = named.iter().filter(|f| !existing.contains(*f)).collect();
-    assert!(missing.is_empty(), "source files the README tour does not name: {missing:?}");
-    assert!(stale.is_empty(), "files the README tour names that do not exist: {stale:?}");
+    assert!(
+        missing.is_empty(),
+        "source files the README tour does not name: {missing:?}"
+    );
+    assert!(
+        stale.is_empty(),
+        "files the README tour names that do not exist: {stale:?}"
+    );
 }
