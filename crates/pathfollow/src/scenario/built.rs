@@ -106,14 +106,4 @@ impl Scenario {
     pub fn name(&self) -> &str {
         &self.spec.scenario.name
     }
-
-    /// The scenario with its spec changed by `edit` and built again (errors refer to the
-    /// edited spec's TOML rendering).
-    pub fn edited(&self, edit: impl FnOnce(&mut ScenarioSpec)) -> Result<Scenario, ScenarioError> {
-        let mut spec = self.spec.clone();
-        edit(&mut spec);
-        let mut s = super::load::from_spec(&spec, self.base.as_deref())?;
-        s.source = self.source.clone();
-        Ok(s)
-    }
 }

@@ -10,6 +10,7 @@
 
 use std::path::Path;
 
+use super::ScenarioError;
 use super::analysis::AnalysisSpec;
 use super::built::{Analysis, Content, Robot, Scenario, Simulation};
 use super::controller::TubeKind;
@@ -162,5 +163,17 @@ fn analysis(spec: &ScenarioSpec, a: &AnalysisSpec) -> Result<Analysis, Issue> {
                 portrait: portrait.clone(),
             })
         }
+    }
+}
+
+impl Scenario {
+    /// The scenario with its spec changed by `edit` and built again (errors refer to the
+    /// edited spec's TOML rendering).
+    pub fn edited(&self, edit: impl FnOnce(&mut ScenarioSpec)) -> Result<Scenario, ScenarioError> {
+        let mut spec = self.spec.clone();
+        edit(&mut spec);
+        let mut s = from_spec(&spec, self.base.as_deref())?;
+        s.source = self.source.clone();
+        Ok(s)
     }
 }

@@ -5,7 +5,7 @@
 //!   `[path]` table is the path schema of [`crate::path::file`]).
 //! * [`load`] — TOML → checked, built [`Scenario`], errors at file:line:column with the
 //!   key. Each table is one file holding its schema and its building: `robot.rs`
-//!   (`[robot]`, `[vehicle]`), `plant.rs`, `path.rs`, `controller.rs`, `simulation.rs`
+//!   (`[robot]`), `vehicle.rs` (`[vehicle]`), `plant.rs`, `path.rs`, `controller.rs`, `simulation.rs`
 //!   (`[simulation]`, `[outputs]`), `initial.rs` (`[simulation.initial]`),
 //!   `analysis.rs`; `checks.rs` holds the value checks they share.
 //! * [`built`] — the built scenario: robot (or robot on its base), framed path, plant,
@@ -24,6 +24,7 @@ mod path;
 mod plant;
 mod robot;
 mod simulation;
+mod vehicle;
 
 pub mod built;
 pub mod builtin;

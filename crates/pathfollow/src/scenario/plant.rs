@@ -4,7 +4,7 @@
 
 use super::checks::{nonnegative, positive};
 use super::robot::Robot;
-use super::robot::VehicleSpec;
+use super::vehicle::VehicleSpec;
 use crate::source::{Issue, issue};
 use crate::system::mobile::BaseEffects;
 use crate::system::uncertainty::{DEFAULT_COULOMB_SMOOTHING, EffectRanges, ScalingRanges, UncertaintyRanges};

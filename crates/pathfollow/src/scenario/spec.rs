@@ -45,10 +45,11 @@ pub use super::controller::{ControllerKind, ControllerSpec, TubeKind};
 pub use super::plant::{
     BaseEffectsSpec, EffectRangesSpec, EffectsSpec, PlantSpec, ScalingRangesSpec, ScalingSpec,
 };
-pub use super::robot::{CpmOutputName, DriveSpec, RobotSpec, VehicleSpec};
+pub use super::robot::{CpmOutputName, DriveSpec, RobotSpec};
 pub use super::simulation::{
     InitialSpec, IntegratorSpec, OutputsSpec, SensorModel, SensorsSpec, SimulationSpec, VelocityName,
 };
+pub use super::vehicle::VehicleSpec;
 
 pub use crate::path::file::PathSpec;
 
