@@ -165,9 +165,9 @@ fn updated_solvers_agree_with_fresh_ones_and_barely_allocate() {
         let mut fresh = kept.clone();
         let (mut u_kept, mut u_fresh) = ([0.0; 4], [0.0; 4]);
         let before = counting_alloc::allocations();
-        let r_kept = kept.resolve(&beta, &alpha, &v, &q, &mut u_kept);
+        let r_kept = kept.resolve(&beta, &alpha, &v, &q, None, &mut u_kept);
         let allocs = counting_alloc::allocations() - before;
-        let r_fresh = fresh.resolve(&beta, &alpha, &v, &q, &mut u_fresh);
+        let r_fresh = fresh.resolve(&beta, &alpha, &v, &q, None, &mut u_fresh);
         let (a, b) = (r_kept.constrained.expect("QP"), r_fresh.constrained.expect("QP"));
         assert_eq!(a, b, "step {k}: the stages differ");
         let stage = usize::from(a.tangential_relaxed) + usize::from(a.path_relaxed);

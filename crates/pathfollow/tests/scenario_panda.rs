@@ -1,6 +1,8 @@
-//! The URDF-arm scenarios (issue 7): the Panda and the UR5 from their built-in files,
-//! steady cross-track RMS below 1 mm under ±20 % inertial error, inside every joint
-//! limit from the URDF, without chattering.
+//! The URDF-arm scenarios (issues 7, 14) from their built-in files: the torque-driven
+//! Panda, UR5 and Kinova (±20 % inertia, a 1 ms torque lag and joint friction the model
+//! lacks) within 0.05 / 0.1 / 0.1 mm steady cross-track RMS, torques inside the URDF's
+//! effort limits without clamping; the voltage-driven Panda and UR5 below 1 mm; all
+//! inside every joint limit, without chattering.
 
 mod common;
 
@@ -9,7 +11,7 @@ use pathfollow::system::MechanicalModel;
 
 /// Runs the built-in `name` with the plant's alternating inertial error `error` and
 /// checks it.
-fn follows(name: &str, error: f64) {
+fn follows(name: &str, error: f64, rms_bound: f64) {
     let s = common::edited(name, |spec| {
         if let Some(PlantSpec::Explicit { scaling, .. }) = spec.plant.as_mut() {
             scaling.alternating_error = Some(error);
@@ -48,29 +50,50 @@ fn follows(name: &str, error: f64) {
         m.step_time.map_or(f64::NAN, |t| t.median * 1e6),
     );
     assert!(
-        m.cross_track.rms_after < 1e-3,
-        "steady cross-track RMS {} m",
+        m.cross_track.rms_after < rms_bound,
+        "{name}: steady cross-track RMS {} m ≥ {rms_bound} m",
         m.cross_track.rms_after
     );
+    // The commanded inputs (before any clamp) stay inside the bounds: for the torque
+    // arms, the URDF's effort limits.
+    for k in 0..o.log.len() {
+        for (i, c) in o.log.command(k).iter().enumerate() {
+            assert!(
+                *c >= limits.u_min[i] - 1e-9 && *c <= limits.u_max[i] + 1e-9,
+                "{name}: input {i} commanded {c} outside [{}, {}] at step {k}",
+                limits.u_min[i],
+                limits.u_max[i]
+            );
+        }
+    }
     assert_eq!(m.joint_limit_violations, 0, "joint limits violated");
     assert!(worst_margin > 0.0);
     assert!(m.laps > 0.5, "it must travel along the path: {} laps", m.laps);
     // No chattering: the second-difference RMS of every input stays below 0.5 % of its
     // bound (ρ/μ = 2000 s⁻² chattered by up to 1 V of 17 V at the 2 ms hold).
     for (i, (c, u)) in m.input_chatter_after.iter().zip(&limits.u_max).enumerate() {
-        assert!(*c < 0.005 * u, "{name}: input {i} chatters: {c} V of {u} V");
+        assert!(*c < 0.005 * u, "{name}: input {i} chatters: {c} of {u}");
     }
-    println!("input chatter after convergence {:?} V", m.input_chatter_after);
+    println!("input chatter after convergence {:?}", m.input_chatter_after);
 }
 
 #[test]
-fn panda_follows_its_path_under_inertial_error_inside_the_joint_limits() {
+fn the_torque_driven_panda_follows_within_50_um_under_its_model_error() {
     for error in [0.2, -0.2] {
-        follows("Panda", error);
+        follows("Panda", error, 0.05e-3);
     }
 }
 
 #[test]
-fn ur5_follows_its_path_under_inertial_error_inside_the_joint_limits() {
-    follows("UR5", 0.2);
+fn the_torque_driven_ur5_and_kinova_follow_within_100_um() {
+    follows("UR5", 0.2, 0.1e-3);
+    follows("Kinova", 0.2, 0.1e-3);
+}
+
+#[test]
+fn the_voltage_driven_panda_and_ur5_follow_within_1_mm() {
+    for error in [0.2, -0.2] {
+        follows("Panda-voltage", error, 1e-3);
+    }
+    follows("UR5-voltage", 0.2, 1e-3);
 }

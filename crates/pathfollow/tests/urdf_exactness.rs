@@ -7,7 +7,6 @@ mod common;
 
 use pathfollow::control::continuous::simulate_continuous;
 use pathfollow::control::outer::{SpeedProfile, TangentialLaw, TransversalLaw};
-use pathfollow::control::redundancy::{BiasSettings, RedundancySettings};
 use pathfollow::control::{ControllerSettings, PathFollower};
 use pathfollow::path::file::AnyPath;
 use pathfollow::path::{Curve, Vector};
@@ -21,7 +20,8 @@ const PI_KP: f64 = 4.0;
 const PI_KI: f64 = 4.0;
 const SPEED: f64 = 0.1;
 
-/// PD and PI laws of the witness, with the Panda file's input weights and bias.
+/// PD and PI laws of the witness, with the Panda file's redundancy resolution (the
+/// kinetic metric W = AᵀM⁻¹A and the internal damping of the torque-driven Panda).
 fn settings() -> ControllerSettings {
     ControllerSettings {
         tangential: TangentialLaw::SpeedPi {
@@ -33,11 +33,7 @@ fn settings() -> ControllerSettings {
             kp: vec![KP; 2],
             kd: vec![KD; 2],
         },
-        redundancy: RedundancySettings {
-            bias: BiasSettings::JointLimits,
-            weights: common::settings(&common::scenario("Panda")).redundancy.weights,
-            ..Default::default()
-        },
+        redundancy: common::settings(&common::scenario("Panda")).redundancy,
         saturate: false,
     }
 }

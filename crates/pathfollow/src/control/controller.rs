@@ -16,7 +16,7 @@ use super::redundancy::{Redundancy, RedundancySettings, Resolution};
 use crate::path::projection::{Projection, WarmStart};
 use crate::path::{TubeCoordinates, TubeMap, Vector};
 use crate::sim::{Controller, ControllerError, Measurement};
-use crate::system::{ControlAffineSystem, Limits, OutputSplit};
+use crate::system::{ControlAffineSystem, KineticTerms, Limits, OutputSplit};
 
 /// Gains and options of the controller.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -93,6 +93,9 @@ pub struct PathFollower<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> {
     ws: S::Workspace,
     split: OutputSplit,
     decoupling: Decoupling<P>,
+    /// The kinetic metric's terms and DŷJ (inertia metric only).
+    kinetic: KineticTerms,
+    jeta: DMatrix<f64>,
     x: Vec<f64>,
     xi: [f64; 2 * 8],
     v_xi: [f64; 8],
@@ -158,6 +161,28 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         let ws = model.workspace();
         let split = model.new_split();
         let n = model.state_dim();
+        if redundancy.uses_inertia() {
+            // The metric needs J, A and M q̇ of a mechanical system with one input per joint.
+            let mut probe_ws = model.workspace();
+            let mut probe_split = model.new_split();
+            // At the middle of the joint ranges (0 where a joint has none), at rest.
+            let mut x = vec![0.0; n];
+            for (i, xi) in x.iter_mut().enumerate().take(dof.min(limits.q_min.len())) {
+                let (lo, hi) = (limits.q_min[i], limits.q_max[i]);
+                if lo.is_finite() && hi.is_finite() {
+                    *xi = 0.5 * (lo + hi);
+                }
+            }
+            let mut probe = KineticTerms::zeros(P, dof);
+            model.output_split(&mut probe_ws, &x, &mut probe_split)?;
+            if !model.kinetic_terms(&probe_ws, &x, &mut probe)? {
+                return Err(ControlError::InvalidSetting {
+                    name: "redundancy.metric",
+                    reason: "the inertia metric needs a mechanical system with one input per joint and a diagonal A"
+                        .into(),
+                });
+            }
+        }
         Ok(Self {
             tangential: settings.tangential,
             transversal,
@@ -169,6 +194,8 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             ws,
             split,
             decoupling: Decoupling::zeros(m),
+            kinetic: KineticTerms::zeros(P, dof),
+            jeta: DMatrix::zeros(P, dof),
             x: vec![0.0; n],
             xi: [0.0; 16],
             v_xi: [0.0; 8],
@@ -318,10 +345,27 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         for j in 0..axes {
             v[j + 1] = self.v_xi[j];
         }
-        // Redundancy resolution (4.19).
-        let mut resolution = self
-            .redundancy
-            .resolve(&self.decoupling.beta, &self.decoupling.alpha, &v, x, u);
+        // Redundancy resolution (4.19), with the kinetic metric's DŷJ where it is used.
+        let with_kinetic =
+            self.redundancy.uses_inertia() && self.model.kinetic_terms(&self.ws, x, &mut self.kinetic)?;
+        let kinetic = if with_kinetic {
+            let (d, j) = (&tube.jacobian, &self.kinetic.jacobian);
+            for r in 0..P {
+                for c in 0..j.ncols() {
+                    let mut s = 0.0;
+                    for k in 0..P {
+                        s += d[(r, k)] * j[(k, c)];
+                    }
+                    self.jeta[(r, c)] = s;
+                }
+            }
+            Some((&self.jeta, &self.kinetic))
+        } else {
+            None
+        };
+        let mut resolution =
+            self.redundancy
+                .resolve(&self.decoupling.beta, &self.decoupling.alpha, &v, x, kinetic, u);
         // Inputs against a stop (ControlAffineSystem::input_stop) are held at zero and the
         // others resolve v again (§5.2.4: steering at its limits).
         let mut frozen = false;
@@ -333,9 +377,10 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             }
         }
         if frozen {
-            resolution = self
-                .redundancy
-                .resolve(&self.decoupling.beta, &self.decoupling.alpha, &v, x, u);
+            let kinetic = with_kinetic.then_some((&self.jeta, &self.kinetic));
+            resolution =
+                self.redundancy
+                    .resolve(&self.decoupling.beta, &self.decoupling.alpha, &v, x, kinetic, u);
             self.redundancy.clear_frozen();
         }
         // Saturation.

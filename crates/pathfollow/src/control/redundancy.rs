@@ -8,6 +8,33 @@
 //!
 //! Near a singularity of β (Remark 4.2.7) the solve is damped (βW⁻¹βᵀ + δ²I) and the
 //! step reports it; the smallest singular value of β is reported every step.
+//!
+//! # Torque-driven arms: the kinetic metric and the internal damping
+//!
+//! With a constant diagonal W and joint torques as inputs, (4.19) minimizes a torque norm
+//! at every instant, and such local torque minimization is known to whip the light links
+//! of a redundant arm (Hollerbach & Suh, 1987): the internal motion it leaves is
+//! undamped, and the joint-limit bias (4.18), a spring in input units, cannot hold it
+//! (the Panda with W = I leaves its wrist limits by 5 rad). For mechanical systems with
+//! one input per joint ([`Metric::Inertia`]) W is the kinetic energy of the commanded
+//! acceleration, W = AᵀM(q)⁻¹A. With β = Dŷ J M⁻¹ A this gives
+//!
+//! W⁻¹βᵀ = A⁻¹(DŷJ)ᵀ,   βW⁻¹βᵀ = DŷJ M⁻¹ (DŷJ)ᵀ,
+//!
+//! the dynamically consistent resolution (Khatib's operational-space inverse J̄ = M⁻¹Jᵀ
+//! (JM⁻¹Jᵀ)⁻¹): the bias r acts on the joints through (I − J̄J)ᵀ, which accelerates only
+//! the internal motion q̇_N = (I − J̄J)q̇, M-orthogonal to the motion of the outputs. The
+//! bias then carries a rate term ([`DampingSettings::Inertial`]),
+//!
+//! r(x) = r_(4.18)(q) − d A⁻¹M(q)q̇,
+//!
+//! whose power on the internal motion is −d q̇ᵀ(I − J̄J)ᵀMq̇ = −2d·½q̇_NᵀMq̇_N: it removes
+//! the internal kinetic energy at rate 2d, so the internal velocity decays as e^{−dt}
+//! (time constant 1/d) but for the coupling of the internal and output motions.
+//!
+//! Either way the transversal and tangential dynamics stay exactly linear: whatever W and
+//! r are, (4.19) gives βu = v − α, so the tube coordinates' ÿ is v on a perfect model; W
+//! and r only choose which of the inputs that produce v is applied.
 
 use nalgebra::{DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};
@@ -16,7 +43,7 @@ use super::error::ControlError;
 use super::qp::{ConstrainedOutcome, ConstrainedQp};
 use super::spectrum::min_eigenvalue;
 use crate::path::Vector;
-use crate::system::{BiasCoordinate, Limits};
+use crate::system::{BiasCoordinate, KineticTerms, Limits};
 
 /// Settings of the redundancy resolution.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -31,6 +58,13 @@ pub struct RedundancySettings {
     /// Below this smallest singular value of β the solve is damped and an event raised.
     #[serde(default = "default_singular_threshold")]
     pub singular_threshold: f64,
+    /// The metric of (4.17): the diagonal `weights`, or the kinetic energy of the
+    /// commanded acceleration (module docs; then `weights` must be empty).
+    #[serde(default)]
+    pub metric: Metric,
+    /// The rate term of the bias (module docs; default none).
+    #[serde(default)]
+    pub damping: DampingSettings,
     /// Respect the input bounds exactly by the QP of [`super::qp`] (path first, then
     /// speed, then the bias) instead of the closed form (4.19) followed by saturation.
     /// The QP's solvers are built on first use and updated in place; one allocation per
@@ -49,6 +83,8 @@ impl Default for RedundancySettings {
             weights: Vec::new(),
             bias: BiasSettings::default(),
             singular_threshold: default_singular_threshold(),
+            metric: Metric::default(),
+            damping: DampingSettings::default(),
             constrained: false,
         }
     }
@@ -72,6 +108,34 @@ pub enum BiasSettings {
     },
 }
 
+/// The metric W of (4.17).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// W = diag(`weights`) (W = I when empty), as in the thesis.
+    #[default]
+    Weights,
+    /// W = AᵀM(q)⁻¹A, the kinetic energy of the commanded acceleration: the dynamically
+    /// consistent resolution of torque-driven arms (module docs). Needs a mechanical
+    /// system with one input per joint and a diagonal A.
+    Inertia,
+}
+
+/// The rate term of the bias.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DampingSettings {
+    /// No rate term: (4.18) as printed.
+    #[default]
+    None,
+    /// r −= d A⁻¹M(q)q̇: the internal kinetic energy decays at rate 2d (module docs).
+    /// Needs `metric = "inertia"`.
+    Inertial {
+        /// d (1/s): the internal velocity's decay rate, 1/(time constant).
+        rate: f64,
+    },
+}
+
 /// The built redundancy resolution.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Redundancy {
@@ -80,6 +144,10 @@ pub struct Redundancy {
     /// for r_i = 0.
     bias: Vec<Option<(usize, f64, f64)>>,
     singular_threshold: f64,
+    /// W = AᵀM⁻¹A (the kinetic terms come with each solve).
+    inertia: bool,
+    /// d of [`DampingSettings::Inertial`] (0 without).
+    damping_rate: f64,
     /// The constrained QP variant (W, the input bounds and its solvers), or None.
     constrained: Option<ConstrainedQp>,
     /// Scratch: W⁻¹βᵀ (m × P) and r.
@@ -249,6 +317,37 @@ impl Redundancy {
                 })
             })
             .collect();
+        let inertia = settings.metric == Metric::Inertia;
+        if inertia && !settings.weights.is_empty() {
+            return Err(ControlError::InvalidSetting {
+                name: "redundancy.weights",
+                reason: "the inertia metric is W = AᵀM⁻¹A: give no weights".into(),
+            });
+        }
+        if inertia && settings.constrained {
+            return Err(ControlError::InvalidSetting {
+                name: "redundancy.constrained",
+                reason: "the constrained resolution uses the diagonal weights, not the inertia metric".into(),
+            });
+        }
+        let damping_rate = match settings.damping {
+            DampingSettings::None => 0.0,
+            DampingSettings::Inertial { rate } => {
+                if !inertia {
+                    return Err(ControlError::InvalidSetting {
+                        name: "redundancy.damping",
+                        reason: "the inertial rate term damps the internal motion of the inertia metric: set metric = \"inertia\"".into(),
+                    });
+                }
+                if !(rate.is_finite() && rate >= 0.0) {
+                    return Err(ControlError::InvalidSetting {
+                        name: "redundancy.damping.rate",
+                        reason: format!("must be finite and ≥ 0 (1/s), got {rate}"),
+                    });
+                }
+                rate
+            }
+        };
         let w_inv: Vec<f64> = weights.iter().map(|w| 1.0 / w).collect();
         Ok(Self {
             constrained: settings
@@ -257,6 +356,8 @@ impl Redundancy {
             w_inv,
             bias,
             singular_threshold: t,
+            inertia,
+            damping_rate,
             wbt: DMatrix::zeros(m, 0),
             r: vec![0.0; m],
             frozen: vec![false; m],
@@ -278,6 +379,12 @@ impl Redundancy {
         self.frozen.iter_mut().for_each(|f| *f = false);
     }
 
+    /// Whether W is the kinetic metric ([`Metric::Inertia`]): then every solve needs the
+    /// system's [`KineticTerms`].
+    pub fn uses_inertia(&self) -> bool {
+        self.inertia
+    }
+
     /// Prepares the scratch for P outputs (called once by the controller).
     pub fn prepare(&mut self, outputs: usize) {
         self.wbt = DMatrix::zeros(self.w_inv.len(), outputs);
@@ -292,18 +399,28 @@ impl Redundancy {
     }
 
     /// u of (4.19)/(5.25) for β, α, v at configuration q (or the whole state x: the
-    /// bias reads the coordinates it was built with). Allocates nothing (after `prepare`).
+    /// bias reads the coordinates it was built with). With [`Metric::Inertia`], `kinetic`
+    /// gives DŷJ (P × N) and the system's [`KineticTerms`] (without them the solve uses
+    /// the diagonal weights). Allocates nothing (after `prepare`).
     pub fn resolve<const P: usize>(
         &mut self,
         beta: &DMatrix<f64>,
         alpha: &Vector<P>,
         v: &Vector<P>,
         q: &[f64],
+        kinetic: Option<(&DMatrix<f64>, &KineticTerms)>,
         u: &mut [f64],
     ) -> Resolution {
         let m = self.w_inv.len();
         let mut r = std::mem::take(&mut self.r);
         self.bias(q, &mut r);
+        let kinetic = kinetic.filter(|_| self.inertia);
+        if let Some((_, k)) = kinetic {
+            // The rate term −d A⁻¹M(q)q̇.
+            for (i, ri) in r.iter_mut().enumerate().take(k.momentum.len()) {
+                *ri -= self.damping_rate * k.momentum[i] / k.input_gain[i];
+            }
+        }
         for (ri, f) in r.iter_mut().zip(&self.frozen) {
             if *f {
                 *ri = 0.0;
@@ -316,8 +433,13 @@ impl Redundancy {
         for i in 0..P {
             for k in 0..m {
                 rhs[i] -= beta[(i, k)] * r[k];
-                let w_inv = if self.frozen[k] { 0.0 } else { self.w_inv[k] };
-                self.wbt[(k, i)] = w_inv * beta[(i, k)];
+                self.wbt[(k, i)] = match kinetic {
+                    _ if self.frozen[k] => 0.0,
+                    // W⁻¹βᵀ = A⁻¹(DŷJ)ᵀ for W = AᵀM⁻¹A.
+                    Some((jeta, kt)) if k < kt.input_gain.len() => jeta[(i, k)] / kt.input_gain[k],
+                    Some(_) => 0.0,
+                    None => self.w_inv[k] * beta[(i, k)],
+                };
             }
             for j in 0..=i {
                 let (mut s, mut b) = (0.0, 0.0);

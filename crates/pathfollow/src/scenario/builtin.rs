@@ -47,7 +47,10 @@ builtins! {
     "S9-90" => "s9-90.toml",
     "S9-160" => "s9-160.toml",
     "Panda" => "panda.toml",
+    "Panda-voltage" => "panda-voltage.toml",
     "UR5" => "ur5.toml",
+    "UR5-voltage" => "ur5-voltage.toml",
+    "Kinova" => "kinova.toml",
     "UR5-husky" => "ur5-husky.toml",
 }
 

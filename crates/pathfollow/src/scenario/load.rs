@@ -17,6 +17,7 @@ use super::controller::TubeKind;
 use super::spec::ScenarioSpec;
 use super::{checks, controller, initial, path, plant, robot, simulation};
 use crate::control::baseline::PidSettings;
+use crate::control::redundancy::Metric;
 use crate::source::{Issue, Source, SpecError, issue};
 
 /// Reads and builds a scenario file (paths in it are relative to its directory).
@@ -87,6 +88,19 @@ fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
     )?;
     let x0 = initial::build(spec.simulation.as_ref(), spec.path.as_ref(), &robot, &path)?;
     let controller = controller::build(spec.controller.as_ref(), &robot, || default_pid(&robot, &x0))?;
+    let mut warnings = warnings;
+    if let super::built::ControllerChoice::PathFollowing(s) = &controller
+        && robot.torque_driven()
+        && s.redundancy.metric == Metric::Weights
+    {
+        warnings.push(
+            "the arm is torque-driven and [controller.redundancy] keeps the diagonal weights: their \
+             instantaneous torque minimization leaves the redundant joints undamped and can drive \
+             them through their limits; set metric = \"inertia\" and damping = { kind = \"inertial\", \
+             rate = 10.0 }"
+                .to_string(),
+        );
+    }
     Ok(Content::Simulation(Box::new(Simulation {
         robot,
         path,

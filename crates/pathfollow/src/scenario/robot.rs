@@ -292,6 +292,19 @@ impl Robot {
         }
     }
 
+    /// Whether every input of a URDF arm is an ideal joint torque (no motor model).
+    pub fn torque_driven(&self) -> bool {
+        let torque = MotorDrive::torque();
+        match self {
+            Robot::Urdf(a) => a
+                .model
+                .transmissions()
+                .iter()
+                .all(|t| matches!(t, Transmission::Motor(d) if *d == torque)),
+            _ => false,
+        }
+    }
+
     /// The unit of the arm's inputs.
     pub fn input_unit(&self) -> &'static str {
         match self {

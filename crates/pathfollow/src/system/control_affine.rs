@@ -104,6 +104,21 @@ pub trait ControlAffineSystem: DynamicalSystem {
         None
     }
 
+    /// The terms of the kinetic-energy metric of the redundancy resolution at state `x`,
+    /// read from the workspace of the last [`ControlAffineSystem::output_split`] at `x`:
+    /// the output Jacobian J, the diagonal of A and the momentum M(q)q̇
+    /// ([`crate::control::redundancy::Metric::Inertia`]). `Ok(false)` when the system has
+    /// none (not a mechanical system, or A not square diagonal). Default: none.
+    fn kinetic_terms(
+        &self,
+        ws: &Self::Workspace,
+        x: &[f64],
+        out: &mut KineticTerms,
+    ) -> Result<bool, SystemError> {
+        let _ = (ws, x, out);
+        Ok(false)
+    }
+
     /// Whether input `input` is against a stop at state x: +1 when it cannot act in the
     /// positive direction (e.g. a steering rate while the steering angle is at its upper
     /// limit), −1 in the negative one, 0 when free. The controller holds such an input at
@@ -123,6 +138,29 @@ pub struct BiasCoordinate {
     pub min: f64,
     /// Upper end of its range.
     pub max: f64,
+}
+
+/// What a mechanical system with one input per joint gives the redundancy resolution for
+/// its kinetic-energy metric W = AᵀM⁻¹A ([`ControlAffineSystem::kinetic_terms`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct KineticTerms {
+    /// The output Jacobian J(q) = ∂h/∂q, P × N.
+    pub jacobian: DMatrix<f64>,
+    /// The diagonal of A(q): joint torque (or force) per unit input, N entries.
+    pub input_gain: DVector<f64>,
+    /// The generalized momentum M(q)q̇, N entries.
+    pub momentum: DVector<f64>,
+}
+
+impl KineticTerms {
+    /// Zeroed buffers for P outputs and N joints.
+    pub fn zeros(outputs: usize, dof: usize) -> Self {
+        KineticTerms {
+            jacobian: DMatrix::zeros(outputs, dof),
+            input_gain: DVector::zeros(dof),
+            momentum: DVector::zeros(dof),
+        }
+    }
 }
 
 /// What the simulator needs of a plant beyond its dynamics: the configuration and

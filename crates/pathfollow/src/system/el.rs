@@ -10,8 +10,8 @@ use nalgebra::{DMatrix, DVector};
 
 use super::linalg::{cholesky_in_place, cholesky_solve, cholesky_solve_matrix};
 use super::{
-    ControlAffineSystem, DynamicalSystem, DynamicsTerms, KinematicsTerms, MechanicalModel, OutputSplit,
-    PhysicalPlant, SystemError,
+    ControlAffineSystem, DynamicalSystem, DynamicsTerms, KinematicsTerms, KineticTerms, MechanicalModel,
+    OutputSplit, PhysicalPlant, SystemError,
 };
 
 /// The state-space form (2.3) of a mechanical model: x = (q, q̇) ∈ R^{2N}.
@@ -178,6 +178,43 @@ impl<M: MechanicalModel> ControlAffineSystem for EulerLagrange<M> {
             }
         }
         Ok(())
+    }
+
+    /// J, the diagonal of A and M(q)q̇ from the factored M of the last split (M = L Lᵀ, so
+    /// Mq̇ = L(Lᵀq̇)); none unless A is square and diagonal.
+    fn kinetic_terms(
+        &self,
+        ws: &Self::Workspace,
+        x: &[f64],
+        out: &mut KineticTerms,
+    ) -> Result<bool, SystemError> {
+        let (n, m) = (self.model.dof(), self.model.input_dim());
+        let a = &ws.terms.input;
+        if m != n || (0..n).any(|r| (0..n).any(|c| r != c && a[(r, c)] != 0.0)) {
+            return Ok(false);
+        }
+        SystemError::check_dim("state x", 2 * n, x.len())?;
+        SystemError::check_dim("kinetic jacobian", ws.kin.jacobian.len(), out.jacobian.len())?;
+        SystemError::check_dim("kinetic momentum", n, out.momentum.len())?;
+        out.jacobian.copy_from(&ws.kin.jacobian);
+        let (l, qd) = (&ws.terms.mass, &x[n..]);
+        for i in 0..n {
+            out.input_gain[i] = a[(i, i)];
+            // (Lᵀq̇)_i = Σ_{k ≥ i} L_ki q̇_k, then (L·w)_i = Σ_{k ≤ i} L_ik w_k.
+            let mut w = 0.0;
+            for k in i..n {
+                w += l[(k, i)] * qd[k];
+            }
+            out.momentum[i] = w;
+        }
+        for i in (0..n).rev() {
+            let mut s = 0.0;
+            for k in 0..=i {
+                s += l[(i, k)] * out.momentum[k];
+            }
+            out.momentum[i] = s;
+        }
+        Ok(true)
     }
 }
 

@@ -39,7 +39,9 @@ pub mod vehicle;
 
 pub use arm::{ArmModel, ArmWorkspace, OutputComponent, rigid_terms};
 pub use blocks::TwoBlocks;
-pub use control_affine::{BiasCoordinate, ControlAffineSystem, DynamicalSystem, OutputSplit, PhysicalPlant};
+pub use control_affine::{
+    BiasCoordinate, ControlAffineSystem, DynamicalSystem, KineticTerms, OutputSplit, PhysicalPlant,
+};
 pub use cpm::{CpmArm, CpmOutput, two_link_ik};
 pub use el::{ElWorkspace, EulerLagrange};
 pub use error::SystemError;

@@ -141,6 +141,9 @@ pub enum ShippedUrdf {
     Panda,
     /// Universal Robots UR5 (`robots/ur5.urdf`, BSD): 6 joints.
     Ur5,
+    /// Kinova Jaco² 6-DOF (`robots/kinova.urdf`, BSD): 6 joints (1, 4 and 6 continuous),
+    /// fingers fixed.
+    Kinova,
 }
 
 impl ShippedUrdf {
@@ -149,6 +152,7 @@ impl ShippedUrdf {
         match self {
             ShippedUrdf::Panda => include_str!("../../../../robots/panda.urdf"),
             ShippedUrdf::Ur5 => include_str!("../../../../robots/ur5.urdf"),
+            ShippedUrdf::Kinova => include_str!("../../../../robots/kinova.urdf"),
         }
     }
 }
