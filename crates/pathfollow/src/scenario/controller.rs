@@ -73,6 +73,8 @@ pub enum TubeKind {
 /// The controller of `spec` for `robot`. The trajectory-tracking baseline's default
 /// gains depend on the start: `default_pid` gives them.
 /// The controller of a simulation.
+// Built once per scenario: the variants' sizes cost nothing here.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum ControllerChoice {
     /// The path follower (Figure 4.1).
