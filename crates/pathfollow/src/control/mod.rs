@@ -10,6 +10,7 @@ pub mod continuous;
 pub mod controller;
 pub mod decoupling;
 pub mod error;
+pub mod osc;
 pub mod outer;
 pub mod qp;
 pub mod redundancy;

@@ -10,6 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod controller;
+pub mod disturbance;
 mod error;
 mod integrator;
 mod log;

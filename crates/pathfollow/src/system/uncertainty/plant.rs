@@ -132,10 +132,30 @@ impl<M: MechanicalModel> DynamicalSystem for Plant<M> {
         u: &[f64],
         xdot: &mut [f64],
     ) -> Result<(), SystemError> {
+        self.dynamics_with_external(ws, x, u, None, xdot)
+    }
+}
+
+impl<M: MechanicalModel> Plant<M> {
+    /// ẋ = F(x, u) with a generalized force τ_ext (length N) on the joints besides the
+    /// inputs, M(q) q̈ = A(q) dz(w or u) − bias(q, q̇) + τ_f(q̇) + τ_ext: e.g. J(q)ᵀF for a
+    /// force F at the output point ([`crate::system::Pushed`]). `None` is
+    /// [`DynamicalSystem::dynamics`].
+    pub fn dynamics_with_external(
+        &self,
+        ws: &mut PlantWorkspace<M::Workspace>,
+        x: &[f64],
+        u: &[f64],
+        external: Option<&[f64]>,
+        xdot: &mut [f64],
+    ) -> Result<(), SystemError> {
         let (n, m) = (self.model.dof(), self.model.input_dim());
         let nx = self.state_dim();
         check_state_input(x, nx, u, m)?;
         SystemError::check_dim("state derivative ẋ", nx, xdot.len())?;
+        if let Some(f) = external {
+            SystemError::check_dim("external joint force τ_ext", n, f.len())?;
+        }
         let (q, rest) = x.split_at(n);
         let (qd, w) = rest.split_at(n);
         let applied = if self.effects.lag.is_some() { w } else { u };
@@ -144,7 +164,7 @@ impl<M: MechanicalModel> DynamicalSystem for Plant<M> {
         }
         self.model.dynamics_terms(&mut ws.model, q, qd, &mut ws.terms)?;
         for i in 0..n {
-            let mut s = self.effects.friction(i, qd[i]) - ws.terms.bias[i];
+            let mut s = self.effects.friction(i, qd[i]) - ws.terms.bias[i] + external.map_or(0.0, |f| f[i]);
             for (j, uj) in ws.u_eff.iter().enumerate() {
                 s += ws.terms.input[(i, j)] * uj;
             }
