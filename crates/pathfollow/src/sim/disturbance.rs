@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use super::metrics::{MEASURE_SAMPLES, cross_track_distances};
 use super::{Controller, Log, SensorConfig, SimConfig, SimError, Simulator};
-use crate::path::projection::global_search;
+use crate::path::projection::{WarmStart, global_search, project};
 use crate::path::{Curve, FramedPath, Vector};
 use crate::system::{MechanicalModel, Plant, PushSettings, Pushed};
 
@@ -136,16 +136,40 @@ pub fn reference_distances<const P: usize>(log: &Log) -> Option<Vec<f64>> {
     )
 }
 
-/// The arclength η1 of the global projection of the logged output on `path` at every
-/// step (wrapped into [0, L) on a closed path), independent of any controller.
+/// The arclength η1 of the logged output's projection on `path` at every step,
+/// followed continuously: a global search at the first step, then Algorithm 1
+/// warm-started from the previous step's projection (so that on a path that crosses
+/// itself the projection stays on the branch the tool travels), unwrapped across the
+/// closure of a closed path (it counts laps: η1 grows by L per lap).
 pub fn along_path<const P: usize, C: Curve<P>>(log: &Log, path: &FramedPath<P, C>) -> Vec<f64> {
-    (0..log.len())
-        .map(|k| {
-            let y = Vector::<P>::from_column_slice(&log.output(k)[..P]);
-            let p = global_search(path.curve(), &y, MEASURE_SAMPLES);
-            path.arclength().along(path.curve(), p.segment, p.lambda)
-        })
-        .collect()
+    let (curve, arc) = (path.curve(), path.arclength());
+    let (l, closed) = (arc.total(), curve.is_closed());
+    let mut warm: Option<WarmStart> = None;
+    let mut out: Vec<f64> = Vec::with_capacity(log.len());
+    for k in 0..log.len() {
+        let y = Vector::<P>::from_column_slice(&log.output(k)[..P]);
+        let p = match warm.as_mut() {
+            None => {
+                let p = global_search(curve, &y, MEASURE_SAMPLES);
+                warm = Some(WarmStart::new(p.segment, p.lambda, path.settings().initial_step));
+                p
+            }
+            Some(w) => project(curve, &y, w, path.settings()),
+        };
+        let mut eta = arc.along(curve, p.segment, p.lambda);
+        if let Some(&previous) = out.last() {
+            // Back to the laps counted so far, then across the closure if it was crossed.
+            let laps = (previous / l).floor();
+            eta += laps * l;
+            if closed && eta - previous < -0.5 * l {
+                eta += l;
+            } else if closed && eta - previous > 0.5 * l {
+                eta -= l;
+            }
+        }
+        out.push(eta);
+    }
+    out
 }
 
 /// The measures of a push.

@@ -164,7 +164,10 @@ impl<M: MechanicalModel> Plant<M> {
         }
         self.model.dynamics_terms(&mut ws.model, q, qd, &mut ws.terms)?;
         for i in 0..n {
-            let mut s = self.effects.friction(i, qd[i]) - ws.terms.bias[i] + external.map_or(0.0, |f| f[i]);
+            let mut s = self.effects.friction(i, qd[i]) - ws.terms.bias[i];
+            if let Some(f) = external {
+                s += f[i];
+            }
             for (j, uj) in ws.u_eff.iter().enumerate() {
                 s += ws.terms.input[(i, j)] * uj;
             }
