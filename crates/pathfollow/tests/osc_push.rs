@@ -524,6 +524,13 @@ fn a_push_a_quarter_lap_in_tracker_and_path_follower() {
             settings.start + travelled(&settings.profile(), t0) - r.lag[r.k0],
             r.log.saturated_steps,
         );
+        // The push is met inside the input bounds and the joint limits.
+        assert!(
+            input < 1.0 && r.log.saturated_steps == 0,
+            "{}: inputs at their bounds",
+            r.label
+        );
+        assert!(margin > 0.0, "{}: a joint left its limits", r.label);
     }
     // Both controllers are pushed at the same place: their tools within 1 cm along the
     // path (the path follower's speed loop keeps it near the clock).
