@@ -13,6 +13,7 @@ pub mod error;
 pub mod outer;
 pub mod qp;
 pub mod redundancy;
+pub mod velocity;
 mod spectrum;
 
 pub use controller::{ControllerSettings, Events, PathFollower, StepReport};

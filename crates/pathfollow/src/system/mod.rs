@@ -24,6 +24,7 @@ mod cpm;
 mod el;
 mod error;
 pub mod ik;
+pub mod kinematic;
 mod limits;
 mod linalg;
 mod mechanical;
