@@ -15,7 +15,8 @@ use pathfollow::path::file::AnyPath;
 use pathfollow::path::{Curve, TubeMap, Vector};
 use pathfollow::sim::metrics::{MeasureSettings, Measures, measure};
 use pathfollow::sim::{
-    ConstantInput, Controller, IntegratorConfig, Log, Measurement, SensorConfig, SimConfig, Simulator, VelocitySource,
+    ConstantInput, Controller, IntegratorConfig, Log, Measurement, SensorConfig, SimConfig, Simulator,
+    VelocitySource,
 };
 use pathfollow::system::kinematic::{
     CommandInterface, KinematicPlant, KinematicPlantSettings, VelocityResponse, urdf_velocity_limits,
@@ -111,7 +112,8 @@ fn the_continuous_loop_on_the_ideal_plant_is_the_designed_first_order_system() {
     };
     settings.saturate = false;
     let inf = vec![f64::INFINITY; 6];
-    let plant = KinematicPlant::new(arm.model.clone(), KinematicPlantSettings::ideal(inf.clone())).expect("plant");
+    let plant =
+        KinematicPlant::new(arm.model.clone(), KinematicPlantSettings::ideal(inf.clone())).expect("plant");
     let x0 = plant.initial_state(&off_both_axes(&q0)).expect("x0");
     let mut c = follower(&arm, path, &settings, &inf);
     let samples = simulate_continuous(&mut c, &plant, &x0, 3.0, 1e-3, 10).expect("closed loop");
@@ -119,7 +121,10 @@ fn the_continuous_loop_on_the_ideal_plant_is_the_designed_first_order_system() {
     let eta0 = first.tube.yhat[0];
     for axis in 1..=2 {
         let x0 = first.tube.yhat[axis];
-        assert!(x0.abs() > 1e-3, "the start is off the path on axis {axis}: ξ1 = {x0}");
+        assert!(
+            x0.abs() > 1e-3,
+            "the start is off the path on axis {axis}: ξ1 = {x0}"
+        );
         let worst = samples.iter().fold(0.0f64, |m, s| {
             let designed = x0 * (-k[axis - 1] * s.t).exp();
             m.max((s.report.tube.yhat[axis] - designed).abs())
@@ -131,7 +136,11 @@ fn the_continuous_loop_on_the_ideal_plant_is_the_designed_first_order_system() {
             worst / x0.abs(),
             samples.len()
         );
-        assert!(worst / x0.abs() < 1e-9, "axis {axis}: {:e} relative", worst / x0.abs());
+        assert!(
+            worst / x0.abs() < 1e-9,
+            "axis {axis}: {:e} relative",
+            worst / x0.abs()
+        );
     }
     // η̇1 = η2_ref at every stage, so η1 advances by ∫η2_ref.
     let (mut rate, mut position) = (0.0f64, 0.0f64);
@@ -186,13 +195,17 @@ fn the_integral_law_closes_each_axis_to_its_double_pole() {
     );
     settings.saturate = false;
     let inf = vec![f64::INFINITY; 6];
-    let plant = KinematicPlant::new(arm.model.clone(), KinematicPlantSettings::ideal(inf.clone())).expect("plant");
+    let plant =
+        KinematicPlant::new(arm.model.clone(), KinematicPlantSettings::ideal(inf.clone())).expect("plant");
     let x0 = plant.initial_state(&off_both_axes(&q0)).expect("x0");
     let mut c = follower(&arm, path, &settings, &inf);
     let samples = simulate_continuous(&mut c, &plant, &x0, 3.0, 1e-3, 10).expect("closed loop");
     for axis in 1..=2 {
         let x0 = samples[0].report.tube.yhat[axis];
-        assert!(x0.abs() > 1e-3, "the start is off the path on axis {axis}: ξ1 = {x0}");
+        assert!(
+            x0.abs() > 1e-3,
+            "the start is off the path on axis {axis}: ξ1 = {x0}"
+        );
         let worst = samples.iter().fold(0.0f64, |m, s| {
             let designed = x0 * (1.0 - a * s.t) * (-a * s.t).exp();
             m.max((s.report.tube.yhat[axis] - designed).abs())
@@ -212,10 +225,13 @@ fn the_integral_law_closes_each_axis_to_its_double_pole() {
 fn yhat(arm: &ArmModel, path: &AnyPath<3>, q: &[f64]) -> Vector<3> {
     let mut ws = arm.workspace();
     let mut kin = KinematicsTerms::zeros(3, 6);
-    arm.kinematics_terms(&mut ws, q, &[0.0; 6], &mut kin).expect("kinematics");
+    arm.kinematics_terms(&mut ws, q, &[0.0; 6], &mut kin)
+        .expect("kinematics");
     let y = Vector::<3>::from_column_slice(kin.y.as_slice());
     let mut warm = path.start(&y);
-    path.evaluate(&mut warm, &y, &Vector::<3>::zeros()).expect("inside the tube").yhat
+    path.evaluate(&mut warm, &y, &Vector::<3>::zeros())
+        .expect("inside the tube")
+        .yhat
 }
 
 #[test]
@@ -240,13 +256,19 @@ fn the_tube_velocity_map_is_the_derivative_of_the_virtual_output() {
         let a = c.tube_jacobian().clone();
         let eps = 1e-6;
         let shifted = |s: f64| -> Vec<f64> { q.iter().zip(&v).map(|(x, d)| x + s * d).collect() };
-        let fd = (yhat(&arm.model, &path, &shifted(eps)) - yhat(&arm.model, &path, &shifted(-eps))) / (2.0 * eps);
+        let fd =
+            (yhat(&arm.model, &path, &shifted(eps)) - yhat(&arm.model, &path, &shifted(-eps))) / (2.0 * eps);
         let exact = Vector::<3>::from_fn(|r, _| (0..6).map(|c| a[(r, c)] * v[c]).sum());
         let error = (fd - exact).norm() / exact.norm();
         worst = worst.max(error);
-        assert!(error < 1e-7, "trial {trial}: FD {fd:?} vs Dŷ J v {exact:?}: {error:e}");
+        assert!(
+            error < 1e-7,
+            "trial {trial}: FD {fd:?} vs Dŷ J v {exact:?}: {error:e}"
+        );
     }
-    println!("Dŷ J v against central differences of ŷ(q + εv), ε = 1e-6, 20 trials: worst relative error {worst:.2e}");
+    println!(
+        "Dŷ J v against central differences of ŷ(q + εv), ε = 1e-6, 20 trials: worst relative error {worst:.2e}"
+    );
 }
 
 #[test]
@@ -276,7 +298,9 @@ fn the_bias_moves_only_the_null_space_and_damping_starts_below_the_threshold() {
         let r1 = *follower(&arm, path.clone(), &biased, &inf)
             .compute(0.0, &q, None, &mut u1)
             .expect("step");
-        worst = worst.max((r1.commanded - r1.w).norm()).max((r0.commanded - r0.w).norm());
+        worst = worst
+            .max((r1.commanded - r1.w).norm())
+            .max((r0.commanded - r0.w).norm());
         moved = moved.max((0..6).map(|i| (u1[i] - u0[i]).abs()).fold(0.0, f64::max));
     }
     println!(
@@ -434,7 +458,11 @@ fn print_run(label: &str, r: &Run) {
 /// within 5 mm of the path): the requirement is a steady cross-track RMS ≤ 0.2 mm.
 #[test]
 fn the_ur5_follows_the_path_through_an_unmodelled_30_ms_lag_by_joint_velocities() {
-    let r = run_ur5(&ur5_settings(20.0, 100.0, Some(0.005), None), Interface::Velocity, 12.0);
+    let r = run_ur5(
+        &ur5_settings(20.0, 100.0, Some(0.005), None),
+        Interface::Velocity,
+        12.0,
+    );
     print_run("UR5 speedj, 500 Hz, τ = 30 ms, k = 20, k_i = 100", &r);
     let m = &r.measures;
     assert!(m.cross_track.rms_after <= 0.2e-3, "{:e}", m.cross_track.rms_after);
@@ -442,7 +470,18 @@ fn the_ur5_follows_the_path_through_an_unmodelled_30_ms_lag_by_joint_velocities(
     // The plant's limits held: rate limits from the URDF, the acceleration limit.
     assert!(r.peak_velocity <= 3.15 && r.peak_acceleration <= ACCELERATION * (1.0 + 1e-9));
     // The log has the usual columns, named as the torque-level follower names them.
-    for name in ["eta1", "eta2", "xi1_1", "xi1_2", "xi2_1", "lambda", "sigma_min", "v0", "scale", "eta2_cmd"] {
+    for name in [
+        "eta1",
+        "eta2",
+        "xi1_1",
+        "xi1_2",
+        "xi2_1",
+        "lambda",
+        "sigma_min",
+        "v0",
+        "scale",
+        "eta2_cmd",
+    ] {
         assert!(r.log.channel(name).is_some(), "channel {name}");
     }
 }
@@ -450,7 +489,10 @@ fn the_ur5_follows_the_path_through_an_unmodelled_30_ms_lag_by_joint_velocities(
 /// Curvature of the path at the controller's logged (k*, λ*) of each step after the
 /// settle time.
 fn logged_curvature(log: &Log, path: &AnyPath<3>) -> Vec<f64> {
-    let (segment, lambda) = (log.channel("segment").expect("segment"), log.channel("lambda").expect("lambda"));
+    let (segment, lambda) = (
+        log.channel("segment").expect("segment"),
+        log.channel("lambda").expect("lambda"),
+    );
     (0..log.len())
         .filter(|&k| log.time[k] >= SETTLE)
         .map(|k| {
@@ -488,7 +530,10 @@ fn without_integral_action_the_residual_is_the_lag_times_the_centripetal_acceler
             measured * 1e3,
             measured / predicted
         );
-        assert!((measured / predicted - 1.0).abs() < 0.1, "k = {k}: {measured:e} vs {predicted:e}");
+        assert!(
+            (measured / predicted - 1.0).abs() < 0.1,
+            "k = {k}: {measured:e} vs {predicted:e}"
+        );
         figures.push(measured);
     }
     // 1/k scaling: 50/20 = 2.5.
@@ -500,11 +545,26 @@ fn without_integral_action_the_residual_is_the_lag_times_the_centripetal_acceler
 /// the requirement.
 #[test]
 fn lag_compensation_removes_most_of_the_remaining_error() {
-    let plain = run_ur5(&ur5_settings(20.0, 100.0, Some(0.005), None), Interface::Velocity, 12.0);
-    let compensated = run_ur5(&ur5_settings(20.0, 100.0, Some(0.005), Some(LAG)), Interface::Velocity, 12.0);
+    let plain = run_ur5(
+        &ur5_settings(20.0, 100.0, Some(0.005), None),
+        Interface::Velocity,
+        12.0,
+    );
+    let compensated = run_ur5(
+        &ur5_settings(20.0, 100.0, Some(0.005), Some(LAG)),
+        Interface::Velocity,
+        12.0,
+    );
     print_run("UR5 speedj, k = 20, k_i = 100, τ̂ = 30 ms", &compensated);
-    let (a, b) = (plain.measures.cross_track.rms_after, compensated.measures.cross_track.rms_after);
-    println!("  cross-track RMS {:.4} mm without, {:.4} mm with lag compensation", a * 1e3, b * 1e3);
+    let (a, b) = (
+        plain.measures.cross_track.rms_after,
+        compensated.measures.cross_track.rms_after,
+    );
+    println!(
+        "  cross-track RMS {:.4} mm without, {:.4} mm with lag compensation",
+        a * 1e3,
+        b * 1e3
+    );
     assert!(b <= 0.2e-3 && b < 0.25 * a, "{a:e} {b:e}");
 }
 
@@ -514,8 +574,15 @@ fn lag_compensation_removes_most_of_the_remaining_error() {
 /// the requirement.
 #[test]
 fn the_ur5_follows_the_path_by_streamed_joint_positions() {
-    let r = run_ur5(&ur5_settings(20.0, 100.0, Some(0.005), None), Interface::Position(30.0), 12.0);
-    print_run("UR5 servoj, 500 Hz, position gain 30 /s, τ = 30 ms, k = 20, k_i = 100", &r);
+    let r = run_ur5(
+        &ur5_settings(20.0, 100.0, Some(0.005), None),
+        Interface::Position(30.0),
+        12.0,
+    );
+    print_run(
+        "UR5 servoj, 500 Hz, position gain 30 /s, τ = 30 ms, k = 20, k_i = 100",
+        &r,
+    );
     let m = &r.measures;
     assert!(m.cross_track.rms_after <= 0.2e-3, "{:e}", m.cross_track.rms_after);
     assert!(m.laps > 1.0 && m.joint_limit_violations == 0);
@@ -537,7 +604,12 @@ fn the_streamed_setpoints_integrate_the_velocity_commands() {
     }
     let expected = [0.1 + 40.0 * PERIOD * 0.5, -40.0 * PERIOD * 0.25, 0.05];
     for i in 0..3 {
-        assert!((u[i] - expected[i]).abs() < 1e-12, "joint {i}: {} vs {}", u[i], expected[i]);
+        assert!(
+            (u[i] - expected[i]).abs() < 1e-12,
+            "joint {i}: {} vs {}",
+            u[i],
+            expected[i]
+        );
     }
     // A new run (time back at 0) restarts from the measured position.
     s.step(0.0, &meas, &mut u).expect("step");
@@ -552,7 +624,8 @@ fn first_order_differences_read_the_ideal_plant_velocity_exactly() {
     let arm = ur5();
     let (path, q0) = ur5_path_and_start();
     let v_max = urdf_velocity_limits(&arm);
-    let plant = KinematicPlant::new(arm.model.clone(), KinematicPlantSettings::ideal(v_max.clone())).expect("plant");
+    let plant =
+        KinematicPlant::new(arm.model.clone(), KinematicPlantSettings::ideal(v_max.clone())).expect("plant");
     let x0 = plant.initial_state(&q0).expect("x0");
     let mut sensors = SensorConfig::exact(6);
     sensors.velocity = VelocitySource::FirstOrderDifference;
@@ -586,7 +659,10 @@ fn first_order_differences_read_the_ideal_plant_velocity_exactly() {
 fn measure_after(log: &Log) -> f64 {
     let (path, _) = ur5_path_and_start();
     let d = pathfollow::sim::metrics::cross_track_distances(log, path.curve());
-    let after: Vec<f64> = (0..log.len()).filter(|&k| log.time[k] >= 0.5).map(|k| d[k]).collect();
+    let after: Vec<f64> = (0..log.len())
+        .filter(|&k| log.time[k] >= 0.5)
+        .map(|k| d[k])
+        .collect();
     rms(&after)
 }
 
@@ -606,12 +682,20 @@ fn sweep() {
         (20.0, 100.0, Some(0.5 * LAG)),
         (20.0, 0.0, Some(LAG)),
     ] {
-        let r = run_ur5(&ur5_settings(k, ki, Some(0.005), comp), Interface::Velocity, duration);
+        let r = run_ur5(
+            &ur5_settings(k, ki, Some(0.005), comp),
+            Interface::Velocity,
+            duration,
+        );
         print_run(&format!("speedj k {k} ki {ki} τ̂ {comp:?}"), &r);
     }
     for gain in [10.0, 20.0, 30.0, 50.0] {
         for (k, ki) in [(10.0, 25.0), (20.0, 100.0)] {
-            let r = run_ur5(&ur5_settings(k, ki, Some(0.005), None), Interface::Position(gain), duration);
+            let r = run_ur5(
+                &ur5_settings(k, ki, Some(0.005), None),
+                Interface::Position(gain),
+                duration,
+            );
             print_run(&format!("servoj gain {gain} k {k} ki {ki}"), &r);
         }
     }

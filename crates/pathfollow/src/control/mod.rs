@@ -13,8 +13,8 @@ pub mod error;
 pub mod outer;
 pub mod qp;
 pub mod redundancy;
-pub mod velocity;
 mod spectrum;
+pub mod velocity;
 
 pub use controller::{ControllerSettings, Events, PathFollower, StepReport};
 pub use error::ControlError;

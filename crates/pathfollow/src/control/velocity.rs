@@ -43,6 +43,9 @@
 //!
 //! A step allocates nothing after construction.
 
+// Index loops over several parallel buffers read like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 pub mod continuous;
 pub mod streaming;
 
@@ -250,7 +253,12 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
     /// Builds the controller for `model` on `path`; `velocity_limits` (N, > 0, +∞ for
     /// none) are the bounds the command is scaled into (the plant's rate limits). Checks
     /// every setting and that each loop is Hurwitz.
-    pub fn new(model: M, path: T, settings: &VelocitySettings, velocity_limits: &[f64]) -> Result<Self, ControlError> {
+    pub fn new(
+        model: M,
+        path: T,
+        settings: &VelocitySettings,
+        velocity_limits: &[f64],
+    ) -> Result<Self, ControlError> {
         let n = model.dof();
         if model.output_dim() != P {
             return Err(ControlError::DimensionMismatch {
@@ -260,7 +268,10 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
             });
         }
         if !(2..=MAX_OUTPUTS).contains(&P) {
-            return Err(setting("P", format!("2 to {MAX_OUTPUTS} outputs are supported, got {P}")));
+            return Err(setting(
+                "P",
+                format!("2 to {MAX_OUTPUTS} outputs are supported, got {P}"),
+            ));
         }
         if n < P {
             return Err(setting(
@@ -275,7 +286,11 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
                 found: velocity_limits.len(),
             });
         }
-        if let Some((i, v)) = velocity_limits.iter().enumerate().find(|(_, v)| !(**v > 0.0)) {
+        if let Some((i, v)) = velocity_limits
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.is_nan() || **v <= 0.0)
+        {
             return Err(setting(
                 "velocity_limits",
                 format!("joint {i}: a velocity bound must be > 0 (+∞ for none), got {v}"),
@@ -335,7 +350,11 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
                 found: weights.len(),
             });
         }
-        if let Some((i, w)) = weights.iter().enumerate().find(|(_, w)| !(w.is_finite() && **w > 0.0)) {
+        if let Some((i, w)) = weights
+            .iter()
+            .enumerate()
+            .find(|(_, w)| !(w.is_finite() && **w > 0.0))
+        {
             return Err(setting(
                 "weights",
                 format!("W must be positive definite: weight {i} is {w}"),
@@ -343,7 +362,10 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
         }
         let t = settings.singular_threshold;
         if !(t.is_finite() && t >= 0.0) {
-            return Err(setting("singular_threshold", format!("must be finite and ≥ 0, got {t}")));
+            return Err(setting(
+                "singular_threshold",
+                format!("must be finite and ≥ 0, got {t}"),
+            ));
         }
         let lag = settings.lag_compensation.unwrap_or(0.0);
         if !(lag.is_finite() && lag >= 0.0) {
@@ -414,7 +436,8 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
     /// The first warm start by a global search (Assumption 4.2.1) at configuration `q`;
     /// checks that the output is inside the tube there and resets the integrals.
     pub fn initialize(&mut self, q: &[f64]) -> Result<(), ControlError> {
-        self.model.kinematics_terms(&mut self.ws, q, &self.zeros, &mut self.kin)?;
+        self.model
+            .kinematics_terms(&mut self.ws, q, &self.zeros, &mut self.kin)?;
         let y = Vector::<P>::from_fn(|i, _| self.kin.y[i]);
         let mut warm = self.path.start(&y);
         self.path
@@ -492,7 +515,8 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
             self.initialize(q)?;
         }
         // System: y = h(q), J(q) (J̇q̇ is not needed: q̇ = 0 is passed).
-        self.model.kinematics_terms(&mut self.ws, q, &self.zeros, &mut self.kin)?;
+        self.model
+            .kinematics_terms(&mut self.ws, q, &self.zeros, &mut self.kin)?;
         let y = Vector::<P>::from_fn(|i, _| self.kin.y[i]);
         let j = &self.kin.jacobian;
         let ydot = match qdot {
@@ -755,7 +779,11 @@ fn build_bias<M: MechanicalModel>(bias: &VelocityBias, model: &M) -> Result<Vec<
                     });
                 }
             }
-            if let Some((i, g)) = gains.iter().enumerate().find(|(_, g)| !(g.is_finite() && **g >= 0.0)) {
+            if let Some((i, g)) = gains
+                .iter()
+                .enumerate()
+                .find(|(_, g)| !(g.is_finite() && **g >= 0.0))
+            {
                 return Err(setting(
                     "bias.gains",
                     format!("joint {i}: a bias gain must be finite and ≥ 0 (1/s), got {g}"),

@@ -179,7 +179,7 @@ fn check_len(setting: &'static str, expected: usize, v: &[f64]) -> Result<(), Ki
 
 /// Limits are > 0 and may be +∞; NaN and ≤ 0 are refused.
 fn check_limits(setting: &'static str, v: &[f64]) -> Result<(), KinematicError> {
-    match v.iter().position(|x| !(*x > 0.0)) {
+    match v.iter().position(|x| x.is_nan() || *x <= 0.0) {
         None => Ok(()),
         Some(joint) => Err(KinematicError::NonPositiveLimit {
             setting,

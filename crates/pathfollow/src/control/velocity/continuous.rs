@@ -62,15 +62,16 @@ where
     let mut u = vec![0.0; dof];
     let mut out = Vec::with_capacity(steps / every.max(1) + 2);
     // ż at (t, z): the plant under the feedback, and the integrands ξ1.
-    let mut rhs = |t: f64, z: &[f64], dz: &mut [f64], u: &mut [f64]| -> Result<VelocityReport<P>, ControlError> {
-        let report = *controller.feedback_with_integral(t, &z[..dof], &z[n..], u)?;
-        plant.dynamics(&mut ws, &z[..n], u, &mut dz[..n])?;
-        for j in 0..axes {
-            let xi = report.tube.yhat[j + 1];
-            dz[n + j] = if controller.integrates(xi) { xi } else { 0.0 };
-        }
-        Ok(report)
-    };
+    let mut rhs =
+        |t: f64, z: &[f64], dz: &mut [f64], u: &mut [f64]| -> Result<VelocityReport<P>, ControlError> {
+            let report = *controller.feedback_with_integral(t, &z[..dof], &z[n..], u)?;
+            plant.dynamics(&mut ws, &z[..n], u, &mut dz[..n])?;
+            for j in 0..axes {
+                let xi = report.tube.yhat[j + 1];
+                dz[n + j] = if controller.integrates(xi) { xi } else { 0.0 };
+            }
+            Ok(report)
+        };
     let dim = n + axes;
     let mut k: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; dim]);
     let mut stage = vec![0.0; dim];

@@ -43,7 +43,9 @@ impl<C> PositionStreaming<C> {
                 found: q_max.len(),
             });
         }
-        if let Some(i) = (0..q_min.len()).find(|&i| q_min[i].is_nan() || q_max[i].is_nan() || q_min[i] > q_max[i]) {
+        if let Some(i) =
+            (0..q_min.len()).find(|&i| q_min[i].is_nan() || q_max[i].is_nan() || q_min[i] > q_max[i])
+        {
             return Err(ControlError::InvalidSetting {
                 name: "streaming joint limits",
                 reason: format!("joint {i}: [{}, {}] is not a range", q_min[i], q_max[i]),
@@ -99,7 +101,8 @@ impl<C: Controller> Controller for PositionStreaming<C> {
         self.previous_time = Some(t);
         self.inner.step(t, meas, &mut self.velocity)?;
         for i in 0..n {
-            self.setpoint[i] = (self.setpoint[i] + self.period * self.velocity[i]).clamp(self.q_min[i], self.q_max[i]);
+            self.setpoint[i] =
+                (self.setpoint[i] + self.period * self.velocity[i]).clamp(self.q_min[i], self.q_max[i]);
         }
         u.copy_from_slice(&self.setpoint);
         Ok(())
