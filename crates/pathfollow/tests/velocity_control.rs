@@ -374,6 +374,11 @@ enum Interface {
 }
 
 fn run_ur5(settings: &VelocitySettings, interface: Interface, duration: f64) -> Run {
+    run_ur5_with(settings, interface, duration, ACCELERATION)
+}
+
+/// [`run_ur5`] with the acceleration limit `acceleration` (rad/s², +∞ for none).
+fn run_ur5_with(settings: &VelocitySettings, interface: Interface, duration: f64, acceleration: f64) -> Run {
     let arm = ur5();
     let (path, q0) = ur5_path_and_start();
     let v_max = urdf_velocity_limits(&arm);
@@ -384,7 +389,7 @@ fn run_ur5(settings: &VelocitySettings, interface: Interface, duration: f64) -> 
         },
         response: VelocityResponse::Lag { tau: vec![LAG; 6] },
         velocity_limits: v_max.clone(),
-        acceleration_limits: Some(vec![ACCELERATION; 6]),
+        acceleration_limits: Some(vec![acceleration; 6]),
     };
     let plant = KinematicPlant::new(arm.model.clone(), plant_settings).expect("plant");
     let x0 = plant.initial_state(&q0).expect("x0");
@@ -588,6 +593,65 @@ fn the_ur5_follows_the_path_by_streamed_joint_positions() {
     assert!(m.laps > 1.0 && m.joint_limit_violations == 0);
 }
 
+/// The linear criterion of the streamed loop (streaming.rs): per axis
+/// τs⁴ + s³ + K_p s² + K_p k s + K_p k_i, Hurwitz iff k < 1/τ and K_p(1 − τk)k > k_i.
+/// With k = 20, k_i = 100, τ = 30 ms it asks K_p > 12.5 /s: the run with K_p = 10 /s
+/// does not settle, the one with 20 /s does.
+#[test]
+fn the_streamed_loop_settles_where_the_linear_criterion_says() {
+    let (k, ki) = (20.0, 100.0);
+    for (gain, stable) in [(10.0, false), (20.0, true)] {
+        assert_eq!(gain * (1.0 - LAG * k) * k > ki && k < 1.0 / LAG, stable);
+        let r = run_ur5(
+            &ur5_settings(k, ki, Some(0.005), None),
+            Interface::Position(gain),
+            12.0,
+        );
+        print_run(
+            &format!("UR5 servoj, position gain {gain} /s (criterion: stable = {stable})"),
+            &r,
+        );
+        let rms = r.measures.cross_track.rms_after;
+        if stable {
+            assert!(rms <= 0.2e-3, "{rms:e}");
+        } else {
+            assert!(rms > 1e-3, "{rms:e}");
+        }
+    }
+}
+
+/// What a scenario file would give: both settings are plain TOML tables.
+#[test]
+fn the_settings_read_from_toml() {
+    let plant: KinematicPlantSettings = toml::from_str(
+        r#"
+        command = { kind = "position", gain = [30.0, 30.0, 30.0, 30.0, 30.0, 30.0] }
+        response = { kind = "lag", tau = [0.03, 0.03, 0.03, 0.03, 0.03, 0.03] }
+        velocity_limits = [3.15, 3.15, 3.15, 3.2, 3.2, 3.2]
+        acceleration_limits = [5.0, 5.0, 5.0, 5.0, 5.0, inf]
+        "#,
+    )
+    .expect("plant settings");
+    KinematicPlant::new(ur5().model, plant).expect("plant");
+    let law: VelocitySettings = toml::from_str(
+        r#"
+        speed = { profile = "smooth_start", speed = 0.1, rise_time = 1.0 }
+        transversal = { k = [20.0, 20.0], ki = [100.0, 100.0], integral_window = 0.005 }
+        bias = { kind = "preferred_ranges", speed = 0.5, ranges = [[1, -2.0, -0.8], [2, 1.0, 2.2]] }
+        lag_compensation = 0.03
+        "#,
+    )
+    .expect("law settings");
+    assert!(law.saturate && law.weights.is_empty() && law.singular_threshold == 1e-3);
+    let (path, _) = ur5_path_and_start();
+    follower(&ur5(), path, &law, &[3.15; 6]);
+    let e = toml::from_str::<VelocitySettings>(
+        "speed = { profile = \"constant\", speed = 0.1 }\ntransversal = { k = [1.0, 1.0] }\ngain = 3.0\n",
+    )
+    .expect_err("unknown key");
+    assert!(e.to_string().contains("gain"), "{e}");
+}
+
 /// The streamer's setpoints are q(t_0) + Σ T u_k, clamped to the joint limits.
 #[test]
 fn the_streamed_setpoints_integrate_the_velocity_commands() {
@@ -691,12 +755,15 @@ fn sweep() {
     }
     for gain in [10.0, 20.0, 30.0, 50.0] {
         for (k, ki) in [(10.0, 25.0), (20.0, 100.0)] {
-            let r = run_ur5(
-                &ur5_settings(k, ki, Some(0.005), None),
-                Interface::Position(gain),
-                duration,
-            );
-            print_run(&format!("servoj gain {gain} k {k} ki {ki}"), &r);
+            for acceleration in [ACCELERATION, 20.0, f64::INFINITY] {
+                let r = run_ur5_with(
+                    &ur5_settings(k, ki, Some(0.005), None),
+                    Interface::Position(gain),
+                    duration,
+                    acceleration,
+                );
+                print_run(&format!("servoj gain {gain} k {k} ki {ki} ā {acceleration}"), &r);
+            }
         }
     }
 }

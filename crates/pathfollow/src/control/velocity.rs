@@ -17,7 +17,13 @@
 //! action (each axis closes to s + k, or to s² + k s + k_i with the integral, Hurwitz for
 //! k > 0, k_i ≥ 0). The integral is not needed on a perfect model; it is there for the
 //! robot's unmodelled velocity lag, which turns the rotation of the commanded velocity
-//! along a curved path into a slowly varying cross-track disturbance.
+//! along a curved path into a slowly varying cross-track disturbance: the velocity lags
+//! the command by τ while the command turns at κV (curvature κ, speed V), so it drifts
+//! across the path at ≈ κV²τ and the proportional law settles at ξ1 ≈ κV²τ/k (on the UR5
+//! path at 0.1 m/s with τ = 30 ms this prediction from the curvature alone is within 4 %
+//! of the measured residual, `tests/velocity_control.rs`). Linearized with the lag, each
+//! axis closes to τs² + s + k (stable for every k > 0) or, with the integral, to
+//! τs³ + s² + ks + k_i, Hurwitz iff k > τk_i.
 //!
 //! **Redundancy resolution**, as (4.17)–(4.19) one level down: the joint velocity closest
 //! to a bias r(q) in the W-norm among those giving w,

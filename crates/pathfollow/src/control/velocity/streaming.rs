@@ -7,6 +7,18 @@
 //! ([`crate::system::kinematic::CommandInterface::Position`]). The setpoints are clamped
 //! to the joint limits (a robot refuses a setpoint outside them), which also keeps them
 //! from running away while the arm lags behind.
+//!
+//! **The robot's position loop is inside the path-following loop.** With the position
+//! gain K_p and the velocity lag τ of the plant, q̇ = K_p/(τs² + s + K_p)·u, and each
+//! transversal axis of [`super::VelocityFollower`] (gains k, k_i) closes, linearized, to
+//!
+//! τs⁴ + s³ + K_p s² + K_p k s + K_p k_i,
+//!
+//! Hurwitz (Routh) iff k < 1/τ and K_p(1 − τk)k > k_i. With τ = 30 ms, k = 20 /s and
+//! k_i = 100 /s² that asks K_p > 12.5 /s; the UR5 test runs show a loop at K_p = 10 /s
+//! that never settles and one at 20 /s that does (`tests/velocity_control.rs`). The
+//! criterion is linear: a stiff position loop whose acceleration saturates can still be
+//! lost (the UR5 at K_p = 50 /s with a 5 rad/s² limit diverges; with 20 rad/s² it does not).
 
 use crate::control::error::ControlError;
 use crate::sim::{Controller, ControllerError, Measurement};
