@@ -16,10 +16,12 @@
 //!   of robots.
 //! * [`system`] — models and plants (Chapter 2): M(q), bias, A(q), h(q), J(q), J̇q̇ of the
 //!   CPM-like arm, planar arms, two blocks and any URDF arm; wheeled vehicles and mobile
-//!   manipulators (Chapter 5); plants with model error. It knows nothing of paths.
+//!   manipulators (Chapter 5); plants with model error; velocity-commanded arms
+//!   ([`system::kinematic`]). It knows nothing of paths.
 //! * [`control`] — the controller: decoupling (α, β, E1), the tangential and transversal
 //!   outer loops ((3.17), (3.20)), the redundancy resolution ((4.17)–(4.19)) and the one
-//!   allocation-free [`control::PathFollower`] step; the trajectory-tracking baseline.
+//!   allocation-free [`control::PathFollower`] step; the trajectory-tracking baseline;
+//!   the relative-degree-one law for velocity-commanded arms ([`control::velocity`]).
 //! * [`sim`] — the sampled-data loop (zero-order hold, RK4 / Dormand–Prince, encoders,
 //!   noise), its log and the SPEC-NOTES §5 measures.
 //! * [`scenario`] — scenarios as TOML files: the schema, the loader that checks and

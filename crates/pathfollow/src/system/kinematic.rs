@@ -20,10 +20,14 @@
 //! **The ideal response has no velocity state.** Its q̇ = c jumps with every new
 //! command, which no continuous state can do, so x\[N..2N\] stays at its initial value
 //! (zero from [`KinematicPlant::initial_state`]) and says nothing about the motion. Sense
-//! it with [`crate::sim::VelocitySource::FirstOrderDifference`]: on this plant
-//! (q_k − q_{k−1})/T is exactly the velocity applied over the previous period (when no
-//! rate limit moves with q, i.e. always for the velocity interface). The lag's q̇ is a
-//! true state and any velocity source reads it.
+//! it with [`crate::sim::VelocitySource::FirstOrderDifference`]: with velocity setpoints
+//! the applied sat(u) is constant over each period, so (q_k − q_{k−1})/T is exactly the
+//! velocity of the previous period; with position setpoints the ideal
+//! q̇ = sat(k(u − q)) varies within the period and the difference reads its average. The
+//! lag's q̇ is a true state and any velocity source reads it.
+//!
+//! Joint limits are not enforced (a real robot would stop with a fault); the measures of
+//! [`crate::sim::metrics`] count violations.
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;

@@ -46,9 +46,16 @@ where
     }
     let n = x0.len();
     let dof = controller.model().dof();
-    if n < dof || plant.state_dim() != n || plant.input_dim() != dof {
+    if plant.state_dim() != n || n < dof {
         return Err(ControlError::DimensionMismatch {
-            what: "plant state (q first) and inputs (one per joint)",
+            what: "x0 (the plant's state, q first)",
+            expected: plant.state_dim().max(dof),
+            found: n,
+        });
+    }
+    if plant.input_dim() != dof {
+        return Err(ControlError::DimensionMismatch {
+            what: "plant inputs (one velocity per joint)",
             expected: dof,
             found: plant.input_dim(),
         });
