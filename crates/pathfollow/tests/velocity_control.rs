@@ -324,6 +324,30 @@ fn the_bias_moves_only_the_null_space_and_damping_starts_below_the_threshold() {
     assert!((r.commanded - r.w).norm() > 1e-6);
 }
 
+/// Saturation scales the whole command into the bounds, so the commanded tube velocity
+/// is s·w: its direction, hence the decay of ξ, survives (at s times the rate).
+#[test]
+fn saturation_scales_the_command_and_keeps_its_direction() {
+    let arm = ur5();
+    let (path, q0) = ur5_path_and_start();
+    let settings = VelocitySettings::new(
+        SpeedProfile::Constant { speed: 0.1 },
+        VelocityTransversal::uniform(2, 50.0, 0.0),
+    );
+    let v_max = [0.05; 6];
+    let mut c = follower(&arm, path, &settings, &v_max);
+    let mut u = [0.0; 6];
+    let r = *c.compute(0.0, &off_both_axes(&q0), None, &mut u).expect("step");
+    let peak = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let departure = (r.commanded - r.scale * r.w).norm() / r.w.norm();
+    println!(
+        "saturated step: scale {:.4}, {} joints over 0.05 rad/s, max |u| = {peak:.4} rad/s, ‖Dŷ J u − s·w‖/‖w‖ = {departure:.1e}",
+        r.scale, r.saturated
+    );
+    assert!(r.scale < 0.5 && r.saturated > 0 && peak <= 0.05 * (1.0 + 1e-12));
+    assert!(departure < 1e-12, "{departure:e}");
+}
+
 // ---------------------------------------------------------------------------------------
 // The UR5 at 500 Hz with an unmodelled lag.
 
