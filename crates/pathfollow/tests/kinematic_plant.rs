@@ -76,8 +76,8 @@ fn the_lag_has_the_first_order_step_response_and_the_acceleration_limit_ramps() 
     let mut worst = 0.0f64;
     for k in 0..log.len() {
         let t = log.time[k];
-        for i in 0..6 {
-            let designed = u[i] * (1.0 - (-t / tau).exp());
+        for (i, ui) in u.iter().enumerate() {
+            let designed = ui * (1.0 - (-t / tau).exp());
             worst = worst.max((log.state(k)[6 + i] - designed).abs());
         }
     }
