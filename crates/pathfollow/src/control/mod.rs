@@ -15,6 +15,7 @@ pub mod outer;
 pub mod qp;
 pub mod redundancy;
 mod spectrum;
+pub mod velocity;
 
 pub use controller::{ControllerSettings, Events, PathFollower, StepReport};
 pub use error::ControlError;
