@@ -4,7 +4,7 @@
 //! in, met by the tracker and by the path follower of the Panda file. Figures print
 //! under `--nocapture`.
 //!
-//! The path follower runs on the built-in's own model and plant (geared DC motors,
+//! The path follower runs on the Panda-voltage built-in's own model and plant (geared DC motors,
 //! ±20 % inertia) and, to separate the model error, on the same model as a perfect plant;
 //! the tracker runs on the perfect torque Panda and on the built-in's plant. The runs go
 //! through one generic [`push_run`], so another controller (a torque-driven path
@@ -185,7 +185,7 @@ fn print_push(label: &str, m: &PushMeasures) {
 
 #[test]
 fn the_tracker_follows_its_timed_reference_on_a_perfect_torque_panda() {
-    let s = common::scenario("Panda");
+    let s = common::scenario("Panda-voltage");
     let sim = common::sim(&s);
     let arm = torque_panda();
     check_same_joints(&arm, &common::urdf(&s));
@@ -370,8 +370,10 @@ impl Case {
     /// The scenario whose model and plant this case uses.
     fn scenario(self) -> Scenario {
         match self {
-            Case::FollowerPerfect => common::edited("Panda", |spec| spec.plant = Some(PlantSpec::Perfect)),
-            _ => common::scenario("Panda"),
+            Case::FollowerPerfect => {
+                common::edited("Panda-voltage", |spec| spec.plant = Some(PlantSpec::Perfect))
+            }
+            _ => common::scenario("Panda-voltage"),
         }
     }
 
@@ -504,7 +506,7 @@ fn inside_the_bend(path: &AnyPath<3>, y: &[f64]) -> (f64, f64) {
 
 #[test]
 fn a_push_a_quarter_lap_in_tracker_and_path_follower() {
-    let s = common::scenario("Panda");
+    let s = common::scenario("Panda-voltage");
     let path = common::path3(&s);
     let settings = osc_settings(&s);
     let t0 = quarter_lap(&path, &settings);
@@ -651,7 +653,7 @@ fn a_push_a_quarter_lap_in_tracker_and_path_follower() {
 
 #[test]
 fn the_tracker_cuts_across_to_catch_its_clock_after_a_push_along_the_path() {
-    let s = common::scenario("Panda");
+    let s = common::scenario("Panda-voltage");
     let path = common::path3(&s);
     let settings = osc_settings(&s);
     let t0 = quarter_lap(&path, &settings);
@@ -748,7 +750,7 @@ fn the_tracker_cuts_across_to_catch_its_clock_after_a_push_along_the_path() {
 }
 #[test]
 fn the_reference_derivatives_match_differences_of_the_reference() {
-    let s = common::scenario("Panda");
+    let s = common::scenario("Panda-voltage");
     let path = common::path3(&s);
     let settings = osc_settings(&s);
     let r = pathfollow::control::osc::TimedReference::new(path.clone(), settings.profile(), 0.3);
@@ -781,7 +783,7 @@ fn the_reference_derivatives_match_differences_of_the_reference() {
 
 #[test]
 fn the_push_acts_as_j_transpose_f_in_the_plant_only_while_it_lasts() {
-    let s = common::scenario("Panda");
+    let s = common::scenario("Panda-voltage");
     let sim = common::sim(&s);
     let arm = torque_panda();
     let model = arm.model.clone();
