@@ -83,6 +83,12 @@ fn span(v: &[f64]) -> [f64; 2] {
 fn apply_ranges(spec: &mut ScenarioSpec, mass: Option<[f64; 2]>, motor: Option<[f64; 2]>) -> Result<String> {
     let name = spec.scenario.name.clone();
     let overridden = mass.is_some() || motor.is_some();
+    if matches!(spec.plant, Some(PlantSpec::Kinematic { .. })) {
+        bail!(
+            "scenario `{name}` has a kinematic plant (velocity or position commands): it has no masses or motor \
+             constants for a sweep to draw"
+        );
+    }
     let (mut scaling, effects, seed, base, note) = match spec.plant.take() {
         Some(PlantSpec::Ranges {
             scaling,
@@ -101,7 +107,7 @@ fn apply_ranges(spec: &mut ScenarioSpec, mass: Option<[f64; 2]>, motor: Option<[
                  around it, or write a scenario file with ranges"
             );
         }
-        None | Some(PlantSpec::Perfect) => (
+        None | Some(PlantSpec::Perfect) | Some(PlantSpec::Kinematic { .. }) => (
             ScalingRangesSpec::default(),
             EffectRangesSpec::default(),
             0,

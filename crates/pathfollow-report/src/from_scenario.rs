@@ -64,7 +64,11 @@ pub fn record(
             BiasSettings::PreferredRanges { ranges } => ranges.clone(),
             _ => Vec::new(),
         },
-        ControllerChoice::TrajectoryPid { .. } => Vec::new(),
+        ControllerChoice::VelocityFollowing(v) => match &v.bias {
+            pathfollow::control::velocity::VelocityBias::PreferredRanges { ranges, .. } => ranges.clone(),
+            _ => Vec::new(),
+        },
+        ControllerChoice::TrajectoryPid { .. } | ControllerChoice::OperationalSpace(_) => Vec::new(),
     };
     let unit = robot.input_unit();
     let (joints, inputs, scene) = match (robot.mobile_layout(), mobile_of(robot)) {

@@ -26,8 +26,10 @@ use serde::Serialize;
 use super::mobile_measures::{MobileMeasureSettings, MobileMeasures, mobile_measures, planar_centroid};
 use crate::analysis::two_blocks::expected_equilibrium;
 use crate::control::baseline::{CpmPathReference, TrajectoryPid};
+use crate::control::osc::OperationalSpaceTracker;
 use crate::control::outer::{PositionProfile, TangentialLaw};
 use crate::control::redundancy::BiasSettings;
+use crate::control::velocity::{PositionStreaming, VelocityFollower, VelocitySettings};
 use crate::control::{ControllerSettings, PathFollower};
 use crate::path::analytic::Ellipse;
 use crate::path::any::AnyCurve;
@@ -37,10 +39,13 @@ use crate::path::level_set::LevelSetCircle;
 use crate::path::projection::global_search;
 use crate::path::{TubeMap, Vector};
 use crate::scenario::ScenarioError;
-use crate::scenario::built::{ControllerChoice, Robot, Scenario, SimPath, Simulation};
+use crate::scenario::built::{ControllerChoice, Departure, Robot, Scenario, SimPath, Simulation};
+use crate::sim::disturbance::{PushMeasures, RecoverySettings, push_measures};
 use crate::sim::metrics::{MEASURE_SAMPLES, MeasureSettings, Measures, Stats, measure};
 use crate::sim::{Controller, ControllerError, Interrupt, Log, Measurement, Simulator, Timed};
+use crate::system::kinematic::{CommandInterface, KinematicPlant};
 use crate::system::mobile::{MobileManipulator, MobilePlant};
+use crate::system::push::Pushed;
 use crate::system::{EulerLagrange, Limits, MechanicalModel, Perturbable, PhysicalPlant};
 
 /// Progress counter and cancel flag a caller may give a run.
@@ -69,6 +74,10 @@ pub struct Extras {
     /// Warnings of the model (ρ ≥ 0 in (5.1): unbounded internal dynamics).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
+    /// A push on the tool (`[simulation.push]`): the largest distance from the path after
+    /// it and the time to come back within 0.1 mm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub push: Option<PushMeasures>,
 }
 
 /// Example 3's figures: x₁ against the equilibrium of the zero dynamics.
@@ -125,6 +134,29 @@ pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
             SimPath::Frame(loaded) | SimPath::LevelSet { path: loaded, .. },
             ControllerChoice::PathFollowing(settings),
         ) => loaded.path.visit(Follow { sim, settings, hooks }),
+        (Robot::Urdf(arm), SimPath::Frame(loaded), ControllerChoice::VelocityFollowing(settings)) => {
+            let PathByDimension::P3(path) = &loaded.path else {
+                return Err(unsupported("a URDF arm's tool point follows a path in R³"));
+            };
+            velocity(sim, &arm.model, path, settings, hooks)
+        }
+        (Robot::Urdf(arm), SimPath::Frame(loaded), ControllerChoice::OperationalSpace(settings)) => {
+            let PathByDimension::P3(path) = &loaded.path else {
+                return Err(unsupported("a URDF arm's tool point follows a path in R³"));
+            };
+            let controller = OperationalSpaceTracker::new(arm.model.clone(), path.clone(), settings)?;
+            let plant = sim.plant.build(&arm.model)?;
+            let x0 = arm_state(sim, &plant)?;
+            let (log, times) = simulate_pushed(sim, plant, &x0, controller, hooks)?;
+            Ok(finish(
+                sim,
+                log,
+                &times,
+                path.curve(),
+                path.length(),
+                arm.model.limits(),
+            ))
+        }
         _ => Err(unsupported("this robot, path and controller do not go together")),
     }
 }
@@ -179,12 +211,12 @@ impl Follow<'_> {
                 )?;
                 let length = level.length();
                 let controller = PathFollower::new(system, level, self.settings, limits, model.dof())?;
-                let (log, times) = simulate(sim, plant, &x0, controller, self.hooks)?;
+                let (log, times) = simulate_pushed(sim, plant, &x0, controller, self.hooks)?;
                 (log, times, length)
             }
             _ => {
                 let controller = PathFollower::new(system, path.clone(), self.settings, limits, model.dof())?;
-                let (log, times) = simulate(sim, plant, &x0, controller, self.hooks)?;
+                let (log, times) = simulate_pushed(sim, plant, &x0, controller, self.hooks)?;
                 (log, times, path.length())
             }
         };
@@ -283,6 +315,56 @@ fn blocks(
     })
 }
 
+/// A velocity- or position-commanded arm: the kinematic plant under the velocity-level
+/// path follower (streaming positions for a position interface).
+fn velocity<M: MechanicalModel + Clone>(
+    sim: &Simulation,
+    model: &M,
+    path: &AnyPath<3>,
+    settings: &VelocitySettings,
+    hooks: RunHooks,
+) -> Result<Outcome, ScenarioError> {
+    let Departure::Kinematic(plant_settings) = &sim.plant.departure else {
+        return Err(unsupported("velocity following runs on a kinematic plant"));
+    };
+    let plant = KinematicPlant::new(model.clone(), plant_settings.clone())?;
+    let n = model.dof();
+    let x0 = plant.initial_state(&sim.x0[..n])?;
+    let controller = VelocityFollower::new(model.clone(), path.clone(), settings, plant.velocity_limits())?;
+    let limits = model.limits();
+    let (log, times) = match plant_settings.command {
+        CommandInterface::Velocity => simulate(sim, plant, &x0, controller, hooks)?,
+        CommandInterface::Position { .. } => {
+            let streaming = PositionStreaming::new(
+                controller,
+                sim.config.control_period,
+                &limits.q_min,
+                &limits.q_max,
+            )?;
+            simulate(sim, plant, &x0, streaming, hooks)?
+        }
+    };
+    Ok(finish(sim, log, &times, path.curve(), path.length(), limits))
+}
+
+/// [`simulate`] on `plant`, pushed when the scenario has a `[simulation.push]`.
+fn simulate_pushed<M: MechanicalModel, C: Controller>(
+    sim: &Simulation,
+    plant: crate::system::Plant<M>,
+    x0: &[f64],
+    controller: C,
+    hooks: RunHooks,
+) -> Result<(Log, Vec<f64>), ScenarioError> {
+    match &sim.push {
+        None => simulate(sim, plant, x0, controller, hooks),
+        Some(push) => {
+            let pushed = Pushed::new(plant, push.clone())?;
+            let x0 = pushed.initial_state(x0)?;
+            simulate(sim, pushed, &x0, controller, hooks)
+        }
+    }
+}
+
 /// The plant state of an arm plant at the scenario's x(0) = (q, q̇).
 fn arm_state<M: MechanicalModel>(
     sim: &Simulation,
@@ -373,6 +455,10 @@ fn finish<const P: usize>(
         }
         _ => None,
     };
+    let push = sim
+        .push
+        .as_ref()
+        .map(|p| push_measures(&log, curve, p, &RecoverySettings::default()));
     Outcome {
         log,
         measures: Some(measures),
@@ -380,6 +466,7 @@ fn finish<const P: usize>(
             initial_cross_track,
             position_cross_track,
             warnings: sim.warnings.clone(),
+            push,
             ..Extras::default()
         },
         path_length: Some(length),

@@ -10,6 +10,7 @@
 use std::path::PathBuf;
 
 use crate::sim::{SensorConfig, SimConfig};
+use crate::system::push::PushSettings;
 
 use super::ScenarioError;
 pub use super::analysis::Analysis;
@@ -70,6 +71,8 @@ pub struct Simulation {
     pub outputs: OutputOptions,
     /// Warnings of the model (ρ ≥ 0 in the dynamic extension (5.1)).
     pub warnings: Vec<String>,
+    /// A push on the tool, in the plant only.
+    pub push: Option<PushSettings>,
 }
 
 impl Simulation {

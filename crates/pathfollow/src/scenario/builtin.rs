@@ -50,6 +50,7 @@ builtins! {
     "Panda-voltage" => "panda-voltage.toml",
     "UR5" => "ur5.toml",
     "UR5-voltage" => "ur5-voltage.toml",
+    "UR5-velocity" => "ur5-velocity.toml",
     "Kinova" => "kinova.toml",
     "UR5-husky" => "ur5-husky.toml",
 }

@@ -6,9 +6,11 @@ use super::checks::{nonnegative, positive, radians_hint};
 use super::robot::Robot;
 use crate::control::ControllerSettings;
 use crate::control::baseline::PidSettings;
+use crate::control::osc::OscSettings;
 use crate::control::outer::{TangentialLaw, TransversalLaw};
 use crate::control::redundancy::BiasSettings;
 use crate::control::redundancy::RedundancySettings;
+use crate::control::velocity::VelocitySettings;
 use crate::source::{Issue, issue};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -46,6 +48,14 @@ pub struct ControllerSpec {
     /// Trajectory tracking: dλ/dt of the reference (1/s; η2_ref/r on a circle).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lambda_rate: Option<f64>,
+    /// Velocity following: the relative-degree-one law on joint velocities
+    /// (`pathfollow::control::velocity`): speed profile, transversal gains, bias.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<VelocitySettings>,
+    /// Operational space: the Cartesian trajectory tracker's gains and timed reference
+    /// (`pathfollow::control::osc`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub osc: Option<OscSettings>,
 }
 
 /// Which controller.
@@ -57,6 +67,13 @@ pub enum ControllerKind {
     PathFollowing,
     /// Independent-joint PID on inverse-kinematics references (§3.3; CPM P = 4, circle).
     TrajectoryPid,
+    /// The path follower of velocity- or position-commanded arms (relative degree one;
+    /// `[plant] kind = "kinematic"`, `[controller.velocity]`).
+    VelocityFollowing,
+    /// The operational-space trajectory tracker of torque-driven arms (computed torque
+    /// with a Cartesian PD on a timed reference along the path; `[controller.osc]`): the
+    /// baseline the path follower replaces.
+    OperationalSpace,
 }
 
 /// Which transverse coordinates.
@@ -79,6 +96,10 @@ pub enum TubeKind {
 pub enum ControllerChoice {
     /// The path follower (Figure 4.1).
     PathFollowing(ControllerSettings),
+    /// The velocity-level path follower.
+    VelocityFollowing(VelocitySettings),
+    /// The operational-space trajectory tracker.
+    OperationalSpace(OscSettings),
     /// §3.3's independent-joint PID on inverse-kinematics references (CPM, P = 4).
     TrajectoryPid {
         /// The gains.
@@ -104,7 +125,65 @@ pub(super) fn build(
     let limits = robot.limits();
     let (p, dof, inputs) = (robot.output_dim(), limits.q_min.len(), limits.u_min.len());
     check_redundancy(c, robot)?;
+    // Each kind's own table; the others' keys are refused.
+    let own: &[&str] = match c.kind {
+        ControllerKind::PathFollowing => &["tangential", "transversal", "redundancy"],
+        ControllerKind::TrajectoryPid => &["pid", "lambda_rate", "lambda0"],
+        ControllerKind::VelocityFollowing => &["velocity"],
+        ControllerKind::OperationalSpace => &["osc"],
+    };
+    for (k, set) in [
+        ("velocity", c.velocity.is_some()),
+        ("osc", c.osc.is_some()),
+        ("redundancy", c.redundancy != RedundancySettings::default()),
+    ] {
+        if set && !own.contains(&k) {
+            return Err(issue(
+                format!("controller.{k}"),
+                format!("does not apply to kind = \"{}\"", kind_name(c.kind)),
+            ));
+        }
+    }
     match c.kind {
+        ControllerKind::VelocityFollowing | ControllerKind::OperationalSpace => {
+            for (k, set) in [
+                ("tangential", c.tangential.is_some()),
+                ("transversal", c.transversal.is_some()),
+                ("pid", c.pid.is_some()),
+                ("lambda_rate", c.lambda_rate.is_some()),
+            ] {
+                if set {
+                    return Err(issue(
+                        format!("controller.{k}"),
+                        format!("does not apply to kind = \"{}\"", kind_name(c.kind)),
+                    ));
+                }
+            }
+            if !matches!(robot, Robot::Urdf(_)) {
+                return Err(issue(
+                    "controller.kind",
+                    format!("`{}` drives a URDF arm on a fixed base", kind_name(c.kind)),
+                ));
+            }
+            if c.kind == ControllerKind::VelocityFollowing {
+                let Some(v) = &c.velocity else {
+                    return Err(issue(
+                        "controller.velocity",
+                        "missing: velocity following needs its [controller.velocity] table",
+                    ));
+                };
+                return Ok(ControllerChoice::VelocityFollowing(v.clone()));
+            }
+            let Some(o) = &c.osc else {
+                return Err(issue(
+                    "controller.osc",
+                    "missing: the operational-space tracker needs its [controller.osc] table",
+                ));
+            };
+            o.validate::<3>()
+                .map_err(|e| issue("controller.osc", e.to_string()))?;
+            Ok(ControllerChoice::OperationalSpace(o.clone()))
+        }
         ControllerKind::PathFollowing => {
             for (k, set) in [("pid", c.pid.is_some()), ("lambda_rate", c.lambda_rate.is_some())] {
                 if set {
@@ -256,4 +335,14 @@ fn check_redundancy(c: &ControllerSpec, robot: &Robot) -> Result<(), Issue> {
         }
     }
     Ok(())
+}
+
+/// The kind as files name it.
+fn kind_name(kind: ControllerKind) -> &'static str {
+    match kind {
+        ControllerKind::PathFollowing => "path_following",
+        ControllerKind::TrajectoryPid => "trajectory_pid",
+        ControllerKind::VelocityFollowing => "velocity_following",
+        ControllerKind::OperationalSpace => "operational_space",
+    }
 }

@@ -37,6 +37,9 @@ pub enum ScenarioError {
     /// The model or plant failed.
     #[error("system: {0}")]
     System(#[from] crate::system::SystemError),
+    /// A kinematic (velocity- or position-commanded) plant refused its settings.
+    #[error("plant: {0}")]
+    Kinematic(#[from] crate::system::kinematic::KinematicError),
     /// The controller refused its settings or failed.
     #[error("controller: {0}")]
     Control(#[from] crate::control::ControlError),

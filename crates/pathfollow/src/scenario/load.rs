@@ -88,6 +88,39 @@ fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
     )?;
     let x0 = initial::build(spec.simulation.as_ref(), spec.path.as_ref(), &robot, &path)?;
     let controller = controller::build(spec.controller.as_ref(), &robot, || default_pid(&robot, &x0))?;
+    // A velocity-commanded arm is a kinematic plant under the velocity-level law, and has
+    // no torque drives.
+    let kinematic = matches!(plant.departure, super::built::Departure::Kinematic(_));
+    let velocity = matches!(controller, super::built::ControllerChoice::VelocityFollowing(_));
+    if kinematic != velocity {
+        return Err(if kinematic {
+            issue(
+                "controller.kind",
+                "a kinematic plant (velocity or position commands) is driven by kind = \"velocity_following\"",
+            )
+        } else {
+            issue(
+                "plant.kind",
+                "velocity following commands joint velocities: give [plant] kind = \"kinematic\"",
+            )
+        });
+    }
+    if kinematic {
+        if let Some(super::spec::RobotSpec::Urdf { drives, .. }) = &spec.robot
+            && !drives.is_empty()
+        {
+            return Err(issue(
+                "robot.drives",
+                "a velocity-commanded arm has no torque or voltage drives (the robot's own servo takes the velocities)",
+            ));
+        }
+        if sim.push.is_some() {
+            return Err(issue(
+                "simulation.push",
+                "pushes a torque- or voltage-driven arm, not a kinematic plant",
+            ));
+        }
+    }
     let mut warnings = warnings;
     if let super::built::ControllerChoice::PathFollowing(s) = &controller
         && robot.torque_driven()
@@ -113,6 +146,7 @@ fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
         measures: sim.measures,
         outputs: sim.outputs,
         warnings,
+        push: sim.push,
     })))
 }
 

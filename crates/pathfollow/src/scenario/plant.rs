@@ -6,6 +6,10 @@ use super::checks::{nonnegative, positive};
 use super::robot::Robot;
 use super::vehicle::VehicleSpec;
 use crate::source::{Issue, issue};
+use crate::system::kinematic::{
+    CommandInterface, KinematicError, KinematicPlant, KinematicPlantSettings, VelocityResponse,
+    urdf_velocity_limits,
+};
 use crate::system::mobile::BaseEffects;
 use crate::system::uncertainty::{DEFAULT_COULOMB_SMOOTHING, EffectRanges, ScalingRanges, UncertaintyRanges};
 use crate::system::{Perturbable, Plant, SystemError};
@@ -31,6 +35,24 @@ pub enum PlantSpec {
         /// The real base of a mobile manipulator (lag, wheel-speed limits).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         base: Option<BaseEffectsSpec>,
+    },
+    /// A velocity- or position-commanded arm (Universal Robots' `speedj` / `servoj`, ABB,
+    /// KUKA): the joints follow the commanded velocity (or the robot's own position loop)
+    /// through a first-order lag with rate and acceleration limits
+    /// (`pathfollow::system::kinematic`). Goes with `[controller] kind =
+    /// "velocity_following"`; the arm has no drives and no effects.
+    Kinematic {
+        /// `{ kind = "velocity" }` (joint velocities) or `{ kind = "position", gain = [..] }`
+        /// (streamed positions and the robot's position-loop gain per joint, 1/s).
+        command: CommandInterface,
+        /// `{ kind = "ideal" }` (q̇ = c) or `{ kind = "lag", tau = [..] }` (s per joint).
+        response: VelocityResponse,
+        /// Rate limits per joint (rad/s or m/s; default the URDF's `velocity`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity_limits: Option<Vec<f64>>,
+        /// Acceleration limits per joint (rad/s² or m/s²; default none; with a lag only).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        acceleration_limits: Option<Vec<f64>>,
     },
     /// One plant drawn uniformly from ranges (what a sweep samples, one seed per sample).
     Ranges {
@@ -213,6 +235,9 @@ pub enum Departure {
         /// Friction, deadband, lag.
         effects: PlantEffects,
     },
+    /// A velocity- or position-commanded arm: the kinematic plant's settings (its limits
+    /// resolved from the URDF).
+    Kinematic(KinematicPlantSettings),
     /// One plant drawn from ranges with `seed` (a sweep sets the seed per sample).
     Ranges {
         /// The ranges.
@@ -231,6 +256,13 @@ impl PlantModel {
                 Plant::from_nominal(nominal, scaling, effects.clone())
             }
             Departure::Ranges { ranges, seed } => Plant::draw(nominal, ranges, *seed),
+            Departure::Kinematic(_) => Err(SystemError::InvalidParameter {
+                name: "plant.kind".into(),
+                value: f64::NAN,
+                reason:
+                    "a kinematic plant is not a mechanical plant (velocity-commanded arms run their own loop)"
+                        .into(),
+            }),
         }
     }
 }
@@ -334,6 +366,29 @@ pub(super) fn build(
             };
             (Departure::Explicit { scaling: s, effects }, base.as_ref())
         }
+        Some(PlantSpec::Kinematic {
+            command,
+            response,
+            velocity_limits,
+            acceleration_limits,
+        }) => {
+            let Robot::Urdf(arm) = robot else {
+                return Err(issue(
+                    "plant.kind",
+                    "a kinematic plant is a URDF arm commanded by joint velocities or positions",
+                ));
+            };
+            let settings = KinematicPlantSettings {
+                command: command.clone(),
+                response: response.clone(),
+                velocity_limits: velocity_limits
+                    .clone()
+                    .unwrap_or_else(|| urdf_velocity_limits(arm)),
+                acceleration_limits: acceleration_limits.clone(),
+            };
+            KinematicPlant::new(arm.model.clone(), settings.clone()).map_err(kinematic_issue)?;
+            (Departure::Kinematic(settings), None)
+        }
         Some(PlantSpec::Ranges {
             scaling,
             effects,
@@ -430,4 +485,24 @@ fn base_effects(base: Option<&BaseEffectsSpec>, robot: &Robot) -> Result<BaseEff
         wheel_limits: b.wheel_limits,
         steering_stops: true,
     })
+}
+
+/// A [`KinematicError`] at the `plant` key it names (the message without the setting's
+/// name, which the key gives).
+fn kinematic_issue(e: KinematicError) -> Issue {
+    let text = e.to_string();
+    let message = text
+        .split_once(": ")
+        .map_or(text.as_str(), |(_, m)| m)
+        .to_string();
+    let key = match &e {
+        KinematicError::NonPositiveLag { setting, joint, .. }
+        | KinematicError::NonPositiveLimit { setting, joint, .. }
+        | KinematicError::NonPositiveGain { setting, joint, .. } => format!("plant.{setting}[{joint}]"),
+        KinematicError::Dimension { setting, .. } | KinematicError::Incompatible { setting, .. } => {
+            format!("plant.{setting}")
+        }
+        _ => "plant".to_string(),
+    };
+    issue(key, message)
 }

@@ -9,6 +9,7 @@ use super::robot::Robot;
 use crate::control::outer::{PositionProfile, SpeedProfile, TangentialLaw};
 use crate::sim::{IntegratorConfig, JointSensor, SensorConfig, SimConfig, VelocitySource};
 use crate::source::{Issue, issue};
+use crate::system::push::PushSettings;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -28,6 +29,10 @@ pub struct SimulationSpec {
     pub sensors: SensorsSpec,
     /// The initial state (at rest unless `qdot` is given).
     pub initial: InitialSpec,
+    /// A push: a constant force on the tool over a time window (world frame, N), in the
+    /// plant only (`pathfollow::system::push`); fixed-base torque- or voltage-driven arms.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub push: Option<PushSettings>,
 }
 
 /// The plant integrator.
@@ -238,6 +243,7 @@ pub(super) struct Loop {
     pub sensors: SensorConfig,
     pub measures: MeasureOptions,
     pub outputs: OutputOptions,
+    pub push: Option<PushSettings>,
 }
 
 /// The `[simulation]` table, or the error that it is missing.
@@ -340,6 +346,20 @@ pub(super) fn build(
             timeseries: outputs.timeseries,
             path_samples: outputs.path_samples,
         },
+        push: match &sim.push {
+            Some(p) => {
+                p.validate(robot.output_dim())
+                    .map_err(|e| issue("simulation.push", e.to_string()))?;
+                if !matches!(robot, Robot::Urdf(_) | Robot::Arm(_) | Robot::Cpm(_)) {
+                    return Err(issue(
+                        "simulation.push",
+                        "pushes a fixed-base arm's tool (not the two blocks nor a mobile manipulator)",
+                    ));
+                }
+                Some(p.clone())
+            }
+            None => None,
+        },
     })
 }
 
@@ -414,7 +434,17 @@ fn sensors(sim: &SimulationSpec, robot: &Robot) -> Result<SensorConfig, Issue> {
 /// The speed the measures compare η2 with: the file's, else the tangential law's.
 fn speed_reference(controller: Option<&ControllerSpec>, outputs: &OutputsSpec) -> Option<f64> {
     outputs.speed_reference.or_else(|| {
-        let law = controller.and_then(|c| c.tangential)?;
+        let c = controller?;
+        let profile_speed = |p: &SpeedProfile| match p {
+            SpeedProfile::Constant { speed } | SpeedProfile::SmoothStart { speed, .. } => *speed,
+        };
+        if let Some(v) = &c.velocity {
+            return Some(profile_speed(&v.speed));
+        }
+        if let Some(o) = &c.osc {
+            return Some(o.speed);
+        }
+        let law = c.tangential?;
         match law {
             TangentialLaw::SpeedPi { reference, .. } => Some(match reference {
                 SpeedProfile::Constant { speed } | SpeedProfile::SmoothStart { speed, .. } => speed,

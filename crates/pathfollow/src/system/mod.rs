@@ -31,7 +31,7 @@ mod mechanical;
 pub mod mobile;
 pub mod params;
 mod planar;
-mod push;
+pub mod push;
 pub mod rigid;
 mod skeleton;
 mod transmission;
