@@ -9,12 +9,25 @@ use pathfollow::path::any::AnyCurve;
 use pathfollow::path::convexity::{ConvexityTest, PathWindow, path_window};
 use pathfollow::path::file::{CurveByDimension, FrameName, LoadedPath, load};
 use pathfollow::path::frame::FrameChoice;
-use pathfollow::path::projection::{ProjectionSettings, global_search};
+use pathfollow::path::projection::{ProjectionSettings, try_global_search};
 use pathfollow::path::{Curve, FramedPath, MAX_DERIVATIVE, TubeMap, Vector};
 use serde::Serialize;
 
-/// Samples per segment for curvature ranges and convexity windows.
+/// Samples per segment for curvature ranges and convexity windows, on paths of up to
+/// [`SHARED_SEGMENTS`] segments.
 const INFO_SAMPLES: usize = 64;
+/// Longer paths share `INFO_SAMPLES · SHARED_SEGMENTS` samples among their segments, at
+/// least [`LONG_INFO_SAMPLES`] each, so that `path info` stays linear with a small
+/// constant in the number of waypoints. The squared-distance window does not depend on
+/// the grid beyond locating its minimum (it is refined in the continuum, see
+/// `pathfollow::path::convexity`); the curvature range is a sampled range either way.
+const SHARED_SEGMENTS: usize = 64;
+const LONG_INFO_SAMPLES: usize = 8;
+
+/// Samples per segment for a path of `segments` segments.
+fn info_samples(segments: usize) -> usize {
+    (INFO_SAMPLES * SHARED_SEGMENTS / segments.max(1)).clamp(LONG_INFO_SAMPLES, INFO_SAMPLES)
+}
 /// Samples per segment of the global search of `path project`.
 const PROJECT_SAMPLES: usize = 1024;
 
@@ -91,12 +104,13 @@ pub(crate) fn gather_info<const P: usize>(
     period: f64,
 ) -> Info {
     let curve = path.curve();
+    let samples = info_samples(curve.segment_count());
     let mut kmin = (f64::INFINITY, (0, 0.0));
     let mut kmax = 0.0f64;
     for k in 0..curve.segment_count() {
         let (lo, hi) = curve.domain(k);
-        for j in 0..=INFO_SAMPLES {
-            let lambda = lo + (hi - lo) * j as f64 / INFO_SAMPLES as f64;
+        for j in 0..=samples {
+            let lambda = lo + (hi - lo) * j as f64 / samples as f64;
             let mut d = [Vector::<P>::zeros(); 3];
             curve.eval(k, lambda, &mut d);
             // κ = ‖σ' ∧ σ''‖ / ‖σ'‖³ in any dimension.
@@ -109,8 +123,8 @@ pub(crate) fn gather_info<const P: usize>(
             kmax = kmax.max(kappa);
         }
     }
-    let window_thesis = path_window(curve, ConvexityTest::Distance, INFO_SAMPLES);
-    let window_squared = path_window(curve, ConvexityTest::SquaredDistance, INFO_SAMPLES);
+    let window_thesis = path_window(curve, ConvexityTest::Distance, samples);
+    let window_squared = path_window(curve, ConvexityTest::SquaredDistance, samples);
     let degree = match curve {
         AnyCurve::Spline(s) => Some(s.degree()),
         _ => None,
@@ -289,8 +303,12 @@ fn parse_points<const P: usize>(points: &Path) -> Result<Vec<Vector<P>>> {
 fn project_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, points: &Path) -> Result<String> {
     let pts = parse_points::<P>(points)?;
     let mut out = String::from("segment,lambda,s,distance\n");
-    for y in &pts {
-        let p = global_search(path.curve(), y, PROJECT_SAMPLES);
+    for (i, y) in pts.iter().enumerate() {
+        // Nearest box first through the spline's bounding-box tree, so each point costs
+        // about the segments near it; far points and huge coordinates are handled in
+        // scaled units, and a distance beyond f64::MAX is an error, not an `inf`.
+        let p = try_global_search(path.curve(), y, PROJECT_SAMPLES)
+            .with_context(|| format!("{}: point {}", points.display(), i + 1))?;
         let s = path.arclength().along(path.curve(), p.segment, p.lambda);
         let _ = writeln!(
             out,

@@ -4,6 +4,7 @@
 //! Each is one segment. The circle and the ellipse are closed and periodic in λ with
 //! period 2π; the line is open on [0, length] and unit-speed.
 
+use super::bounds::Aabb;
 use super::curve::{Curve, Vector};
 use super::error::PathError;
 
@@ -107,6 +108,14 @@ impl<const P: usize> Curve<P> for Ellipse<P> {
     fn continuity(&self) -> usize {
         usize::MAX
     }
+    /// c ± (√(u_i² + w_i²))_i: the extremes of u_i cos λ + w_i sin λ per coordinate.
+    fn bounding_box(&self) -> Option<Aabb<P>> {
+        let half = Vector::<P>::from_fn(|i, _| self.u[i].hypot(self.w[i]));
+        Some(Aabb {
+            lo: self.center - half,
+            hi: self.center + half,
+        })
+    }
     fn eval(&self, _k: usize, lambda: f64, out: &mut [Vector<P>]) {
         let (s, c) = lambda.sin_cos();
         for (i, o) in out.iter_mut().enumerate() {
@@ -176,6 +185,13 @@ impl<const P: usize> Curve<P> for Line<P> {
     }
     fn continuity(&self) -> usize {
         usize::MAX
+    }
+    fn bounding_box(&self) -> Option<Aabb<P>> {
+        let end = self.start + self.direction * self.length;
+        Some(Aabb {
+            lo: self.start.inf(&end),
+            hi: self.start.sup(&end),
+        })
     }
     fn eval(&self, _k: usize, lambda: f64, out: &mut [Vector<P>]) {
         for (i, o) in out.iter_mut().enumerate() {

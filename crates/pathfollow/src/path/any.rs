@@ -2,6 +2,7 @@
 //! be chosen at run time without dynamic dispatch in the control step.
 
 use super::analytic::{Ellipse, Line};
+use super::bounds::{Aabb, SegmentTree};
 use super::curve::{Curve, Vector};
 use super::spline::Spline;
 
@@ -62,6 +63,15 @@ impl<const P: usize> Curve<P> for AnyCurve<P> {
     #[inline]
     fn eval(&self, k: usize, lambda: f64, out: &mut [Vector<P>]) {
         delegate!(self, c => c.eval(k, lambda, out))
+    }
+    fn bounds(&self) -> Option<&SegmentTree<P>> {
+        delegate!(self, c => c.bounds())
+    }
+    fn bounding_box(&self) -> Option<Aabb<P>> {
+        delegate!(self, c => c.bounding_box())
+    }
+    fn polynomial_degree(&self) -> Option<usize> {
+        delegate!(self, c => c.polynomial_degree())
     }
 }
 

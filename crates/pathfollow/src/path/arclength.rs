@@ -2,22 +2,32 @@
 //! quadrature, the cumulative offsets of (4.4) that make η1 continuous across stitches,
 //! and the inverse map arclength → (segment, λ).
 //!
-//! A table of s at the ends of `PANELS` equal panels per segment is built once; an
-//! evaluation then integrates over one partial panel only (8 evaluations of σ').
+//! A table of s at the ends of equal panels per segment is built once; an evaluation
+//! then integrates over one partial panel only (8 evaluations of σ').
 
 use super::curve::{Curve, Vector};
 use super::quadrature::GaussLegendre;
 
-/// Panels per segment in the table (each integrated by 16-point Gauss–Legendre).
+/// Panels per segment in the table (each integrated by 16-point Gauss–Legendre), on
+/// paths of up to [`SHARED_SEGMENTS`] segments.
 const PANELS: usize = 32;
+/// Longer paths share `PANELS · SHARED_SEGMENTS` panels among their segments, at least
+/// [`LONG_PANELS`] each: their segments are short (a chord-length spline's speed is
+/// nearly constant on a short chord), and 16 Gauss points on a quarter of one integrate
+/// its smooth speed to rounding. Keeps the table linear with a small constant
+/// (10⁵ segments × 32 panels × 16 points would be 5·10⁷ evaluations).
+const SHARED_SEGMENTS: usize = 64;
+const LONG_PANELS: usize = 4;
 
 /// Arclength tables for a curve (build once with [`ArcLength::new`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArcLength {
     /// offsets[k] = Σ_{i<k} s_i(λ_(i,max)) — the sum in (4.4); offsets[n] = total length.
     offsets: Vec<f64>,
-    /// table[k][j] = s_k at the start of panel j, j = 0..=PANELS.
-    table: Vec<[f64; PANELS + 1]>,
+    /// Panels per segment (the same for every segment of a path).
+    panel_count: usize,
+    /// table[k(panel_count + 1) + j] = s_k at the start of panel j, j = 0..=panel_count.
+    table: Vec<f64>,
     /// (λ_min, panel width) per segment.
     panels: Vec<(f64, f64)>,
     closed: bool,
@@ -37,32 +47,41 @@ impl ArcLength {
         let fine = GaussLegendre::<16>::new();
         let coarse = GaussLegendre::<8>::new();
         let n = curve.segment_count();
+        let panel_count = (PANELS * SHARED_SEGMENTS / n.max(1)).clamp(LONG_PANELS, PANELS);
         let mut offsets = Vec::with_capacity(n + 1);
-        let mut table = Vec::with_capacity(n);
+        let mut table = Vec::with_capacity(n * (panel_count + 1));
         let mut panels = Vec::with_capacity(n);
         let mut total = 0.0;
         for k in 0..n {
             offsets.push(total);
             let (a, b) = curve.domain(k);
-            let h = (b - a) / PANELS as f64;
-            let mut row = [0.0; PANELS + 1];
-            for j in 0..PANELS {
+            let h = (b - a) / panel_count as f64;
+            let mut s = 0.0;
+            table.push(s);
+            for j in 0..panel_count {
                 let lo = a + h * j as f64;
-                row[j + 1] = row[j] + fine.integrate(lo, lo + h, |l| speed(curve, k, l));
+                s += fine.integrate(lo, lo + h, |l| speed(curve, k, l));
+                table.push(s);
             }
-            total += row[PANELS];
-            table.push(row);
+            total += s;
             panels.push((a, h));
         }
         offsets.push(total);
         Self {
             offsets,
+            panel_count,
             table,
             panels,
             closed: curve.is_closed(),
             fine,
             coarse,
         }
+    }
+
+    /// s_k at the panel ends of segment k.
+    fn row(&self, k: usize) -> &[f64] {
+        let w = self.panel_count + 1;
+        &self.table[k * w..(k + 1) * w]
     }
 
     /// Total length of the path.
@@ -84,11 +103,11 @@ impl ArcLength {
     /// the start; past the end it continues along the segment's own continuation).
     pub fn within<const P: usize, C: Curve<P> + ?Sized>(&self, curve: &C, k: usize, lambda: f64) -> f64 {
         let (a, h) = self.panels[k];
-        let j = (((lambda - a) / h).floor().max(0.0) as usize).min(PANELS - 1);
+        let j = (((lambda - a) / h).floor().max(0.0) as usize).min(self.panel_count - 1);
         let lo = a + h * j as f64;
         // For λ within a panel the 8-point rule on the partial panel is exact to ~1e-15
         // for the smooth integrands of splines; outside the domain this extrapolates.
-        self.table[k][j] + self.coarse.integrate(lo, lambda, |l| speed(curve, k, l))
+        self.row(k)[j] + self.coarse.integrate(lo, lambda, |l| speed(curve, k, l))
     }
 
     /// η1 of (4.4): arclength along the whole path to (k, λ).
@@ -105,17 +124,17 @@ impl ArcLength {
         } else {
             s.clamp(0.0, total)
         };
-        let n = self.table.len();
+        let n = self.panels.len();
         // Segment: last k with offsets[k] ≤ s.
         let k = match self.offsets[..n].partition_point(|&o| o <= s) {
             0 => 0,
             i => i - 1,
         };
         let local = s - self.offsets[k];
-        let row = &self.table[k];
+        let row = self.row(k);
         let j = match row.partition_point(|&v| v <= local) {
             0 => 0,
-            i => (i - 1).min(PANELS - 1),
+            i => (i - 1).min(self.panel_count - 1),
         };
         let (a, h) = self.panels[k];
         // Newton on s_k(λ) − local = 0 from linear interpolation in the panel.

@@ -4,6 +4,8 @@
 
 use nalgebra::SVector;
 
+use super::bounds::{Aabb, SegmentTree};
+
 /// A point or a vector of the output space R^P.
 pub type Vector<const P: usize> = SVector<f64, P>;
 
@@ -32,12 +34,31 @@ pub trait Curve<const P: usize>: Send + Sync {
     /// analytic curve.
     fn continuity(&self) -> usize;
 
+    /// The polynomial degree d of the segments, for piecewise-polynomial curves (splines);
+    /// `None` for analytic curves. Only used to word errors about too low a degree.
+    fn polynomial_degree(&self) -> Option<usize> {
+        None
+    }
+
     /// Writes σ_k^(i)(λ) into `out[i]` for `i in 0..out.len()` (`out[0]` is the point).
     ///
     /// `λ` may lie outside I_k: the segment's own analytic continuation is evaluated
     /// (a polynomial for splines). `out.len()` is at most [`MAX_DERIVATIVE`] + 1.
     /// Must not allocate.
     fn eval(&self, k: usize, lambda: f64, out: &mut [Vector<P>]);
+
+    /// The bounding-box tree of the segments, if the curve keeps one (splines do; see
+    /// [`super::bounds`]). The whole-path searches use it to skip segments; without it
+    /// they look at every segment, with the same result.
+    fn bounds(&self) -> Option<&SegmentTree<P>> {
+        None
+    }
+
+    /// A box enclosing the whole curve σ(I_0 ∪ … ∪ I_(n−1)), if known cheaply: what the
+    /// projection uses to choose its scaling for far points and huge coordinates.
+    fn bounding_box(&self) -> Option<Aabb<P>> {
+        self.bounds().map(|t| *t.root())
+    }
 
     /// σ_k(λ) alone.
     fn point(&self, k: usize, lambda: f64) -> Vector<P> {

@@ -78,6 +78,49 @@ pub enum PathError {
         margin: f64,
     },
 
+    /// The spline's degree leaves the derivatives the tube coordinates read discontinuous
+    /// at the stitches (Assumption 4.1.1): ŷ = (η1, ξ1) must be C² in y, so σ, the frame
+    /// e_j and their first two λ-derivatives must be continuous, which takes σ ∈
+    /// C^(needed) with `needed` the frame's [`derivatives_needed`] (P + 1 for Frenet,
+    /// 3 for planar and rotation-minimizing). Raised where the framed path is built.
+    ///
+    /// [`derivatives_needed`]: super::frame::Frame::derivatives_needed
+    #[error(
+        "spline degree {degree} is too low for the tube coordinates in R^{dimension}: with the {frame} frame they read \
+         σ … σ^({needed}), which must be continuous across segments (C^{needed}), but degree {degree} is only \
+         C^{continuity}; use degree ≥ {minimum} (the default for R^{dimension} is {default})"
+    )]
+    DegreeTooLow {
+        degree: usize,
+        dimension: usize,
+        frame: &'static str,
+        needed: usize,
+        continuity: usize,
+        minimum: usize,
+        default: usize,
+    },
+
+    /// A point given to a projection has a NaN or infinite coordinate.
+    #[error("point coordinate {coordinate} is not a finite number ({value})")]
+    NonFinitePoint { coordinate: usize, value: f64 },
+
+    /// The distance from a point to the path exceeds the largest finite f64 (coordinates
+    /// near ±1.8e308 on opposite sides): it cannot be reported.
+    #[error(
+        "the point's distance to the path (nearest at segment {segment}, λ = {lambda}) exceeds the largest \
+         finite number; rescale the coordinates"
+    )]
+    DistanceOverflow { segment: usize, lambda: f64 },
+
+    /// A tube-coordinate evaluation produced a NaN or infinity (e.g. a point so far out
+    /// that the second-order term overflows): reported instead of the non-finite value.
+    #[error("tube coordinates at segment {segment}, λ = {lambda} are not finite ({what})")]
+    NonFiniteResult {
+        segment: usize,
+        lambda: f64,
+        what: &'static str,
+    },
+
     /// The dimension P of a path file is not one this build supports.
     #[error("paths in R^{dimension} are not supported (supported: 2 to 6)")]
     UnsupportedDimension { dimension: usize },

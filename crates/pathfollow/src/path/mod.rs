@@ -9,6 +9,7 @@
 //! * [`arclength`] — s_k(λ) by Gauss–Legendre quadrature, offsets (4.4), inverse map.
 //! * [`frame`] — Frenet–Serret with orientation completion (E3), planar (Remark 4.1.2),
 //!   rotation-minimizing frames; e_j, e_j', e_j'' and the curvatures (4.11).
+//! * [`bounds`] — bounding boxes of the segments and a tree over them for the searches.
 //! * [`projection`] — Algorithm 1 (with E2) and the global search of Assumption 4.2.1.
 //! * [`tube`] — y, ẏ ↦ (η1, ξ1), (η2, ξ2), the Jacobian and the second-order term (E1).
 //! * [`level_set`] — Chapter 3's circle as a level set (3.11)–(3.12), same interface.
@@ -18,6 +19,7 @@ pub mod analytic;
 pub mod any;
 pub mod arclength;
 pub mod axis;
+pub mod bounds;
 pub mod bspline;
 pub mod convexity;
 pub mod curve;

@@ -55,6 +55,7 @@
 //! (the energy's normal equations), but it loses the continuity of the high derivatives
 //! to cancellation; [`super::bspline`] has the numbers.
 
+use super::bounds::{SegmentTree, polynomial_bounds};
 use super::bspline::{MAX_HALF_ORDER, Nodes, taylor_coefficients};
 use super::curve::{Curve, Vector};
 use super::error::PathError;
@@ -175,6 +176,8 @@ pub struct Spline<const P: usize> {
     coefficients: Vec<Vector<P>>,
     /// falling[r(d+1) + i] = i!/(i − r)!, the factor of a_i λ^(i−r) in σ^(r).
     falling: Vec<f64>,
+    /// Bounding boxes of the segments (Bernstein hulls) for the whole-path searches.
+    tree: SegmentTree<P>,
 }
 
 impl<const P: usize> Spline<P> {
@@ -222,6 +225,12 @@ impl<const P: usize> Spline<P> {
         let falling = (0..=d)
             .flat_map(|r| (0..=d).map(move |i| falling_factorial(i, r)))
             .collect();
+        let (boxes, speeds): (Vec<_>, Vec<_>) = coefficients
+            .chunks(d + 1)
+            .zip(&chords)
+            .map(|(a, l)| polynomial_bounds(a, *l))
+            .unzip();
+        let tree = SegmentTree::with_speeds(&boxes, speeds);
         Ok(Self {
             waypoints: points,
             chords,
@@ -230,6 +239,7 @@ impl<const P: usize> Spline<P> {
             ends: options.ends,
             coefficients,
             falling,
+            tree,
         })
     }
 
@@ -328,6 +338,14 @@ impl<const P: usize> Curve<P> for Spline<P> {
 
     fn continuity(&self) -> usize {
         self.degree - 1
+    }
+
+    fn polynomial_degree(&self) -> Option<usize> {
+        Some(self.degree)
+    }
+
+    fn bounds(&self) -> Option<&SegmentTree<P>> {
+        Some(&self.tree)
     }
 
     /// σ_k^(r)(λ) for r < `out.len()` by Horner's scheme on the derivative's

@@ -13,7 +13,7 @@ use nalgebra::SMatrix;
 use super::arclength::ArcLength;
 use super::curve::{Curve, MAX_DERIVATIVE, Vector};
 use super::error::PathError;
-use super::frame::{Frame, FrameChoice, FrameReport};
+use super::frame::{Frame, FrameChoice, FrameKind, FrameReport};
 use super::projection::{Projection, ProjectionSettings, WarmStart, global_search, project};
 
 /// Relative tube margin m/‖σ'‖² below which y counts as outside the tube.
@@ -90,8 +90,25 @@ pub struct FramedPath<const P: usize, C: Curve<P>> {
 
 impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
     /// Builds the frame (as `choice` asks) and the arclength tables.
+    ///
+    /// # Errors
+    ///
+    /// [`PathError::DegreeTooLow`] when the curve's stitches are not smooth enough for the
+    /// tube coordinates: ŷ = (η1, ξ1) must be C² in y for the decoupling of (E1), so
+    /// σ … σ^(n) must be continuous with n the chosen frame's
+    /// [`Frame::derivatives_needed`] (P + 1 for Frenet, 3 for planar and
+    /// rotation-minimizing; the default spline degree, the smallest odd ≥ P + 2, has
+    /// C^(P+1) and suits every frame). Checked before the frame is built for the weakest
+    /// need (3), and after it for the frame chosen. Then whatever [`Frame::build`]
+    /// reports.
     pub fn new(curve: C, choice: FrameChoice, settings: ProjectionSettings) -> Result<Self, PathError> {
+        let weakest = match choice {
+            FrameChoice::Frenet => frenet_derivatives::<P>(),
+            _ => MIN_TUBE_DERIVATIVES,
+        };
+        check_continuity(&curve, weakest, frame_name(choice))?;
         let (frame, frame_report) = Frame::build(&curve, choice)?;
+        check_continuity(&curve, frame.derivatives_needed(), frame.kind().name())?;
         let arclength = ArcLength::new(&curve);
         // σ''' enters the second-order term; the frame may need more.
         let derivatives = frame.derivatives_needed().max(3);
@@ -186,6 +203,23 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
                 + lambda_dot.powi(2) * (dde.dot(&d) - de.dot(&s1))
                 + 2.0 * lambda_dot * de.dot(ydot);
         }
+        // Finite inputs can still overflow in the products (a point ~1e150 out with a
+        // fast motion): report that rather than hand the controller an infinity.
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        for (what, ok) in [
+            ("ŷ", finite(yhat.as_slice())),
+            ("dŷ/dt", finite(yhat_dot.as_slice())),
+            ("Dŷ", finite(jacobian.as_slice())),
+            ("ẏᵀD²ŷẏ", finite(second_order.as_slice())),
+        ] {
+            if !ok {
+                return Err(PathError::NonFiniteResult {
+                    segment: k,
+                    lambda,
+                    what,
+                });
+            }
+        }
         Ok(TubeCoordinates {
             yhat,
             yhat_dot,
@@ -195,6 +229,50 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
             projection,
         })
     }
+}
+
+/// What the tube coordinates read besides the frame: σ''' (in the second-order term, via
+/// λ̈), so σ … σ''' must be continuous whatever the frame.
+const MIN_TUBE_DERIVATIVES: usize = 3;
+
+/// The Frenet frame's need, P + 1 (see [`Frame::derivatives_needed`]).
+const fn frenet_derivatives<const P: usize>() -> usize {
+    P + 1
+}
+
+fn frame_name(choice: FrameChoice) -> &'static str {
+    match choice {
+        FrameChoice::Frenet => FrameKind::Frenet.name(),
+        FrameChoice::Planar => FrameKind::Planar.name(),
+        FrameChoice::RotationMinimizing => FrameKind::RotationMinimizing.name(),
+        // Every frame needs at least this much; the chosen one is checked again later.
+        FrameChoice::Auto => "planar or rotation-minimizing",
+    }
+}
+
+/// Refuses a curve whose stitches are less smooth than C^needed (see
+/// [`FramedPath::new`]).
+fn check_continuity<const P: usize, C: Curve<P>>(
+    curve: &C,
+    needed: usize,
+    frame: &'static str,
+) -> Result<(), PathError> {
+    let continuity = curve.continuity();
+    let stitched = curve.segment_count() > 1 || curve.is_closed();
+    if !stitched || continuity >= needed {
+        return Ok(());
+    }
+    let default = (P + 2) | 1;
+    Err(PathError::DegreeTooLow {
+        degree: curve.polynomial_degree().unwrap_or(continuity + 1),
+        dimension: P,
+        frame,
+        needed,
+        continuity,
+        // Odd degrees d have C^(d−1): the smallest odd d with d − 1 ≥ needed.
+        minimum: (needed + 1) | 1,
+        default,
+    })
 }
 
 impl<const P: usize, C: Curve<P>> TubeMap<P> for FramedPath<P, C> {
@@ -209,6 +287,15 @@ impl<const P: usize, C: Curve<P>> TubeMap<P> for FramedPath<P, C> {
         y: &Vector<P>,
         ydot: &Vector<P>,
     ) -> Result<TubeCoordinates<P>, PathError> {
+        // A NaN would otherwise travel through Algorithm 1 into λ* and the warm start.
+        if let Some(coordinate) = y.iter().chain(ydot.iter()).position(|x| !x.is_finite()) {
+            let value = if coordinate < P {
+                y[coordinate]
+            } else {
+                ydot[coordinate - P]
+            };
+            return Err(PathError::NonFinitePoint { coordinate, value });
+        }
         let projection = project(&self.curve, y, warm, &self.settings);
         self.coordinates_at(projection, y, ydot)
     }

@@ -19,6 +19,23 @@ const MIN_SAMPLES: usize = 128;
 const MAX_SAMPLES: usize = 8192;
 /// Samples used to estimate a segment's turning before the dense sampling.
 const COARSE_SAMPLES: usize = 64;
+/// Paths of up to this many segments get the per-segment floors above in full. Longer
+/// paths share the floors' total (`SHARED_SEGMENTS` × floor) among their segments, down
+/// to the `LONG_*` floors: their segments are short pieces of the same geometry, and the
+/// dense count still follows each segment's turning (θ / [`SAMPLE_TURNING`]), so the
+/// sampling stays as fine as the curve's shape asks while the cost stays linear with a
+/// small constant (10⁵ waypoints would otherwise take 2·10⁷ samples).
+const SHARED_SEGMENTS: usize = 64;
+/// Per-segment floors of long paths: a segment of an odd-degree spline has at most a few
+/// local extrema of speed or curvature, and every sampled local minimum is refined by
+/// golden section, so 16 samples per segment still find them.
+const LONG_MIN_SAMPLES: usize = 16;
+const LONG_COARSE_SAMPLES: usize = 8;
+
+/// `floor` for paths of up to [`SHARED_SEGMENTS`] segments, shared among more.
+fn shared_floor(floor: usize, long_floor: usize, segments: usize) -> usize {
+    (floor * SHARED_SEGMENTS / segments.max(1)).clamp(long_floor, floor)
+}
 /// Golden-section iterations when a sampled minimum is refined: the bracket shrinks
 /// by 0.618^80 ≈ 2e-17, below the resolution of λ.
 const GOLDEN_ITERATIONS: usize = 80;
@@ -137,6 +154,8 @@ impl<const P: usize> Analysis<P> {
             });
         }
         let order = (P - 1).max(1);
+        let min_samples = shared_floor(MIN_SAMPLES, LONG_MIN_SAMPLES, n);
+        let coarse_samples = shared_floor(COARSE_SAMPLES, LONG_COARSE_SAMPLES, n);
         let mut samples = Vec::new();
         let mut turning = Vec::with_capacity(n);
         let mut ranges = Vec::with_capacity(n);
@@ -153,8 +172,8 @@ impl<const P: usize> Analysis<P> {
             // Coarse pass: the turning angle sets the density of the dense pass.
             let mut theta = 0.0;
             let mut prev: Option<Vector<P>> = None;
-            for i in 0..=COARSE_SAMPLES {
-                let lambda = a + (b - a) * i as f64 / COARSE_SAMPLES as f64;
+            for i in 0..=coarse_samples {
+                let lambda = a + (b - a) * i as f64 / coarse_samples as f64;
                 let s = eval_into(curve, k, lambda, 1)[1];
                 let t = s / s.norm();
                 // A zero or non-finite σ' here is diagnosed by the dense pass below;
@@ -167,7 +186,7 @@ impl<const P: usize> Analysis<P> {
                 }
             }
             turning.push(theta);
-            let count = ((theta / SAMPLE_TURNING).ceil() as usize).clamp(MIN_SAMPLES, MAX_SAMPLES);
+            let count = ((theta / SAMPLE_TURNING).ceil() as usize).clamp(min_samples, MAX_SAMPLES);
             let start = samples.len();
             for i in 0..=count {
                 let lambda = if i == count {

@@ -513,9 +513,16 @@ impl<const P: usize> Rmf<P> {
         let mut raw: Vec<RawSegment<P>> = Vec::with_capacity(n);
         let mut interpolation_estimate: f64 = 0.0;
         let mut state = start;
+        // The samples are stored segment by segment: one pass gives every segment's mean
+        // speed (scanning all samples for each segment would cost n² on long paths).
+        let mut sums = vec![(0usize, 0.0f64); n];
+        for x in &analysis.samples {
+            let entry = &mut sums[x.segment];
+            entry.0 += 1;
+            entry.1 += x.speed;
+        }
         for k in 0..n {
-            let range = analysis.samples.iter().filter(|s| s.segment == k);
-            let (count, sum) = range.fold((0usize, 0.0), |(c, s), x| (c + 1, s + x.speed));
+            let (count, sum) = sums[k];
             let mean_speed = sum / count.max(1) as f64;
             let theta = analysis.turning[k];
             let mut intervals = ((theta / INITIAL_NODE_TURNING).ceil() as usize).max(4);
