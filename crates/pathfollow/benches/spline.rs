@@ -1,8 +1,14 @@
 //! Spline construction and evaluation costs: building 1000-waypoint quintics in R^3 (the
-//! B-spline Gram system and its sparse Cholesky factorization), and one `eval` with six
-//! derivatives (what the frame and tube map of §4.2.1 ask for per control step).
+//! B-spline Gram system: banded Cholesky for open ends, sparse Cholesky for the periodic
+//! one), and one `eval` with six derivatives (what the frame and tube map of §4.2.1 ask
+//! for per control step).
 //!
 //! `cargo bench -p pathfollow --bench spline -- --warm-up-time 1 --measurement-time 3`
+//!
+//! Side by side with scipy: `python3 scripts/bench_spline_scipy.py` times
+//! `make_interp_spline` on the same waypoints (`open_walk`, `closed_loop` below, same
+//! degree and ends, chord-length knots) and prints the median of many builds under the
+//! same names. Keep the waypoint formulas of both in step.
 
 use std::f64::consts::TAU;
 use std::hint::black_box;

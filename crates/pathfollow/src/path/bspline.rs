@@ -166,7 +166,7 @@ impl<const P: usize> Sequence<'_, P> {
 
     /// [t_i … t_(i+order)]y for order ≥ 1.
     fn divided_difference(&self, i: isize, order: usize) -> Vector<P> {
-        let mut table = [Vector::<P>::zeros(); 2 * WIDTH];
+        let mut table = [Vector::<P>::zeros(); WIDTH];
         for (q, slot) in table.iter_mut().take(order).enumerate() {
             *slot = self.first_difference(i + q as isize);
         }
@@ -201,17 +201,17 @@ impl<const P: usize> Sequence<'_, P> {
     ///
     /// Cox–de Boor recursion on polynomials; every factor (t_a − t_j + l u)/(t_(j+p) − t_j)
     /// has coefficients in [0, 1], so the pieces stay well scaled on any mesh.
-    fn pieces(&self, a: isize, m: usize) -> [[f64; WIDTH]; WIDTH] {
+    fn pieces<const W: usize>(&self, a: isize, m: usize) -> [[f64; W]; W] {
         let l = self.gap(a);
         let valid = |j: isize, p: usize| match self.len() {
             Some(n) => j >= 0 && j + p as isize + 1 < n,
             None => true,
         };
         // level[r] = N_(a−p+r, p) for r = 0..=p.
-        let mut level = [[0.0; WIDTH]; WIDTH];
+        let mut level = [[0.0; W]; W];
         level[0][0] = 1.0;
         for p in 1..=m {
-            let mut next = [[0.0; WIDTH]; WIDTH];
+            let mut next = [[0.0; W]; W];
             for (r, out) in next.iter_mut().enumerate().take(p + 1) {
                 let j = a - p as isize + r as isize;
                 if !valid(j, p) {
@@ -243,7 +243,7 @@ impl<const P: usize> Sequence<'_, P> {
 }
 
 /// out += (c0 + c1 u) · poly, for poly of degree < `degree`.
-fn add_linear_times(out: &mut [f64; WIDTH], c0: f64, c1: f64, poly: &[f64; WIDTH], degree: usize) {
+fn add_linear_times<const W: usize>(out: &mut [f64; W], c0: f64, c1: f64, poly: &[f64; W], degree: usize) {
     for i in (0..degree).rev() {
         out[i + 1] += c1 * poly[i];
         out[i] += c0 * poly[i];
@@ -265,13 +265,36 @@ pub(crate) fn taylor_coefficients<const P: usize>(
     nodes: Nodes<P>,
     degree: usize,
 ) -> Result<Vec<Vector<P>>, PathError> {
+    // The work arrays are sized for the degree at hand (m + 1 entries), not for the
+    // largest supported one: zeroing and copying 8×8 tables per segment cost more than
+    // the arithmetic for the usual quintic.
+    match (degree - 1) / 2 {
+        0 => taylor_coefficients_w::<P, 1>(points, chords, nodes, degree),
+        1 => taylor_coefficients_w::<P, 2>(points, chords, nodes, degree),
+        2 => taylor_coefficients_w::<P, 3>(points, chords, nodes, degree),
+        3 => taylor_coefficients_w::<P, 4>(points, chords, nodes, degree),
+        4 => taylor_coefficients_w::<P, 5>(points, chords, nodes, degree),
+        5 => taylor_coefficients_w::<P, 6>(points, chords, nodes, degree),
+        6 => taylor_coefficients_w::<P, 7>(points, chords, nodes, degree),
+        _ => taylor_coefficients_w::<P, WIDTH>(points, chords, nodes, degree),
+    }
+}
+
+fn taylor_coefficients_w<const P: usize, const W: usize>(
+    points: &[Vector<P>],
+    chords: &[f64],
+    nodes: Nodes<P>,
+    degree: usize,
+) -> Result<Vec<Vector<P>>, PathError> {
     let m = (degree - 1) / 2;
     let sequence = Sequence {
         points,
         chords,
         nodes,
     };
-    let alpha = solve_gram(&sequence, m)?;
+    // Each segment's B-spline pieces, computed once for the Gram matrix and for τ.
+    let pieces = all_pieces::<P, W>(&sequence, m);
+    let alpha = solve_gram(&sequence, m, &pieces)?;
     let segments = chords.len();
     let mut out = vec![Vector::<P>::zeros(); segments * (degree + 1)];
     // High orders: σ_s^(m+1) = τ on the segment, so a_(i+m+1) = τ_i · i!/(i+m+1)! for
@@ -279,9 +302,8 @@ pub(crate) fn taylor_coefficients<const P: usize>(
     for (s, coefficients) in out.chunks_mut(degree + 1).enumerate() {
         let a = sequence.segment_gap(s);
         let l = chords[s];
-        let pieces = sequence.pieces(a, m);
-        let mut tau = [Vector::<P>::zeros(); WIDTH];
-        for (r, piece) in pieces.iter().enumerate().take(m + 1) {
+        let mut tau = [Vector::<P>::zeros(); W];
+        for (r, piece) in segment_pieces(&pieces, s, m).enumerate() {
             let Some(u) = sequence.basis_index(a - m as isize + r as isize, m) else {
                 continue;
             };
@@ -299,7 +321,7 @@ pub(crate) fn taylor_coefficients<const P: usize>(
     }
     // Low orders, knot by knot.
     for s in 0..segments {
-        let low = knot_jet(&sequence, &out, s, m);
+        let low = knot_jet::<P, W>(&sequence, &out, s, m);
         let coefficients = &mut out[s * (degree + 1)..(s + 1) * (degree + 1)];
         coefficients[0] = points[s];
         coefficients[1..=m].copy_from_slice(&low[1..=m]);
@@ -308,28 +330,156 @@ pub(crate) fn taylor_coefficients<const P: usize>(
 }
 
 /// Assembles and solves the Gram system; α_j for every B-spline (P coordinates each).
-fn solve_gram<const P: usize>(sequence: &Sequence<'_, P>, m: usize) -> Result<Vec<Vector<P>>, PathError> {
+///
+/// Open splines (natural or clamped ends): the B-splines on gap a are a − m … a, so the
+/// matrix is banded with half-bandwidth m; it is assembled straight into band storage
+/// and factored by banded Cholesky (O(n m²), no index structures). Closed splines wrap
+/// the band into the corners and go through the sparse Cholesky of `nalgebra_sparse`.
+fn solve_gram<const P: usize>(
+    sequence: &Sequence<'_, P>,
+    m: usize,
+    pieces: &[f64],
+) -> Result<Vec<Vector<P>>, PathError> {
     let count = sequence.basis_count(m);
     if count == 0 {
         // Exactly m + 1 conditions: σ is the interpolating polynomial, τ = 0.
         return Ok(Vec::new());
     }
+    let factorial: f64 = (1..=m).map(|x| x as f64).product();
+    // B-spline u starts at node u (periodic: one per waypoint, u = 0 … W−1); its right
+    // side is the difference of the m-th divided differences at nodes u + 1 and u, each
+    // computed once.
+    let mut rhs: Vec<Vector<P>> = if m == 0 {
+        (0..count).map(|u| sequence.chord_vector(u as isize)).collect()
+    } else {
+        let differences: Vec<Vector<P>> = (0..=count)
+            .map(|j| sequence.divided_difference(j as isize, m))
+            .collect();
+        differences
+            .windows(2)
+            .map(|w| (w[1] - w[0]) * factorial)
+            .collect()
+    };
+    if matches!(sequence.nodes, Nodes::Periodic) {
+        return solve_periodic(sequence, m, count, rhs, pieces);
+    }
+    let width = m + 1;
+    // band[u·width + (u − v)] = A[u][v] for v ≤ u ≤ v + m.
+    let mut band = vec![0.0; count * width];
+    for s in 0..sequence.chords.len() {
+        let a = sequence.segment_gap(s);
+        let l = sequence.chords[s];
+        for (r, p) in segment_pieces(pieces, s, m).enumerate() {
+            let Some(u) = sequence.basis_index(a - m as isize + r as isize, m) else {
+                continue;
+            };
+            for (q_index, q) in segment_pieces(pieces, s, m).enumerate().take(r + 1) {
+                let Some(v) = sequence.basis_index(a - m as isize + q_index as isize, m) else {
+                    continue;
+                };
+                band[u * width + (u - v)] += l * integrate_product(p, q, m);
+            }
+        }
+    }
+    banded_cholesky_solve(&mut band, width, &mut rhs)?;
+    Ok(rhs)
+}
+
+/// Solves A x = b in place for symmetric positive definite banded A (lower band
+/// `band[i·width + (i − j)]`, half-bandwidth width − 1), after scaling A to unit
+/// diagonal (which bounds its condition number independently of the knots, see the
+/// module docs). `band` is overwritten by the Cholesky factor of the scaled matrix.
+fn banded_cholesky_solve<const P: usize>(
+    band: &mut [f64],
+    width: usize,
+    rhs: &mut [Vector<P>],
+) -> Result<(), PathError> {
+    let n = rhs.len();
+    let mut scale = vec![0.0; n];
+    for (i, s) in scale.iter_mut().enumerate() {
+        let d = band[i * width];
+        if !(d.is_finite() && d > 0.0) {
+            return Err(PathError::SplineSolve {
+                reason: format!("Gram matrix has diagonal entry {d:e} at B-spline {i}"),
+            });
+        }
+        *s = d.sqrt().recip();
+    }
+    for i in 0..n {
+        for k in 0..width.min(i + 1) {
+            band[i * width + k] *= scale[i] * scale[i - k];
+        }
+        rhs[i] *= scale[i];
+    }
+    // L Lᵀ = A, row by row: L[i][j] = (A[i][j] − Σ_k L[i][k] L[j][k]) / L[j][j].
+    for i in 0..n {
+        let first = i + 1 - width.min(i + 1);
+        for j in first..=i {
+            let mut sum = band[i * width + (i - j)];
+            for k in first.max(j + 1 - width.min(j + 1))..j {
+                sum -= band[i * width + (i - k)] * band[j * width + (j - k)];
+            }
+            if j == i {
+                if !(sum.is_finite() && sum > 0.0) {
+                    return Err(PathError::SplineSolve {
+                        reason: format!(
+                            "Cholesky factorization of the B-spline Gram matrix failed: pivot {sum:e} at B-spline {i}"
+                        ),
+                    });
+                }
+                band[i * width] = sum.sqrt();
+            } else {
+                band[i * width + (i - j)] = sum / band[j * width];
+            }
+        }
+    }
+    // L y = b, then Lᵀ x = y.
+    for i in 0..n {
+        let first = i + 1 - width.min(i + 1);
+        let mut y = rhs[i];
+        for k in first..i {
+            y -= rhs[k] * band[i * width + (i - k)];
+        }
+        rhs[i] = y / band[i * width];
+    }
+    for i in (0..n).rev() {
+        let mut x = rhs[i];
+        for k in (i + 1)..n.min(i + width) {
+            x -= rhs[k] * band[k * width + (k - i)];
+        }
+        rhs[i] = x / band[i * width];
+    }
+    for (x, s) in rhs.iter_mut().zip(&scale) {
+        *x *= *s;
+    }
+    Ok(())
+}
+
+/// The periodic Gram system (band wrapped into the corners) by sparse Cholesky.
+fn solve_periodic<const P: usize>(
+    sequence: &Sequence<'_, P>,
+    m: usize,
+    count: usize,
+    rhs: Vec<Vector<P>>,
+    pieces: &[f64],
+) -> Result<Vec<Vector<P>>, PathError> {
     let mut coo = CooMatrix::new(count, count);
     for s in 0..sequence.chords.len() {
         let a = sequence.segment_gap(s);
-        let pieces = sequence.pieces(a, m);
         // Merge pieces of the same unknown (a short closed path wraps a B-spline onto
         // itself).
         let mut local: [(usize, [f64; WIDTH]); WIDTH] = [(usize::MAX, [0.0; WIDTH]); WIDTH];
         let mut used = 0;
-        for (r, piece) in pieces.iter().enumerate().take(m + 1) {
+        for (r, piece) in segment_pieces(pieces, s, m).enumerate() {
             let Some(u) = sequence.basis_index(a - m as isize + r as isize, m) else {
                 continue;
             };
             match local[..used].iter_mut().find(|(v, _)| *v == u) {
                 Some((_, sum)) => sum.iter_mut().zip(piece).for_each(|(x, y)| *x += y),
                 None => {
-                    local[used] = (u, *piece);
+                    let mut full = [0.0; WIDTH];
+                    full[..=m].copy_from_slice(piece);
+                    local[used] = (u, full);
                     used += 1;
                 }
             }
@@ -337,37 +487,64 @@ fn solve_gram<const P: usize>(sequence: &Sequence<'_, P>, m: usize) -> Result<Ve
         let l = sequence.chords[s];
         for (u, p) in &local[..used] {
             for (v, q) in &local[..used] {
-                coo.push(*u, *v, l * integrate_product(p, q, m));
+                coo.push(*u, *v, l * integrate_product(&p[..=m], &q[..=m], m));
             }
         }
     }
-    let factorial: f64 = (1..=m).map(|x| x as f64).product();
-    let mut rhs = DMatrix::<f64>::zeros(count, P);
-    for u in 0..count {
-        // B-spline u starts at node u (periodic: one per waypoint, u = 0 … W−1).
-        let j = u as isize;
-        let b = if m == 0 {
-            sequence.chord_vector(j)
-        } else {
-            (sequence.divided_difference(j + 1, m) - sequence.divided_difference(j, m)) * factorial
-        };
+    let mut matrix = DMatrix::<f64>::zeros(count, P);
+    for (u, b) in rhs.iter().enumerate() {
         for p in 0..P {
-            rhs[(u, p)] = b[p];
+            matrix[(u, p)] = b[p];
         }
     }
-    let solution = solve_scaled(&coo, rhs)?;
+    let solution = solve_scaled(&coo, matrix)?;
     Ok((0..count)
         .map(|u| Vector::<P>::from_fn(|p, _| solution[(u, p)]))
         .collect())
 }
 
-/// ∫_0^1 p(u) q(u) du for polynomials of degree ≤ m.
-fn integrate_product(p: &[f64; WIDTH], q: &[f64; WIDTH], m: usize) -> f64 {
-    let mut sum = 0.0;
-    for (i, a) in p.iter().enumerate().take(m + 1) {
-        for (j, b) in q.iter().enumerate().take(m + 1) {
-            sum += a * b / (i + j + 1) as f64;
+/// Every segment's B-spline pieces (see [`Sequence::pieces`]), (m + 1)² numbers per
+/// segment: piece r's coefficient i at `s(m+1)² + r(m+1) + i`.
+fn all_pieces<const P: usize, const W: usize>(sequence: &Sequence<'_, P>, m: usize) -> Vec<f64> {
+    let w = m + 1;
+    let mut out = Vec::with_capacity(sequence.chords.len() * w * w);
+    for s in 0..sequence.chords.len() {
+        let pieces = sequence.pieces::<W>(sequence.segment_gap(s), m);
+        for piece in pieces.iter().take(w) {
+            out.extend_from_slice(&piece[..w]);
         }
+    }
+    out
+}
+
+/// Segment s's pieces (m + 1 of them, m + 1 coefficients each) from [`all_pieces`].
+fn segment_pieces(pieces: &[f64], s: usize, m: usize) -> std::slice::ChunksExact<'_, f64> {
+    let w = m + 1;
+    pieces[s * w * w..(s + 1) * w * w].chunks_exact(w)
+}
+
+/// 1/(k + 1) for k = 0 … 2·MAX_HALF_ORDER: ∫_0^1 u^k du.
+const MONOMIAL_INTEGRALS: [f64; 2 * WIDTH] = {
+    let mut out = [0.0; 2 * WIDTH];
+    let mut k = 0;
+    while k < 2 * WIDTH {
+        out[k] = 1.0 / (k + 1) as f64;
+        k += 1;
+    }
+    out
+};
+
+/// ∫_0^1 p(u) q(u) du for polynomials of degree ≤ m: the product's coefficients
+/// c_k = Σ_(i+j=k) p_i q_j against ∫u^k = 1/(k + 1) (a constant table, so no division
+/// in the assembly loop).
+fn integrate_product(p: &[f64], q: &[f64], m: usize) -> f64 {
+    let mut sum = 0.0;
+    for k in 0..=2 * m {
+        let mut c = 0.0;
+        for i in k.saturating_sub(m)..=k.min(m) {
+            c += p[i] * q[k - i];
+        }
+        sum += c * MONOMIAL_INTEGRALS[k];
     }
     sum
 }
@@ -407,12 +584,12 @@ fn solve_scaled(coo: &CooMatrix<f64>, mut rhs: DMatrix<f64>) -> Result<DMatrix<f
 /// of y − g_k over m + 1 consecutive nodes around x_k (see [`window_start`]).
 ///
 /// `high` holds every segment's coefficients of order m + 1 … 2m + 1 (already set).
-fn knot_jet<const P: usize>(
+fn knot_jet<const P: usize, const W: usize>(
     sequence: &Sequence<'_, P>,
     high: &[Vector<P>],
     k: usize,
     m: usize,
-) -> [Vector<P>; WIDTH] {
+) -> [Vector<P>; W] {
     let width = 2 * m + 2;
     let own = sequence.first_node(k);
     let first = window_start(sequence, own, m);
@@ -420,7 +597,8 @@ fn knot_jet<const P: usize>(
     let knot_lo = sequence.knot(first);
     let knot_hi = sequence.knot(first + m as isize);
     // Jets of g_k (orders 0 … m) at knots knot_lo … knot_hi, starting from zero at k.
-    let mut jets = [[Vector::<P>::zeros(); WIDTH]; 2 * WIDTH];
+    // The window's m + 1 nodes span at most m + 1 distinct knots.
+    let mut jets = [[Vector::<P>::zeros(); W]; W];
     let slot = |knot: isize| (knot - knot_lo) as usize;
     let w = sequence.waypoint_count() as isize;
     let segment = |knot: isize| {
@@ -440,7 +618,7 @@ fn knot_jet<const P: usize>(
         jets[slot(knot)] = shift_backward(&jets[slot(knot + 1)], c, l, m);
     }
     // Newton divided differences of r = y − g_k over the window's nodes.
-    let mut table = [Vector::<P>::zeros(); WIDTH];
+    let mut table = [Vector::<P>::zeros(); W];
     let k_point = sequence.points[knot_k.rem_euclid(w) as usize];
     let first_point = sequence.points[knot_lo.rem_euclid(w) as usize];
     let newton0 = first_point - k_point - jets[slot(knot_lo)][0];
@@ -454,7 +632,7 @@ fn knot_jet<const P: usize>(
             (sequence.chord_vector(i) - (jets[slot(b)][0] - jets[slot(a)][0])) / sequence.gap(i)
         };
     }
-    let mut newton = [Vector::<P>::zeros(); WIDTH];
+    let mut newton = [Vector::<P>::zeros(); W];
     newton[0] = newton0;
     if m >= 1 {
         newton[1] = table[0];
@@ -468,7 +646,7 @@ fn knot_jet<const P: usize>(
         *coefficient = table[0];
     }
     // Expand Σ c_j Π_(i<j) (λ − e_i) about x_k, e_i = t_(first+i) − x_k.
-    let mut poly = [Vector::<P>::zeros(); WIDTH];
+    let mut poly = [Vector::<P>::zeros(); W];
     poly[0] = newton[m];
     for j in (0..m).rev() {
         let e = sequence.offset(own, first + j as isize);
@@ -518,12 +696,12 @@ fn window_start<const P: usize>(sequence: &Sequence<'_, P>, own: isize, m: usize
 
 /// The jet (orders 0 … m, as derivatives) of g at λ = l from its jet at 0, where
 /// g(λ) = Σ_(i≤m) J_i λ^i/i! + Σ_p c_p λ^(m+1+p) on the segment.
-fn shift_forward<const P: usize>(
-    jet: &[Vector<P>; WIDTH],
+fn shift_forward<const P: usize, const W: usize>(
+    jet: &[Vector<P>; W],
     high: &[Vector<P>],
     l: f64,
     m: usize,
-) -> [Vector<P>; WIDTH] {
+) -> [Vector<P>; W] {
     let mut out = high_part_jet(high, l, m);
     for (i, o) in out.iter_mut().enumerate().take(m + 1) {
         let mut power = 1.0;
@@ -536,18 +714,18 @@ fn shift_forward<const P: usize>(
 }
 
 /// The jet of g at λ = 0 from its jet at λ = l (the inverse of [`shift_forward`]).
-fn shift_backward<const P: usize>(
-    jet: &[Vector<P>; WIDTH],
+fn shift_backward<const P: usize, const W: usize>(
+    jet: &[Vector<P>; W],
     high: &[Vector<P>],
     l: f64,
     m: usize,
-) -> [Vector<P>; WIDTH] {
-    let high_jet = high_part_jet(high, l, m);
-    let mut low = [Vector::<P>::zeros(); WIDTH];
+) -> [Vector<P>; W] {
+    let high_jet = high_part_jet::<P, W>(high, l, m);
+    let mut low = [Vector::<P>::zeros(); W];
     for i in 0..=m {
         low[i] = jet[i] - high_jet[i];
     }
-    let mut out = [Vector::<P>::zeros(); WIDTH];
+    let mut out = [Vector::<P>::zeros(); W];
     for (i, o) in out.iter_mut().enumerate().take(m + 1) {
         let mut power = 1.0;
         for (q, v) in low.iter().enumerate().take(m + 1).skip(i) {
@@ -559,13 +737,16 @@ fn shift_backward<const P: usize>(
 }
 
 /// Derivatives 0 … m at λ = l of Σ_p c_p λ^(m+1+p).
-fn high_part_jet<const P: usize>(high: &[Vector<P>], l: f64, m: usize) -> [Vector<P>; WIDTH] {
-    let mut out = [Vector::<P>::zeros(); WIDTH];
+fn high_part_jet<const P: usize, const W: usize>(high: &[Vector<P>], l: f64, m: usize) -> [Vector<P>; W] {
+    let mut out = [Vector::<P>::zeros(); W];
     for (i, o) in out.iter_mut().enumerate().take(m + 1) {
+        // l^(m+1−i), then one more factor l per higher term.
+        let mut power: f64 = (0..m + 1 - i).map(|_| l).product();
         for (p, c) in high.iter().enumerate() {
-            let power = m + 1 + p;
-            let falling: f64 = ((power - i + 1)..=power).map(|x| x as f64).product();
-            *o += *c * (falling * l.powi((power - i) as i32));
+            let exponent = m + 1 + p;
+            let falling: f64 = ((exponent - i + 1)..=exponent).map(|x| x as f64).product();
+            *o += *c * (falling * power);
+            power *= l;
         }
     }
     out
@@ -601,7 +782,7 @@ mod tests {
                     _ => (m as isize..(6 - m as isize)).collect(),
                 };
                 for a in gaps {
-                    let pieces = seq.pieces(a, m);
+                    let pieces = seq.pieces::<WIDTH>(a, m);
                     for u in [0.0, 0.3, 1.0] {
                         let sum: f64 = pieces
                             .iter()

@@ -55,6 +55,8 @@
 //! (the energy's normal equations), but it loses the continuity of the high derivatives
 //! to cancellation; [`super::bspline`] has the numbers.
 
+use std::sync::OnceLock;
+
 use super::bounds::{SegmentTree, polynomial_bounds};
 use super::bspline::{MAX_HALF_ORDER, Nodes, taylor_coefficients};
 use super::curve::{Curve, Vector};
@@ -163,7 +165,7 @@ impl<const P: usize> Default for SplineOptions<P> {
 /// the end conditions.
 ///
 /// Built once, immutable, `Send + Sync`; [`Curve::eval`] allocates nothing.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Spline<const P: usize> {
     /// The distinct waypoints (a closed path's repeated first point dropped).
     waypoints: Vec<Vector<P>>,
@@ -176,8 +178,23 @@ pub struct Spline<const P: usize> {
     coefficients: Vec<Vector<P>>,
     /// falling[r(d+1) + i] = i!/(i − r)!, the factor of a_i λ^(i−r) in σ^(r).
     falling: Vec<f64>,
-    /// Bounding boxes of the segments (Bernstein hulls) for the whole-path searches.
-    tree: SegmentTree<P>,
+    /// Bounding boxes of the segments (Bernstein hulls) for the whole-path searches,
+    /// built on the first search (O(n), allocates): a spline that is only evaluated
+    /// never pays for it.
+    tree: OnceLock<SegmentTree<P>>,
+}
+
+/// Equal when the data is equal: the search tree is derived from it (and may not have
+/// been built yet on either side).
+impl<const P: usize> PartialEq for Spline<P> {
+    fn eq(&self, other: &Self) -> bool {
+        self.waypoints == other.waypoints
+            && self.chords == other.chords
+            && self.degree == other.degree
+            && self.closed == other.closed
+            && self.ends == other.ends
+            && self.coefficients == other.coefficients
+    }
 }
 
 impl<const P: usize> Spline<P> {
@@ -225,12 +242,6 @@ impl<const P: usize> Spline<P> {
         let falling = (0..=d)
             .flat_map(|r| (0..=d).map(move |i| falling_factorial(i, r)))
             .collect();
-        let (boxes, speeds): (Vec<_>, Vec<_>) = coefficients
-            .chunks(d + 1)
-            .zip(&chords)
-            .map(|(a, l)| polynomial_bounds(a, *l))
-            .unzip();
-        let tree = SegmentTree::with_speeds(&boxes, speeds);
         Ok(Self {
             waypoints: points,
             chords,
@@ -239,7 +250,7 @@ impl<const P: usize> Spline<P> {
             ends: options.ends,
             coefficients,
             falling,
-            tree,
+            tree: OnceLock::new(),
         })
     }
 
@@ -345,7 +356,15 @@ impl<const P: usize> Curve<P> for Spline<P> {
     }
 
     fn bounds(&self) -> Option<&SegmentTree<P>> {
-        Some(&self.tree)
+        Some(self.tree.get_or_init(|| {
+            let (boxes, speeds): (Vec<_>, Vec<_>) = self
+                .coefficients
+                .chunks(self.degree + 1)
+                .zip(&self.chords)
+                .map(|(a, l)| polynomial_bounds(a, *l))
+                .unzip();
+            SegmentTree::with_speeds(&boxes, speeds)
+        }))
     }
 
     /// σ_k^(r)(λ) for r < `out.len()` by Horner's scheme on the derivative's
