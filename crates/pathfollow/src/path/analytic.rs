@@ -39,6 +39,17 @@ impl<const P: usize> Ellipse<P> {
         // degenerate (segment-like) ellipse whose speed vanishes twice per turn.
         let area2 = u.norm_squared() * w.norm_squared() - u.dot(&w).powi(2);
         let scale = u.norm_squared().max(w.norm_squared());
+        if !(area2.is_finite() && scale.is_finite()) {
+            return Err(PathError::InvalidParameter {
+                name: "axes",
+                reason: format!(
+                    "the semi-axis vectors are too long for f64 arithmetic (their squared area overflows, \
+                     ‖u‖ = {:e}, ‖w‖ = {:e}); rescale them",
+                    u.amax(),
+                    w.amax()
+                ),
+            });
+        }
         if area2.is_nan() || area2 <= 1e-24 * scale * scale || scale == 0.0 {
             return Err(PathError::InvalidParameter {
                 name: "axes",

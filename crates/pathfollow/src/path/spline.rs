@@ -460,7 +460,7 @@ fn distinct_waypoints<const P: usize>(
         });
     }
     let repeated = |first: usize, second: usize| {
-        let chord = (waypoints[second] - waypoints[first]).norm();
+        let chord = scaled_norm(&(waypoints[second] - waypoints[first]));
         if chord <= REPEAT_TOLERANCE * scale {
             Err(PathError::RepeatedWaypoint { first, second, chord })
         } else {
@@ -473,7 +473,7 @@ fn distinct_waypoints<const P: usize>(
     let mut points = waypoints.to_vec();
     let last = waypoints.len() - 1;
     if options.closed {
-        if (waypoints[last] - waypoints[0]).norm() <= CLOSURE_TOLERANCE * scale {
+        if scaled_norm(&(waypoints[last] - waypoints[0])) <= CLOSURE_TOLERANCE * scale {
             points.pop();
         } else {
             // Neither the same point nor a proper waypoint: the closing chord would be
@@ -509,13 +509,25 @@ fn extent<const P: usize>(waypoints: &[Vector<P>]) -> f64 {
     let (lo, hi) = waypoints
         .iter()
         .fold((first, first), |(lo, hi), w| (lo.inf(w), hi.sup(w)));
-    (hi - lo).norm()
+    scaled_norm(&(hi - lo))
 }
 
 fn chord_lengths<const P: usize>(points: &[Vector<P>], closed: bool) -> Vec<f64> {
     let n = points.len();
     let segments = if closed { n } else { n - 1 };
     (0..segments)
-        .map(|k| (points[(k + 1) % n] - points[k]).norm())
+        .map(|k| scaled_norm(&(points[(k + 1) % n] - points[k])))
         .collect()
+}
+
+/// ‖v‖ without overflow or underflow of the squares: the plain norm where the largest
+/// coordinate is moderate (bit-identical to it there), else computed in units of that
+/// coordinate, so that waypoints near 1e200 have finite chords and extent.
+fn scaled_norm<const P: usize>(v: &Vector<P>) -> f64 {
+    let largest = v.amax();
+    if (1e-150..=1e150).contains(&largest) || largest == 0.0 || !largest.is_finite() {
+        v.norm()
+    } else {
+        (v / largest).norm() * largest
+    }
 }
