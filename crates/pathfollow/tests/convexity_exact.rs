@@ -50,7 +50,8 @@ impl<'a, const P: usize, C: Curve<P>> Unrolled<'a, P, C> {
             k += 1;
         }
         let mut d = [Vector::<P>::zeros(); 3];
-        self.curve.eval(k, self.curve.domain(k).0 + u - self.starts[k], &mut d);
+        self.curve
+            .eval(k, self.curve.domain(k).0 + u - self.starts[k], &mut d);
         Some(d)
     }
     /// The defining condition at offset δ from u*: ≥ 0 where the test fails.
@@ -59,7 +60,11 @@ impl<'a, const P: usize, C: Curve<P>> Unrolled<'a, P, C> {
     }
     /// The window at u*, walking with `step` and bisecting each crossing to 1e-14.
     fn window(&self, u_star: f64, step: f64) -> f64 {
-        let limit = if self.curve.is_closed() { 0.5 * self.total() } else { self.total() };
+        let limit = if self.curve.is_closed() {
+            0.5 * self.total()
+        } else {
+            self.total()
+        };
         let star = self.at(u_star).expect("on the curve")[0];
         let mut best = limit;
         for side in [1.0, -1.0] {
@@ -72,7 +77,10 @@ impl<'a, const P: usize, C: Curve<P>> Unrolled<'a, P, C> {
                         let (mut lo, mut hi) = (previous, delta);
                         while hi - lo > 1e-14 {
                             let mid = 0.5 * (lo + hi);
-                            if self.condition(&star, u_star + side * mid).is_some_and(|c| c >= 0.0) {
+                            if self
+                                .condition(&star, u_star + side * mid)
+                                .is_some_and(|c| c >= 0.0)
+                            {
                                 hi = mid;
                             } else {
                                 lo = mid;
@@ -140,7 +148,11 @@ fn check<const P: usize, C: Curve<P>>(name: &str, curve: &C, grid: usize, step: 
         for j in 0..16 {
             let l = lo + (hi - lo) * j as f64 / 16.0;
             let w = window_at(curve, ConvexityTest::SquaredDistance, k, l);
-            assert!(got.delta_lambda <= w + 1e-12, "{name}: Δλ {} above the window {w} at {k}, {l}", got.delta_lambda);
+            assert!(
+                got.delta_lambda <= w + 1e-12,
+                "{name}: Δλ {} above the window {w} at {k}, {l}",
+                got.delta_lambda
+            );
         }
     }
 }

@@ -4,7 +4,9 @@
 
 use pathfollow::path::analytic::Ellipse;
 use pathfollow::path::frame::FrameChoice;
-use pathfollow::path::projection::{ProjectionSettings, WarmStart, global_search, project, try_global_search};
+use pathfollow::path::projection::{
+    ProjectionSettings, WarmStart, global_search, project, try_global_search,
+};
 use pathfollow::path::spline::{Spline, SplineOptions};
 use pathfollow::path::{Curve, FramedPath, PathError, TubeMap, Vector};
 
@@ -35,7 +37,10 @@ fn far_points_find_the_right_lambda_and_a_finite_distance() {
         for phi in [0.0, 0.7, 2.0, std::f64::consts::PI, 4.0, 5.5] {
             let y = Vector::<2>::new(phi.cos(), phi.sin()) * scale;
             let g = global_search(&e, &y, 256);
-            assert!(g.distance.is_finite() && g.lambda.is_finite(), "{scale:e}, φ = {phi}: {g:?}");
+            assert!(
+                g.distance.is_finite() && g.lambda.is_finite(),
+                "{scale:e}, φ = {phi}: {g:?}"
+            );
             assert!(
                 angle_gap(g.lambda, far_lambda(phi)) < 1e-6,
                 "{scale:e}, φ = {phi}: λ = {} instead of {}",
@@ -98,9 +103,15 @@ fn large_coordinates_on_the_path_side() {
 fn unrepresentable_inputs_are_typed_errors() {
     let e = example2();
     let err = try_global_search(&e, &Vector::<2>::new(f64::NAN, 0.0), 64).unwrap_err();
-    assert!(matches!(err, PathError::NonFinitePoint { coordinate: 0, .. }), "{err}");
+    assert!(
+        matches!(err, PathError::NonFinitePoint { coordinate: 0, .. }),
+        "{err}"
+    );
     let err = try_global_search(&e, &Vector::<2>::new(0.0, f64::INFINITY), 64).unwrap_err();
-    assert!(matches!(err, PathError::NonFinitePoint { coordinate: 1, .. }), "{err}");
+    assert!(
+        matches!(err, PathError::NonFinitePoint { coordinate: 1, .. }),
+        "{err}"
+    );
     // A unit circle centred at −1.5e308 (in f64 its points' x all round to the centre)
     // and a point at +1.5e308: the distance is not a number; at +0.2e308 it is
     // (1.7e308), and reported.
@@ -112,7 +123,10 @@ fn unrepresentable_inputs_are_typed_errors() {
     .expect("circle near -1.5e308");
     let err = try_global_search(&circle, &Vector::<2>::new(1.5e308, 0.0), 64).unwrap_err();
     assert!(matches!(err, PathError::DistanceOverflow { .. }), "{err}");
-    assert!(err.to_string().contains("exceeds the largest finite number"), "{err}");
+    assert!(
+        err.to_string().contains("exceeds the largest finite number"),
+        "{err}"
+    );
     let ok = try_global_search(&circle, &Vector::<2>::new(0.2e308, 1.0), 64).expect("representable");
     assert!(ok.distance.is_finite() && ok.lambda.is_finite(), "{ok:?}");
     assert!((ok.distance - 1.7e308).abs() < 1e-12 * 1.7e308, "{ok:?}");
@@ -126,11 +140,21 @@ fn tube_coordinates_refuse_non_finite_input() {
     let err = path
         .evaluate(&mut warm, &Vector::<2>::new(f64::NAN, 0.0), &Vector::<2>::zeros())
         .unwrap_err();
-    assert!(matches!(err, PathError::NonFinitePoint { coordinate: 0, .. }), "{err}");
+    assert!(
+        matches!(err, PathError::NonFinitePoint { coordinate: 0, .. }),
+        "{err}"
+    );
     let err = path
-        .evaluate(&mut warm, &Vector::<2>::new(2.1, 0.0), &Vector::<2>::new(0.0, f64::NAN))
+        .evaluate(
+            &mut warm,
+            &Vector::<2>::new(2.1, 0.0),
+            &Vector::<2>::new(0.0, f64::NAN),
+        )
         .unwrap_err();
-    assert!(matches!(err, PathError::NonFinitePoint { coordinate: 3, .. }), "{err}");
+    assert!(
+        matches!(err, PathError::NonFinitePoint { coordinate: 3, .. }),
+        "{err}"
+    );
     // The warm start was not poisoned.
     assert!(warm.lambda.is_finite());
     let ok = path
@@ -152,7 +176,8 @@ fn waypoints3() -> Vec<Vector<3>> {
 fn too_low_a_degree_is_refused_where_the_framed_path_is_built() {
     let settings = ProjectionSettings::default();
     // Degree 1 in R^3: a polyline, whose tangent jumps at every waypoint.
-    let linear = Spline::new(&waypoints3(), SplineOptions::open().with_degree(1)).expect("the spline itself is fine");
+    let linear =
+        Spline::new(&waypoints3(), SplineOptions::open().with_degree(1)).expect("the spline itself is fine");
     let err = FramedPath::new(linear, FrameChoice::Auto, settings).unwrap_err();
     match &err {
         PathError::DegreeTooLow {
@@ -174,7 +199,15 @@ fn too_low_a_degree_is_refused_where_the_framed_path_is_built() {
     let cubic = Spline::new(&waypoints3(), SplineOptions::open().with_degree(3)).expect("cubic");
     let err = FramedPath::new(cubic, FrameChoice::RotationMinimizing, settings).unwrap_err();
     assert!(
-        matches!(err, PathError::DegreeTooLow { degree: 3, needed: 3, minimum: 5, .. }),
+        matches!(
+            err,
+            PathError::DegreeTooLow {
+                degree: 3,
+                needed: 3,
+                minimum: 5,
+                ..
+            }
+        ),
         "{err}"
     );
     // Frenet in R^4 reads σ^(5): degree 5 (C⁴) is refused, the default 7 is accepted.
@@ -187,7 +220,17 @@ fn too_low_a_degree_is_refused_where_the_framed_path_is_built() {
     let quintic = Spline::new(&points4, SplineOptions::open().with_degree(5)).expect("quintic in R^4");
     let err = FramedPath::new(quintic, FrameChoice::Frenet, settings).unwrap_err();
     assert!(
-        matches!(err, PathError::DegreeTooLow { degree: 5, dimension: 4, needed: 5, minimum: 7, frame: "Frenet", .. }),
+        matches!(
+            err,
+            PathError::DegreeTooLow {
+                degree: 5,
+                dimension: 4,
+                needed: 5,
+                minimum: 7,
+                frame: "Frenet",
+                ..
+            }
+        ),
         "{err}"
     );
     let septic = Spline::new(&points4, SplineOptions::open()).expect("septic in R^4");

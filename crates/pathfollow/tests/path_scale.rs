@@ -81,7 +81,11 @@ fn open_walk(count: usize) -> Spline<3> {
     let points: Vec<Vector<3>> = (0..count)
         .map(|k| {
             let t = 0.05 * k as f64;
-            Vector::<3>::new(t.cos() + 0.01 * k as f64, t.sin(), 0.002 * k as f64 + 0.1 * (3.0 * t).sin())
+            Vector::<3>::new(
+                t.cos() + 0.01 * k as f64,
+                t.sin(),
+                0.002 * k as f64 + 0.1 * (3.0 * t).sin(),
+            )
         })
         .collect();
     Spline::new(&points, SplineOptions::open()).expect("open walk")
@@ -104,14 +108,21 @@ fn global_search_looks_at_the_segments_near_the_point_only() {
         if i % 8 == 0 {
             // Pruning changes nothing: the exhaustive search gives the same answer.
             let q = global_search(&blind, &y, samples);
-            assert_eq!((p.segment, p.lambda, p.distance), (q.segment, q.lambda, q.distance), "y = {y:?}");
+            assert_eq!(
+                (p.segment, p.lambda, p.distance),
+                (q.segment, q.lambda, q.distance),
+                "y = {y:?}"
+            );
             assert!(blind.take() >= n * samples);
         }
     }
     eprintln!("global search, {n} segments: at most {worst} evaluations per point");
     // A point sees a handful of segments (those whose boxes are as near as its nearest
     // point), not 20 000: at most 200 segments' worth of samples.
-    assert!(worst <= 200 * (samples + 110), "{worst} evaluations for one point ({n} segments)");
+    assert!(
+        worst <= 200 * (samples + 110),
+        "{worst} evaluations for one point ({n} segments)"
+    );
 }
 
 /// Evaluations of the squared-distance whole-path window per segment, for `n` segments.
@@ -126,17 +137,31 @@ fn window_work(curve: &Counting<Spline<3>>, samples: usize) -> (f64, f64) {
 fn whole_path_window_is_linear_in_the_segments() {
     let samples = 8;
     for (small, large) in [
-        (Counting::new(closed_loop(2_000), true), Counting::new(closed_loop(16_000), true)),
-        (Counting::new(open_walk(2_000), true), Counting::new(open_walk(16_000), true)),
+        (
+            Counting::new(closed_loop(2_000), true),
+            Counting::new(closed_loop(16_000), true),
+        ),
+        (
+            Counting::new(open_walk(2_000), true),
+            Counting::new(open_walk(16_000), true),
+        ),
     ] {
         let (per_small, w_small) = window_work(&small, samples);
         let (per_large, w_large) = window_work(&large, samples);
-        eprintln!("window: {per_small:.0} → {per_large:.0} evaluations per segment (Δλ {w_small} → {w_large})");
+        eprintln!(
+            "window: {per_small:.0} → {per_large:.0} evaluations per segment (Δλ {w_small} → {w_large})"
+        );
         // The same geometry sampled 8× finer has the same window.
-        assert!((w_small - w_large).abs() < 1e-3 * w_small, "{w_small} vs {w_large}");
+        assert!(
+            (w_small - w_large).abs() < 1e-3 * w_small,
+            "{w_small} vs {w_large}"
+        );
         // Per-segment work stays bounded (a log factor at most) as n grows 8×: the old
         // walk was ~4096 × n per sampled λ*.
-        assert!(per_large < 2.0 * per_small + 50.0, "{per_small} → {per_large} evaluations per segment");
+        assert!(
+            per_large < 2.0 * per_small + 50.0,
+            "{per_small} → {per_large} evaluations per segment"
+        );
         assert!(per_large < 500.0, "{per_large} evaluations per segment");
         let (per_thesis, _) = {
             large.take();
@@ -144,7 +169,10 @@ fn whole_path_window_is_linear_in_the_segments() {
             (large.take() as f64 / large.segment_count() as f64, ())
         };
         eprintln!("(4.7) window: {per_thesis:.2} evaluations per segment");
-        assert!(per_thesis < 50.0, "(4.7) window: {per_thesis} evaluations per segment");
+        assert!(
+            per_thesis < 50.0,
+            "(4.7) window: {per_thesis} evaluations per segment"
+        );
     }
 }
 
