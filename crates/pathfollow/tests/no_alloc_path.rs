@@ -36,3 +36,27 @@ fn projection_and_tube_evaluation_do_not_allocate() {
     assert!(acc.is_finite());
     assert_eq!(after - before, 0, "allocations in the per-step path computations");
 }
+
+#[test]
+fn the_first_projection_after_construction_does_not_allocate() {
+    // Without a global search first: the spline's search tree (read by the projection
+    // for its scaling) must already exist when FramedPath::new returns.
+    let path = FramedPath::new(
+        common::s3_spline(),
+        FrameChoice::Auto,
+        ProjectionSettings::default(),
+    )
+    .expect("S3");
+    let curve = path.curve();
+    let y = curve.point(3, 0.01) + Vector::<3>::new(0.001, 0.0, -0.001);
+    let far = Vector::<3>::new(1e200, -1e200, 3.0);
+    let ydot = Vector::<3>::new(0.1, 0.0, 0.0);
+    let mut warm = pathfollow::path::projection::WarmStart::new(3, 0.0, 1e-3);
+    let before = counting_alloc::allocations();
+    let c = path.evaluate(&mut warm, &y, &ydot).expect("inside");
+    let mut far_warm = warm;
+    let p = project(curve, &far, &mut far_warm, path.settings());
+    let after = counting_alloc::allocations();
+    assert!(c.eta1().is_finite() && p.distance.is_finite());
+    assert_eq!(after - before, 0, "allocations in the first projection");
+}

@@ -19,8 +19,9 @@
 //! above). The Gram matrix is symmetric positive definite and banded with bandwidth m
 //! (cyclic for a closed path). After diagonal scaling its condition number is bounded
 //! independently of the knots (the L2 stability of B-splines): 7–9, 18–23 and 44–52 for
-//! degrees 5, 7 and 9 with chord ratios from 1 to 10⁴. It is factored once by sparse
-//! Cholesky (`nalgebra_sparse`) and solved for the P coordinates.
+//! degrees 5, 7 and 9 with chord ratios from 1 to 10⁴. It is factored once, by banded
+//! Cholesky when open and by sparse Cholesky (`nalgebra_sparse`) when cyclic, and solved
+//! for the P coordinates.
 //!
 //! The end conditions are the choice of nodes: simple end nodes (natural: the B-splines
 //! vanish with m − 1 derivatives at the ends, so σ^(m+1) … σ^(2m) = 0), doubled end nodes

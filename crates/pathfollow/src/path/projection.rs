@@ -15,6 +15,14 @@
 //! After the descent, Newton steps on F(λ) = ⟨y − σ(λ), σ'(λ)⟩ = 0 refine λ* to machine
 //! precision (F' = −(‖σ'‖² − ⟨y − σ, σ''⟩), the tube margin), because the exact
 //! derivatives of E1 hold at the exact λ* only.
+//!
+//! Both searches compare ½‖y − σ‖² through a per-query `Metric`: the textbook arithmetic
+//! for ordinary inputs; power-of-two scaling when coordinates exceed 2^400, so that no
+//! square overflows; and, for points farther than 2^24 curve sizes, the expanded form
+//! ½‖p‖²T/‖q‖ − ⟨q̂, p⟩ (q = y − c, p = (σ − c)/T), which still tells the nearest point
+//! where y − σ would round σ away. The global search visits a spline's segments nearest
+//! bounding box first ([`super::bounds`]) and skips those whose box is farther than the
+//! best point found, with the exhaustive search's result.
 
 use super::bounds::Aabb;
 use super::curve::{Curve, Vector};

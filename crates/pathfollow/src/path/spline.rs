@@ -44,8 +44,11 @@
 //! coefficients solve the banded (cyclic when closed) symmetric positive definite
 //! B-spline Gram system with divided differences of the waypoints on the right; after
 //! diagonal scaling its condition number is bounded independently of the chord lengths.
-//! It is factored once by the sparse Cholesky factorization of `nalgebra_sparse` and
-//! solved for the P coordinates; cost and memory are linear in the number of waypoints.
+//! It is factored once — by banded Cholesky for open ends (half-bandwidth m), by the
+//! sparse Cholesky factorization of `nalgebra_sparse` for the cyclic system of a closed
+//! path — and solved for the P coordinates; cost and memory are linear in the number of
+//! waypoints (`benches/spline.rs` and `scripts/bench_spline_scipy.py` compare the build
+//! with scipy's `make_interp_spline`).
 //! The Taylor coefficients of orders m + 1 … d of each segment come from τ, those of
 //! orders 1 … m from local Newton interpolation at each knot, and the constant term is
 //! the waypoint itself. Waypoints enter only through chord vectors w_(k+1) − w_k, so a
@@ -179,8 +182,9 @@ pub struct Spline<const P: usize> {
     /// falling[r(d+1) + i] = i!/(i − r)!, the factor of a_i λ^(i−r) in σ^(r).
     falling: Vec<f64>,
     /// Bounding boxes of the segments (Bernstein hulls) for the whole-path searches,
-    /// built on the first search (O(n), allocates): a spline that is only evaluated
-    /// never pays for it.
+    /// built on the first search or projection (O(n), allocates once): a spline that is
+    /// only evaluated never pays for it. [`FramedPath::new`](super::tube::FramedPath::new)
+    /// builds it, so its per-step projections do not allocate.
     tree: OnceLock<SegmentTree<P>>,
 }
 

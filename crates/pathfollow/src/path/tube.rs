@@ -109,6 +109,10 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
         check_continuity(&curve, weakest, frame_name(choice))?;
         let (frame, frame_report) = Frame::build(&curve, choice)?;
         check_continuity(&curve, frame.derivatives_needed(), frame.kind().name())?;
+        // A spline builds its search tree on first use; do it here, so that the first
+        // projection of the control loop (which reads the curve's bounding box) does
+        // not allocate.
+        let _ = curve.bounds();
         let arclength = ArcLength::new(&curve);
         // σ''' enters the second-order term; the frame may need more.
         let derivatives = frame.derivatives_needed().max(3);
