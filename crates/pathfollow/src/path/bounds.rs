@@ -256,13 +256,11 @@ impl<const P: usize> SegmentTree<P> {
             return visit(lo);
         }
         let mid = (lo + hi) / 2;
-        if forward {
-            self.scan_node(2 * i, lo, mid, range, forward, keep, visit)
-                && self.scan_node(2 * i + 1, mid, hi, range, forward, keep, visit)
-        } else {
-            self.scan_node(2 * i + 1, mid, hi, range, forward, keep, visit)
-                && self.scan_node(2 * i, lo, mid, range, forward, keep, visit)
-        }
+        let (left, right) = ((2 * i, lo, mid), (2 * i + 1, mid, hi));
+        // The order of the two children is the order of the visit.
+        let (first, second) = if forward { (left, right) } else { (right, left) };
+        self.scan_node(first.0, first.1, first.2, range, forward, keep, visit)
+            && self.scan_node(second.0, second.1, second.2, range, forward, keep, visit)
     }
 }
 

@@ -186,7 +186,8 @@ impl<const P: usize> Metric<P> {
         };
         let size = scaled.half_extent();
         let gap = scaled.gap(&ys).norm();
-        if !(gap > FAR * size) || size <= 0.0 {
+        // NaN (a NaN point) counts as near: the plain form then reports NaN as it should.
+        if gap.is_nan() || gap <= FAR * size || size <= 0.0 {
             return near;
         }
         let center_s = scaled.center();

@@ -521,8 +521,7 @@ impl<const P: usize> Rmf<P> {
             entry.0 += 1;
             entry.1 += x.speed;
         }
-        for k in 0..n {
-            let (count, sum) = sums[k];
+        for (k, &(count, sum)) in sums.iter().enumerate() {
             let mean_speed = sum / count.max(1) as f64;
             let theta = analysis.turning[k];
             let mut intervals = ((theta / INITIAL_NODE_TURNING).ceil() as usize).max(4);
