@@ -28,8 +28,14 @@ const LONG_INFO_SAMPLES: usize = 8;
 fn info_samples(segments: usize) -> usize {
     (INFO_SAMPLES * SHARED_SEGMENTS / segments.max(1)).clamp(LONG_INFO_SAMPLES, INFO_SAMPLES)
 }
-/// Samples per segment of the global search of `path project`.
+/// Samples per segment of the global search of `path project`, on paths of up to
+/// [`SHARED_SEGMENTS`] segments; longer paths share `PROJECT_SAMPLES · SHARED_SEGMENTS`
+/// among their segments, at least [`LONG_PROJECT_SAMPLES`] each. The samples only have
+/// to put each segment's minimum in the right bracket (safeguarded Newton does the rest),
+/// and a point sees ~√(2 d n / L) segments within the pruning margin, so 1024 samples on
+/// each of 10⁵ short segments would cost milliseconds per point for nothing.
 const PROJECT_SAMPLES: usize = 1024;
+const LONG_PROJECT_SAMPLES: usize = 32;
 
 pub(crate) fn frame_choice(name: FrameName) -> FrameChoice {
     match name {
@@ -225,23 +231,26 @@ pub(crate) fn sample_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, n: u
     header.extend((1..P).map(|i| format!("chi{i}")));
     out.push_str(&header.join(","));
     out.push('\n');
+    // Cells are written straight into `out` (no String per cell: 10⁵ segments give
+    // millions of them).
     let mut row = |k: usize, lambda: f64| {
         let mut d = [Vector::<P>::zeros(); MAX_DERIVATIVE + 1];
         curve.eval(k, lambda, &mut d[..=needed]);
         let frame = path.frame().eval(curve, k, lambda, &d[..=needed]);
-        let mut cells: Vec<String> = vec![
-            k.to_string(),
-            format!("{lambda:.16e}"),
-            format!("{:.16e}", path.arclength().along(curve, k, lambda)),
-        ];
-        for o in d.iter().take(orders + 1) {
-            cells.extend(o.iter().map(|x| format!("{x:.16e}")));
+        let _ = write!(
+            out,
+            "{k},{lambda:.16e},{:.16e}",
+            path.arclength().along(curve, k, lambda)
+        );
+        let cells = d
+            .iter()
+            .take(orders + 1)
+            .chain(frame.e.iter())
+            .flat_map(|v| v.iter())
+            .chain(frame.curvature.iter().take(P - 1));
+        for x in cells {
+            let _ = write!(out, ",{x:.16e}");
         }
-        for e in &frame.e {
-            cells.extend(e.iter().map(|x| format!("{x:.16e}")));
-        }
-        cells.extend(frame.curvature.iter().take(P - 1).map(|x| format!("{x:.16e}")));
-        out.push_str(&cells.join(","));
         out.push('\n');
     };
     for k in 0..curve.segment_count() {
@@ -302,12 +311,15 @@ fn parse_points<const P: usize>(points: &Path) -> Result<Vec<Vector<P>>> {
 
 fn project_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, points: &Path) -> Result<String> {
     let pts = parse_points::<P>(points)?;
+    let segments = path.curve().segment_count();
+    let samples =
+        (PROJECT_SAMPLES * SHARED_SEGMENTS / segments.max(1)).clamp(LONG_PROJECT_SAMPLES, PROJECT_SAMPLES);
     let mut out = String::from("segment,lambda,s,distance\n");
     for (i, y) in pts.iter().enumerate() {
         // Nearest box first through the spline's bounding-box tree, so each point costs
         // about the segments near it; far points and huge coordinates are handled in
         // scaled units, and a distance beyond f64::MAX is an error, not an `inf`.
-        let p = try_global_search(path.curve(), y, PROJECT_SAMPLES)
+        let p = try_global_search(path.curve(), y, samples)
             .with_context(|| format!("{}: point {}", points.display(), i + 1))?;
         let s = path.arclength().along(path.curve(), p.segment, p.lambda);
         let _ = writeln!(
