@@ -8,14 +8,33 @@ use anyhow::{Context, Result, bail};
 use pathfollow::path::any::AnyCurve;
 use pathfollow::path::convexity::{ConvexityTest, PathWindow, path_window};
 use pathfollow::path::file::{AnyPath, LoadedPath, PathVisitor, load};
-use pathfollow::path::projection::global_search;
+use pathfollow::path::projection::try_global_search;
 use pathfollow::path::{Curve, FramedPath, MAX_DERIVATIVE, TubeMap, Vector};
 use serde::Serialize;
 
-/// Samples per segment for curvature ranges and convexity windows.
+/// Samples per segment for curvature ranges and convexity windows, on paths of up to
+/// [`SHARED_SEGMENTS`] segments.
 const INFO_SAMPLES: usize = 64;
-/// Samples per segment of the global search of `path project`.
+/// Longer paths share `INFO_SAMPLES · SHARED_SEGMENTS` samples among their segments, at
+/// least [`LONG_INFO_SAMPLES`] each, so that `path info` stays linear with a small
+/// constant in the number of waypoints. The squared-distance window does not depend on
+/// the grid beyond locating its minimum (it is refined in the continuum, see
+/// `pathfollow::path::convexity`); the curvature range is a sampled range either way.
+const SHARED_SEGMENTS: usize = 64;
+const LONG_INFO_SAMPLES: usize = 8;
+
+/// Samples per segment for a path of `segments` segments.
+fn info_samples(segments: usize) -> usize {
+    (INFO_SAMPLES * SHARED_SEGMENTS / segments.max(1)).clamp(LONG_INFO_SAMPLES, INFO_SAMPLES)
+}
+/// Samples per segment of the global search of `path project`, on paths of up to
+/// [`SHARED_SEGMENTS`] segments; longer paths share `PROJECT_SAMPLES · SHARED_SEGMENTS`
+/// among their segments, at least [`LONG_PROJECT_SAMPLES`] each. The samples only have
+/// to put each segment's minimum in the right bracket (safeguarded Newton does the rest),
+/// and a point sees ~√(2 d n / L) segments within the pruning margin, so 1024 samples on
+/// each of 10⁵ short segments would cost milliseconds per point for nothing.
 const PROJECT_SAMPLES: usize = 1024;
+const LONG_PROJECT_SAMPLES: usize = 32;
 
 fn load_path(file: &Path) -> Result<LoadedPath> {
     Ok(load(file)?)
@@ -82,12 +101,13 @@ pub(crate) fn gather_info<const P: usize>(
     period: f64,
 ) -> Info {
     let curve = path.curve();
+    let samples = info_samples(curve.segment_count());
     let mut kmin = (f64::INFINITY, (0, 0.0));
     let mut kmax = 0.0f64;
     for k in 0..curve.segment_count() {
         let (lo, hi) = curve.domain(k);
-        for j in 0..=INFO_SAMPLES {
-            let lambda = lo + (hi - lo) * j as f64 / INFO_SAMPLES as f64;
+        for j in 0..=samples {
+            let lambda = lo + (hi - lo) * j as f64 / samples as f64;
             let mut d = [Vector::<P>::zeros(); 3];
             curve.eval(k, lambda, &mut d);
             // κ = ‖σ' ∧ σ''‖ / ‖σ'‖³ in any dimension.
@@ -100,8 +120,8 @@ pub(crate) fn gather_info<const P: usize>(
             kmax = kmax.max(kappa);
         }
     }
-    let window_thesis = path_window(curve, ConvexityTest::Distance, INFO_SAMPLES);
-    let window_squared = path_window(curve, ConvexityTest::SquaredDistance, INFO_SAMPLES);
+    let window_thesis = path_window(curve, ConvexityTest::Distance, samples);
+    let window_squared = path_window(curve, ConvexityTest::SquaredDistance, samples);
     let degree = match curve {
         AnyCurve::Spline(s) => Some(s.degree()),
         _ => None,
@@ -202,23 +222,26 @@ pub(crate) fn sample_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, n: u
     header.extend((1..P).map(|i| format!("chi{i}")));
     out.push_str(&header.join(","));
     out.push('\n');
+    // Cells are written straight into `out` (no String per cell: 10⁵ segments give
+    // millions of them).
     let mut row = |k: usize, lambda: f64| {
         let mut d = [Vector::<P>::zeros(); MAX_DERIVATIVE + 1];
         curve.eval(k, lambda, &mut d[..=needed]);
         let frame = path.frame().eval(curve, k, lambda, &d[..=needed]);
-        let mut cells: Vec<String> = vec![
-            k.to_string(),
-            format!("{lambda:.16e}"),
-            format!("{:.16e}", path.arclength().along(curve, k, lambda)),
-        ];
-        for o in d.iter().take(orders + 1) {
-            cells.extend(o.iter().map(|x| format!("{x:.16e}")));
+        let _ = write!(
+            out,
+            "{k},{lambda:.16e},{:.16e}",
+            path.arclength().along(curve, k, lambda)
+        );
+        let cells = d
+            .iter()
+            .take(orders + 1)
+            .chain(frame.e.iter())
+            .flat_map(|v| v.iter())
+            .chain(frame.curvature.iter().take(P - 1));
+        for x in cells {
+            let _ = write!(out, ",{x:.16e}");
         }
-        for e in &frame.e {
-            cells.extend(e.iter().map(|x| format!("{x:.16e}")));
-        }
-        cells.extend(frame.curvature.iter().take(P - 1).map(|x| format!("{x:.16e}")));
-        out.push_str(&cells.join(","));
         out.push('\n');
     };
     for k in 0..curve.segment_count() {
@@ -279,9 +302,16 @@ fn parse_points<const P: usize>(points: &Path) -> Result<Vec<Vector<P>>> {
 
 fn project_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, points: &Path) -> Result<String> {
     let pts = parse_points::<P>(points)?;
+    let segments = path.curve().segment_count();
+    let samples =
+        (PROJECT_SAMPLES * SHARED_SEGMENTS / segments.max(1)).clamp(LONG_PROJECT_SAMPLES, PROJECT_SAMPLES);
     let mut out = String::from("segment,lambda,s,distance\n");
-    for y in &pts {
-        let p = global_search(path.curve(), y, PROJECT_SAMPLES);
+    for (i, y) in pts.iter().enumerate() {
+        // Nearest box first through the spline's bounding-box tree, so each point costs
+        // about the segments near it; far points and huge coordinates are handled in
+        // scaled units, and a distance beyond f64::MAX is an error, not an `inf`.
+        let p = try_global_search(path.curve(), y, samples)
+            .with_context(|| format!("{}: point {}", points.display(), i + 1))?;
         let s = path.arclength().along(path.curve(), p.segment, p.lambda);
         let _ = writeln!(
             out,

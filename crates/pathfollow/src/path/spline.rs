@@ -44,8 +44,11 @@
 //! coefficients solve the banded (cyclic when closed) symmetric positive definite
 //! B-spline Gram system with divided differences of the waypoints on the right; after
 //! diagonal scaling its condition number is bounded independently of the chord lengths.
-//! It is factored once by the sparse Cholesky factorization of `nalgebra_sparse` and
-//! solved for the P coordinates; cost and memory are linear in the number of waypoints.
+//! It is factored once — by banded Cholesky for open ends (half-bandwidth m), by the
+//! sparse Cholesky factorization of `nalgebra_sparse` for the cyclic system of a closed
+//! path — and solved for the P coordinates; cost and memory are linear in the number of
+//! waypoints (`benches/spline.rs` and `scripts/bench_spline_scipy.py` compare the build
+//! with scipy's `make_interp_spline`).
 //! The Taylor coefficients of orders m + 1 … d of each segment come from τ, those of
 //! orders 1 … m from local Newton interpolation at each knot, and the constant term is
 //! the waypoint itself. Waypoints enter only through chord vectors w_(k+1) − w_k, so a
@@ -55,6 +58,9 @@
 //! (the energy's normal equations), but it loses the continuity of the high derivatives
 //! to cancellation; [`super::bspline`] has the numbers.
 
+use std::sync::OnceLock;
+
+use super::bounds::{SegmentTree, polynomial_bounds};
 use super::bspline::{MAX_HALF_ORDER, Nodes, taylor_coefficients};
 use super::curve::{Curve, Vector};
 use super::error::PathError;
@@ -162,7 +168,7 @@ impl<const P: usize> Default for SplineOptions<P> {
 /// the end conditions.
 ///
 /// Built once, immutable, `Send + Sync`; [`Curve::eval`] allocates nothing.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Spline<const P: usize> {
     /// The distinct waypoints (a closed path's repeated first point dropped).
     waypoints: Vec<Vector<P>>,
@@ -175,6 +181,24 @@ pub struct Spline<const P: usize> {
     coefficients: Vec<Vector<P>>,
     /// falling[r(d+1) + i] = i!/(i − r)!, the factor of a_i λ^(i−r) in σ^(r).
     falling: Vec<f64>,
+    /// Bounding boxes of the segments (Bernstein hulls) for the whole-path searches,
+    /// built on the first search or projection (O(n), allocates once): a spline that is
+    /// only evaluated never pays for it. [`FramedPath::new`](super::tube::FramedPath::new)
+    /// builds it, so its per-step projections do not allocate.
+    tree: OnceLock<SegmentTree<P>>,
+}
+
+/// Equal when the data is equal: the search tree is derived from it (and may not have
+/// been built yet on either side).
+impl<const P: usize> PartialEq for Spline<P> {
+    fn eq(&self, other: &Self) -> bool {
+        self.waypoints == other.waypoints
+            && self.chords == other.chords
+            && self.degree == other.degree
+            && self.closed == other.closed
+            && self.ends == other.ends
+            && self.coefficients == other.coefficients
+    }
 }
 
 impl<const P: usize> Spline<P> {
@@ -230,6 +254,7 @@ impl<const P: usize> Spline<P> {
             ends: options.ends,
             coefficients,
             falling,
+            tree: OnceLock::new(),
         })
     }
 
@@ -330,6 +355,22 @@ impl<const P: usize> Curve<P> for Spline<P> {
         self.degree - 1
     }
 
+    fn polynomial_degree(&self) -> Option<usize> {
+        Some(self.degree)
+    }
+
+    fn bounds(&self) -> Option<&SegmentTree<P>> {
+        Some(self.tree.get_or_init(|| {
+            let (boxes, speeds): (Vec<_>, Vec<_>) = self
+                .coefficients
+                .chunks(self.degree + 1)
+                .zip(&self.chords)
+                .map(|(a, l)| polynomial_bounds(a, *l))
+                .unzip();
+            SegmentTree::with_speeds(&boxes, speeds)
+        }))
+    }
+
     /// σ_k^(r)(λ) for r < `out.len()` by Horner's scheme on the derivative's
     /// coefficients i!/(i−r)! a_i; orders above d are zero. Panics if `k` is not a
     /// segment.
@@ -423,7 +464,7 @@ fn distinct_waypoints<const P: usize>(
         });
     }
     let repeated = |first: usize, second: usize| {
-        let chord = (waypoints[second] - waypoints[first]).norm();
+        let chord = scaled_norm(&(waypoints[second] - waypoints[first]));
         if chord <= REPEAT_TOLERANCE * scale {
             Err(PathError::RepeatedWaypoint { first, second, chord })
         } else {
@@ -436,7 +477,7 @@ fn distinct_waypoints<const P: usize>(
     let mut points = waypoints.to_vec();
     let last = waypoints.len() - 1;
     if options.closed {
-        if (waypoints[last] - waypoints[0]).norm() <= CLOSURE_TOLERANCE * scale {
+        if scaled_norm(&(waypoints[last] - waypoints[0])) <= CLOSURE_TOLERANCE * scale {
             points.pop();
         } else {
             // Neither the same point nor a proper waypoint: the closing chord would be
@@ -472,13 +513,25 @@ fn extent<const P: usize>(waypoints: &[Vector<P>]) -> f64 {
     let (lo, hi) = waypoints
         .iter()
         .fold((first, first), |(lo, hi), w| (lo.inf(w), hi.sup(w)));
-    (hi - lo).norm()
+    scaled_norm(&(hi - lo))
 }
 
 fn chord_lengths<const P: usize>(points: &[Vector<P>], closed: bool) -> Vec<f64> {
     let n = points.len();
     let segments = if closed { n } else { n - 1 };
     (0..segments)
-        .map(|k| (points[(k + 1) % n] - points[k]).norm())
+        .map(|k| scaled_norm(&(points[(k + 1) % n] - points[k])))
         .collect()
+}
+
+/// ‖v‖ without overflow or underflow of the squares: the plain norm where the largest
+/// coordinate is moderate (bit-identical to it there), else computed in units of that
+/// coordinate, so that waypoints near 1e200 have finite chords and extent.
+fn scaled_norm<const P: usize>(v: &Vector<P>) -> f64 {
+    let largest = v.amax();
+    if (1e-150..=1e150).contains(&largest) || largest == 0.0 || !largest.is_finite() {
+        v.norm()
+    } else {
+        (v / largest).norm() * largest
+    }
 }

@@ -42,7 +42,7 @@ pub fn path3(s: &Scenario) -> AnyPath<3> {
 pub fn settings(s: &Scenario) -> ControllerSettings {
     match &sim(s).controller {
         ControllerChoice::PathFollowing(c) => c.clone(),
-        ControllerChoice::TrajectoryPid { .. } => panic!("trajectory tracking"),
+        other => panic!("not the path follower: {other:?}"),
     }
 }
 
