@@ -41,7 +41,11 @@ const BUILTINS: &[&str] = &[
     "S9-90",
     "S9-160",
     "Panda",
+    "Panda-voltage",
     "UR5",
+    "UR5-voltage",
+    "UR5-velocity",
+    "Kinova",
     "UR5-husky",
 ];
 
@@ -77,10 +81,10 @@ fn every_builtin_round_trips_through_its_shown_file() {
         );
         let analysis = matches!(*name, "S4" | "S6");
         // Short runs keep the test fast; S1/S2 settle at 5/6 s, S3 at 8 s, S5 at 20 s,
-        // S7-S9 and UR5-husky at 20 s, Panda and UR5 (2 ms period) at 3 s.
+        // S7-S9 and UR5-husky at 20 s, the URDF arms (1–2 ms periods) at 3 s.
         let duration = match *name {
             "S5" => "21",
-            "Panda" | "UR5" => "4",
+            n if n.starts_with("Panda") || n.starts_with("UR5-v") || n == "UR5" || n == "Kinova" => "4",
             n if is_mobile(n) => "22",
             _ => "10",
         };

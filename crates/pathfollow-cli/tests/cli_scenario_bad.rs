@@ -471,7 +471,7 @@ fn urdf_arms_missing_or_malformed_files_and_unknown_names() {
         ],
     );
     let t = edit_of(
-        "Panda",
+        "Panda-voltage",
         "\"panda_joint7\"]",
         "\"panda_joint7\", \"panda_finger_joint1\"]",
     );
@@ -481,7 +481,7 @@ fn urdf_arms_missing_or_malformed_files_and_unknown_names() {
         "robot.drives[1].joints[3]",
         &["`panda_finger_joint1` is locked"],
     );
-    let t = edit_of("Panda", "gear_ratio = 50.0", "gear_ratio = -50.0");
+    let t = edit_of("Panda-voltage", "gear_ratio = 50.0", "gear_ratio = -50.0");
     refuses(
         &t,
         Some("gear_ratio = -50.0"),
