@@ -51,6 +51,9 @@ pub struct StepReport<const P: usize> {
     pub resolution: Resolution,
     /// Inputs clamped this step.
     pub saturated: usize,
+    /// The factor s ∈ (0, 1] the speed reference was scaled by near a singular
+    /// configuration (1: not slowed; see `ControllerSettings::singularity`).
+    pub speed_scale: f64,
 }
 
 /// Running counts over a run.
@@ -73,6 +76,10 @@ pub struct Events {
     pub path_relaxed_steps: usize,
     /// Steps where the constrained QP relaxed the tangential command.
     pub tangential_relaxed_steps: usize,
+    /// Steps whose speed reference was scaled below 1 near a singular configuration.
+    pub slowed_steps: usize,
+    /// The lowest speed scale of the run (1 when never slowed; 0 before the first step).
+    pub lowest_speed_scale: f64,
 }
 
 /// The transverse-feedback-linearizing path-following controller (Chapters 3–5).
@@ -414,6 +421,7 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             v,
             resolution,
             saturated,
+            speed_scale: 1.0,
         });
         Ok(self.last.as_ref().expect("just set"))
     }
