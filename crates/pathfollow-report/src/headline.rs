@@ -177,6 +177,20 @@ pub fn headline_with_joints(summary: &Value, joints: &[LimitedChannel]) -> Vec<H
             None => push("joint-limit steps", Some(format_count(all)), "steps", ""),
         }
     }
+    // The singularity slow-down, when it acted.
+    if let Some(time) = number(m.pointer("/slowdown/time_slowed")).filter(|t| *t > 0.0) {
+        let lowest = number(m.pointer("/slowdown/lowest_scale")).map_or_else(String::new, |s| {
+            let at = number(m.pointer("/slowdown/lowest_at"))
+                .map_or_else(String::new, |t| format!(" at t = {t:.2} s"));
+            format!("lowest speed scale {}{at}", format_number(s))
+        });
+        push(
+            "slowed near a singularity",
+            Some(format_number(time)),
+            "s",
+            &lowest,
+        );
+    }
     rows
 }
 

@@ -529,6 +529,7 @@ impl ZeroDynamics {
                 ..RedundancySettings::default()
             },
             saturate: self.config.saturate,
+            singularity: None,
         }
     }
 

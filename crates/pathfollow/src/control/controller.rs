@@ -13,6 +13,7 @@ use super::decoupling::Decoupling;
 use super::error::ControlError;
 use super::outer::{TangentialLaw, TangentialState, TransversalGains, TransversalLaw};
 use super::redundancy::{Redundancy, RedundancySettings, Resolution};
+use super::slowdown::{SingularitySlowdown, sigma_min};
 use crate::path::projection::{Projection, WarmStart};
 use crate::path::{TubeCoordinates, TubeMap, Vector};
 use crate::sim::{Controller, ControllerError, Measurement};
@@ -32,6 +33,9 @@ pub struct ControllerSettings {
     /// Clamp the commanded input to the input limits (counted).
     #[serde(default = "yes")]
     pub saturate: bool,
+    /// Scale the speed reference down near a singular configuration (None: never).
+    #[serde(default)]
+    pub singularity: Option<SingularitySlowdown>,
 }
 
 fn yes() -> bool {
@@ -52,8 +56,13 @@ pub struct StepReport<const P: usize> {
     /// Inputs clamped this step.
     pub saturated: usize,
     /// The factor s ∈ (0, 1] the speed reference was scaled by near a singular
-    /// configuration (1: not slowed; see `ControllerSettings::singularity`).
+    /// configuration (1: not slowed; see [`ControllerSettings::singularity`]).
     pub speed_scale: f64,
+    /// σ_min(J) of the output Jacobian, where the slow-down computes it.
+    pub jacobian_sigma_min: Option<f64>,
+    /// The scale the speed reference was multiplied by in all: `speed_scale` times the
+    /// user's [`PathFollower::set_speed_scale`].
+    pub reference_scale: f64,
 }
 
 /// Running counts over a run.
@@ -93,6 +102,9 @@ pub struct PathFollower<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> {
     transversal: TransversalGains,
     redundancy: Redundancy,
     saturate: bool,
+    singularity: Option<SingularitySlowdown>,
+    /// The user's own factor on the speed reference ([`PathFollower::set_speed_scale`]).
+    user_scale: f64,
     u_min: Vec<f64>,
     u_max: Vec<f64>,
     dof: usize,
@@ -168,8 +180,18 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         let ws = model.workspace();
         let split = model.new_split();
         let n = model.state_dim();
-        if redundancy.uses_inertia() {
-            // The metric needs J, A and M q̇ of a mechanical system with one input per joint.
+        if let Some(slow) = &settings.singularity {
+            slow.validate()?;
+            if !matches!(settings.tangential, TangentialLaw::SpeedPi { .. }) {
+                return Err(ControlError::InvalidSetting {
+                    name: "singularity",
+                    reason: "the slow-down scales a speed reference: it needs the speed PI (3.17), not a timed position".into(),
+                });
+            }
+        }
+        if redundancy.uses_inertia() || settings.singularity.is_some() {
+            // The metric needs J, A and M q̇ of a mechanical system with one input per joint;
+            // the slow-down needs J.
             let mut probe_ws = model.workspace();
             let mut probe_split = model.new_split();
             // At the middle of the joint ranges (0 where a joint has none), at rest.
@@ -184,9 +206,15 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             model.output_split(&mut probe_ws, &x, &mut probe_split)?;
             if !model.kinetic_terms(&probe_ws, &x, &mut probe)? {
                 return Err(ControlError::InvalidSetting {
-                    name: "redundancy.metric",
-                    reason: "the inertia metric needs a mechanical system with one input per joint and a diagonal A"
-                        .into(),
+                    name: if redundancy.uses_inertia() {
+                        "redundancy.metric"
+                    } else {
+                        "singularity"
+                    },
+                    reason:
+                        "the inertia metric and the singularity slow-down need a mechanical system with one \
+                             input per joint and a diagonal A (its output Jacobian)"
+                            .into(),
                 });
             }
         }
@@ -195,6 +223,8 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             transversal,
             redundancy,
             saturate: settings.saturate,
+            singularity: settings.singularity,
+            user_scale: 1.0,
             u_min: limits.u_min.clone(),
             u_max: limits.u_max.clone(),
             dof,
@@ -292,6 +322,18 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         &self.tangential
     }
 
+    /// Multiplies the speed reference by `scale` ≥ 0 from the next step on (on top of the
+    /// singularity slow-down): the user's own speed override, e.g. to bring the tool to
+    /// rest at the end of an open path. Non-finite or negative values are taken as 0.
+    pub fn set_speed_scale(&mut self, scale: f64) {
+        self.user_scale = if scale.is_finite() { scale.max(0.0) } else { 0.0 };
+    }
+
+    /// The user's speed factor ([`PathFollower::set_speed_scale`]).
+    pub fn speed_scale(&self) -> f64 {
+        self.user_scale
+    }
+
     fn feedback(
         &mut self,
         t: f64,
@@ -314,6 +356,18 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         let tube = self.path.evaluate(warm, &y, &ydot)?;
         // Decoupling: α, β.
         self.decoupling.compute(&tube, &self.split);
+        // The kinetic terms (J, A, Mq̇) where the metric or the slow-down reads them.
+        let with_kinetic = (self.redundancy.uses_inertia() || self.singularity.is_some())
+            && self.model.kinetic_terms(&self.ws, x, &mut self.kinetic)?;
+        // Speed scale near a singular configuration (see `slowdown`).
+        let (speed_scale, jacobian_sigma_min) = match &self.singularity {
+            Some(slow) if with_kinetic => {
+                let sigma = sigma_min::<P>(&self.kinetic.jacobian);
+                (slow.scale(sigma), Some(sigma))
+            }
+            _ => (1.0, None),
+        };
+        let reference_scale = speed_scale * self.user_scale;
         // Outer loops: v = (v_η, v_ξ).
         let length = self.path.is_closed().then(|| self.path.length());
         let mut v = Vector::<P>::zeros();
@@ -324,10 +378,12 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
                 tube.yhat[0],
                 tube.yhat_dot[0],
                 length,
+                reference_scale,
             ),
-            Some(i) => self
-                .tangential
-                .control_with(t, tube.yhat[0], tube.yhat_dot[0], i, length),
+            Some(i) => {
+                self.tangential
+                    .control_with(t, tube.yhat[0], tube.yhat_dot[0], i, length, reference_scale)
+            }
         };
         let axes = P - 1;
         for j in 0..axes {
@@ -353,8 +409,7 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             v[j + 1] = self.v_xi[j];
         }
         // Redundancy resolution (4.19), with the kinetic metric's DŷJ where it is used.
-        let with_kinetic =
-            self.redundancy.uses_inertia() && self.model.kinetic_terms(&self.ws, x, &mut self.kinetic)?;
+        let with_kinetic = with_kinetic && self.redundancy.uses_inertia();
         let kinetic = if with_kinetic {
             let (d, j) = (&tube.jacobian, &self.kinetic.jacobian);
             for r in 0..P {
@@ -409,6 +464,10 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             e.path_relaxed_steps += usize::from(c.path_relaxed || c.failed);
             e.tangential_relaxed_steps += usize::from(c.tangential_relaxed);
         }
+        if e.steps == 1 || speed_scale < e.lowest_speed_scale {
+            e.lowest_speed_scale = speed_scale;
+        }
+        e.slowed_steps += usize::from(speed_scale < 1.0);
         if resolution.damped {
             e.damped_steps += 1;
             e.first_damped_at.get_or_insert(t);
@@ -421,7 +480,9 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             v,
             resolution,
             saturated,
-            speed_scale: 1.0,
+            speed_scale,
+            jacobian_sigma_min,
+            reference_scale,
         });
         Ok(self.last.as_ref().expect("just set"))
     }
@@ -443,6 +504,7 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
                 "sigma_min",
                 "damped",
                 "saturated",
+                "speed_scale",
             ]
             .map(String::from),
         );
@@ -499,6 +561,7 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> Controller for PathF
             r.resolution.sigma_min,
             f64::from(u8::from(r.resolution.damped)),
             r.saturated as f64,
+            r.speed_scale,
         ] {
             put(x);
         }

@@ -3,6 +3,7 @@
 //! * [`decoupling`] — α, β from the system's split and the tube map (E1).
 //! * [`outer`] — tangential PI/PD with feed-forward; transversal PD and the robust (3.20).
 //! * [`redundancy`] — (4.17)–(4.19) with the joint-limit bias (4.18).
+//! * [`slowdown`] — the speed reference scaled down near a singular configuration.
 //! * [`controller`] — [`PathFollower`]: one allocation-free step.
 
 pub mod baseline;
@@ -14,6 +15,7 @@ pub mod osc;
 pub mod outer;
 pub mod qp;
 pub mod redundancy;
+pub mod slowdown;
 mod spectrum;
 pub mod velocity;
 

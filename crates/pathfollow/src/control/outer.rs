@@ -521,11 +521,22 @@ impl TangentialLaw {
     /// v_η at time t for (η1, η2) with the PI integral given (a pure function, for
     /// continuous-time evaluation where the integral is a state of the integrator).
     /// `length` is the path length of a closed path (position errors modulo it).
-    pub fn control_with(&self, t: f64, eta1: f64, eta2: f64, integral: f64, length: Option<f64>) -> f64 {
+    ///
+    /// `scale` multiplies the speed reference and its feed-forward (1: as designed; below
+    /// 1 near a singular configuration, [`super::slowdown`]); the PD ignores it.
+    pub fn control_with(
+        &self,
+        t: f64,
+        eta1: f64,
+        eta2: f64,
+        integral: f64,
+        length: Option<f64>,
+        scale: f64,
+    ) -> f64 {
         match *self {
             TangentialLaw::SpeedPi { kp, ki, reference } => {
                 let (reference, feed_forward) = reference.at(t);
-                feed_forward + kp * (reference - eta2) + ki * integral
+                scale * feed_forward + kp * (scale * reference - eta2) + ki * integral
             }
             TangentialLaw::PositionPd { kp, kd, reference } => {
                 let (r1, r2, r3) = reference.at(t);
@@ -538,10 +549,11 @@ impl TangentialLaw {
         }
     }
 
-    /// The integrand of the PI integral at (t, η2): η2_ref(t) − η2 (zero for the PD).
-    pub fn integrand(&self, t: f64, eta2: f64) -> f64 {
+    /// The integrand of the PI integral at (t, η2): s·η2_ref(t) − η2 with the speed
+    /// scale s (zero for the PD).
+    pub fn integrand(&self, t: f64, eta2: f64, scale: f64) -> f64 {
         match *self {
-            TangentialLaw::SpeedPi { reference, .. } => reference.at(t).0 - eta2,
+            TangentialLaw::SpeedPi { reference, .. } => scale * reference.at(t).0 - eta2,
             TangentialLaw::PositionPd { .. } => 0.0,
         }
     }
@@ -555,12 +567,13 @@ impl TangentialLaw {
         eta1: f64,
         eta2: f64,
         length: Option<f64>,
+        scale: f64,
     ) -> f64 {
         if let Some(t0) = state.previous_time {
-            state.integral += self.integrand(t, eta2) * (t - t0);
+            state.integral += self.integrand(t, eta2, scale) * (t - t0);
         }
         state.previous_time = Some(t);
-        self.control_with(t, eta1, eta2, state.integral, length)
+        self.control_with(t, eta1, eta2, state.integral, length, scale)
     }
 }
 

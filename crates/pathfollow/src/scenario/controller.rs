@@ -10,6 +10,7 @@ use crate::control::osc::OscSettings;
 use crate::control::outer::{TangentialLaw, TransversalLaw};
 use crate::control::redundancy::BiasSettings;
 use crate::control::redundancy::RedundancySettings;
+use crate::control::slowdown::SingularitySlowdown;
 use crate::control::velocity::VelocitySettings;
 use crate::source::{Issue, issue};
 use schemars::JsonSchema;
@@ -56,6 +57,10 @@ pub struct ControllerSpec {
     /// (`pathfollow::control::osc`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub osc: Option<OscSettings>,
+    /// Path following: scale the speed reference down near a singular configuration,
+    /// s = clamp(σ_min(J)/slow_below, floor, 1) (`pathfollow::control::slowdown`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub singularity: Option<SingularitySlowdown>,
 }
 
 /// Which controller.
@@ -127,7 +132,7 @@ pub(super) fn build(
     check_redundancy(c, robot)?;
     // Each kind's own table; the others' keys are refused.
     let own: &[&str] = match c.kind {
-        ControllerKind::PathFollowing => &["tangential", "transversal", "redundancy"],
+        ControllerKind::PathFollowing => &["tangential", "transversal", "redundancy", "singularity"],
         ControllerKind::TrajectoryPid => &["pid", "lambda_rate", "lambda0"],
         ControllerKind::VelocityFollowing => &["velocity"],
         ControllerKind::OperationalSpace => &["osc"],
@@ -136,6 +141,7 @@ pub(super) fn build(
         ("velocity", c.velocity.is_some()),
         ("osc", c.osc.is_some()),
         ("redundancy", c.redundancy != RedundancySettings::default()),
+        ("singularity", c.singularity.is_some()),
     ] {
         if set && !own.contains(&k) {
             return Err(issue(
@@ -213,11 +219,28 @@ pub(super) fn build(
                     format!("{e} (P − 1 = {} transversal axes for this robot)", p - 1),
                 )
             })?;
+            if let Some(slow) = &c.singularity {
+                slow.validate()
+                    .map_err(|e| issue("controller.singularity", e.to_string()))?;
+                if !matches!(t, TangentialLaw::SpeedPi { .. }) {
+                    return Err(issue(
+                        "controller.singularity",
+                        "scales the speed reference of tangential.kind = \"speed_pi\"; a timed position has none",
+                    ));
+                }
+                if !matches!(robot, Robot::Urdf(_) | Robot::Cpm(_) | Robot::Arm(_)) {
+                    return Err(issue(
+                        "controller.singularity",
+                        "needs an arm's output Jacobian: a URDF arm, the CPM or a planar arm",
+                    ));
+                }
+            }
             Ok(ControllerChoice::PathFollowing(ControllerSettings {
                 tangential: *t,
                 transversal: x.clone(),
                 redundancy: c.redundancy.clone(),
                 saturate: c.saturate,
+                singularity: c.singularity,
             }))
         }
         ControllerKind::TrajectoryPid => {

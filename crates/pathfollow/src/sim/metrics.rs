@@ -172,6 +172,49 @@ pub struct Measures {
     /// A; a smooth input gives ≈ T²|ü|/4, i.e. nearly zero. The thesis claims its inputs
     /// do not chatter (Figure 4.13); this is the number that says so.
     pub input_chatter_after: Vec<f64>,
+    /// The singularity slow-down over the run (`speed_scale` channel of the path
+    /// follower); `None` for controllers without one.
+    pub slowdown: Option<SlowdownStats>,
+}
+
+/// How long and how far the speed reference was scaled down near a singular
+/// configuration ([`crate::control::slowdown`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SlowdownStats {
+    /// Time spent with a scale below 1 (s): the sum of the sample periods that began slowed.
+    pub time_slowed: f64,
+    /// The lowest scale.
+    pub lowest_scale: f64,
+    /// Time of the lowest scale (s).
+    pub lowest_at: f64,
+    /// First and last time slowed (s), if ever.
+    pub slowed_between: Option<(f64, f64)>,
+}
+
+impl SlowdownStats {
+    /// From the time stamps and the logged scale of each step.
+    pub fn of(t: &[f64], scale: &[f64]) -> Self {
+        let mut s = SlowdownStats {
+            time_slowed: 0.0,
+            lowest_scale: 1.0,
+            lowest_at: t.first().copied().unwrap_or(0.0),
+            slowed_between: None,
+        };
+        for (k, (&tk, &sk)) in t.iter().zip(scale).enumerate() {
+            if sk < s.lowest_scale {
+                s.lowest_scale = sk;
+                s.lowest_at = tk;
+            }
+            if sk < 1.0 {
+                if let Some(&next) = t.get(k + 1) {
+                    s.time_slowed += next - tk;
+                }
+                let first = s.slowed_between.map_or(tk, |(a, _)| a);
+                s.slowed_between = Some((first, tk));
+            }
+        }
+        s
+    }
 }
 
 /// Inputs of [`measure`] besides the log.
@@ -271,6 +314,7 @@ pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &M
         damped_steps: damped.iter().filter(|d| **d > 0.5).count(),
         step_time: s.step_times.and_then(TimeStats::of),
         input_chatter_after: input_chatter(log, s.settle_time),
+        slowdown: channel(log, "speed_scale").map(|scale| SlowdownStats::of(t, &scale)),
     }
 }
 
