@@ -22,6 +22,7 @@ fn settings(transversal: TransversalLaw, speed: f64) -> ControllerSettings {
         transversal,
         redundancy: Default::default(),
         saturate: true,
+        singularity: None,
     }
 }
 

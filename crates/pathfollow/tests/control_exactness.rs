@@ -34,6 +34,7 @@ fn settings() -> ControllerSettings {
         },
         redundancy: Default::default(),
         saturate: false,
+        singularity: None,
     }
 }
 

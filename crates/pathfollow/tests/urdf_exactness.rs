@@ -35,6 +35,7 @@ fn settings() -> ControllerSettings {
         },
         redundancy: common::settings(&common::scenario("Panda")).redundancy,
         saturate: false,
+        singularity: None,
     }
 }
 
