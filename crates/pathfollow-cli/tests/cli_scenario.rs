@@ -41,6 +41,7 @@ const BUILTINS: &[&str] = &[
     "S9-90",
     "S9-160",
     "Panda",
+    "Panda-reach",
     "Panda-voltage",
     "UR5",
     "UR5-voltage",

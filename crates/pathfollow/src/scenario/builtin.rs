@@ -47,6 +47,7 @@ builtins! {
     "S9-90" => "s9-90.toml",
     "S9-160" => "s9-160.toml",
     "Panda" => "panda.toml",
+    "Panda-reach" => "panda-reach.toml",
     "Panda-voltage" => "panda-voltage.toml",
     "UR5" => "ur5.toml",
     "UR5-voltage" => "ur5-voltage.toml",
