@@ -648,3 +648,106 @@ fn mobile_dimensions_are_checked_against_the_mobile_input_count() {
         &["a mobile manipulator starts with kind = \"mobile\" (explicit) or \"base_near_path\""],
     );
 }
+
+#[test]
+fn velocity_commanded_arms_refuse_torque_only_keys_and_nonpositive_lags_and_limits() {
+    // Torque-only keys: drives, the kinetic metric, the dynamic plant's effects/scaling.
+    let t = edit_of(
+        "UR5-velocity",
+        "# No [[robot.drives]]: the robot's own servo takes the joint velocities.",
+        "[[robot.drives]]\nkind = \"torque\"\njoints = [\"shoulder_pan_joint\"]",
+    );
+    refuses(
+        &t,
+        Some("[[robot.drives]]"),
+        "robot.drives",
+        &["a velocity-commanded arm has no torque or voltage drives"],
+    );
+    let t = edit_of(
+        "UR5-velocity",
+        "kind = \"velocity_following\"",
+        "kind = \"velocity_following\"\n[controller.redundancy]\nmetric = \"inertia\"",
+    );
+    refuses(
+        &t,
+        None,
+        "controller.redundancy",
+        &["does not apply to kind = \"velocity_following\""],
+    );
+    let t = edit_of(
+        "UR5-velocity",
+        "command = { kind = \"velocity\" }",
+        "command = { kind = \"velocity\" }\n[plant.effects]\ncoulomb = [0.8, 0.8, 0.8, 0.8, 0.4, 0.4]",
+    );
+    refuses(
+        &t,
+        Some("[plant.effects]"),
+        "plant.effects",
+        &["unknown field `effects`"],
+    );
+    // A lag ≤ 0 and limits ≤ 0, each naming the entry.
+    for tau in ["0.0", "-0.03"] {
+        let t = edit_of(
+            "UR5-velocity",
+            "tau = [0.03, 0.03",
+            &format!("tau = [{tau}, 0.03"),
+        );
+        refuses(
+            &t,
+            Some("tau = ["),
+            "plant.response.tau[0]",
+            &["a lag's time constant must be finite and > 0 s"],
+        );
+    }
+    let t = edit_of(
+        "UR5-velocity",
+        "acceleration_limits = [5.0,",
+        "acceleration_limits = [0.0,",
+    );
+    refuses(
+        &t,
+        Some("acceleration_limits"),
+        "plant.acceleration_limits[0]",
+        &["must be > 0"],
+    );
+    let t = edit_of(
+        "UR5-velocity",
+        "acceleration_limits = [5.0, 5.0, 5.0, 5.0, 5.0, 5.0]",
+        "acceleration_limits = [5.0, 5.0, 5.0, 5.0, 5.0, 5.0]\nvelocity_limits = [3.0, -1.0, 3.0, 3.0, 3.0, 3.0]",
+    );
+    refuses(
+        &t,
+        Some("velocity_limits"),
+        "plant.velocity_limits[1]",
+        &["must be > 0"],
+    );
+}
+
+#[test]
+fn the_singularity_slow_down_is_checked() {
+    let t = edit_of("Panda-reach", "floor = 0.1", "floor = 0.0");
+    refuses(
+        &t,
+        Some("[controller.singularity]"),
+        "controller.singularity",
+        &["singularity.floor", "(0, 1]"],
+    );
+    let t = edit_of("Panda-reach", "slow_below = 0.1", "slow_below = -0.1");
+    refuses(
+        &t,
+        Some("[controller.singularity]"),
+        "controller.singularity",
+        &["must be finite and > 0"],
+    );
+    let t = edit_of(
+        "UR5-velocity",
+        "kind = \"velocity_following\"",
+        "kind = \"velocity_following\"\n[controller.singularity]\nslow_below = 0.1\nfloor = 0.1",
+    );
+    refuses(
+        &t,
+        None,
+        "controller.singularity",
+        &["does not apply to kind = \"velocity_following\""],
+    );
+}
