@@ -14,7 +14,14 @@
 //! that skips a box whose lower bound exceeds what it already has returns exactly what
 //! the exhaustive search returns.
 
-use super::curve::Vector;
+use nalgebra::SVector;
+
+/// `path::Vector`, named here from nalgebra because the curves stand above their boxes.
+type Vector<const P: usize> = SVector<f64, P>;
+
+/// The most polynomial coefficients a segment's box is computed for: degree 15, the
+/// splines' cap (`bspline::MAX_HALF_ORDER` derives from it).
+pub(crate) const MAX_COEFFICIENTS: usize = 16;
 
 /// An axis-aligned box [lo, hi] in R^P (empty when some lo_i > hi_i).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -282,7 +289,7 @@ pub fn polynomial_box<const P: usize>(a: &[Vector<P>], l: f64) -> Aabb<P> {
 pub fn polynomial_bounds<const P: usize>(a: &[Vector<P>], l: f64) -> (Aabb<P>, f64) {
     let d = a.len() - 1;
     // b_i = a_i l^i: the coefficients in t = λ/l ∈ [0, 1].
-    let mut b = [Vector::<P>::zeros(); super::bspline::MAX_HALF_ORDER * 2 + 2];
+    let mut b = [Vector::<P>::zeros(); MAX_COEFFICIENTS];
     let mut power = 1.0;
     let mut scale = Vector::<P>::zeros();
     for i in 1..=d {

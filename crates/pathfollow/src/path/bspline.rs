@@ -60,8 +60,9 @@ use nalgebra_sparse::{CooMatrix, CscMatrix};
 use super::curve::Vector;
 use super::error::PathError;
 
-/// The largest m = (d − 1)/2 the fixed-size work arrays hold (degree 15).
-pub(crate) const MAX_HALF_ORDER: usize = 7;
+/// The largest m = (d − 1)/2 the fixed-size work arrays hold: degree 2m + 1 = 15, whose
+/// 2m + 2 coefficients per segment the bounding boxes take.
+pub(crate) const MAX_HALF_ORDER: usize = (super::bounds::MAX_COEFFICIENTS - 2) / 2;
 const WIDTH: usize = MAX_HALF_ORDER + 1;
 
 /// How the node sequence continues past the waypoints.
