@@ -42,6 +42,7 @@ const BUILTINS: &[&str] = &[
     "S9-160",
     "Panda",
     "Panda-voltage",
+    "Panda-osc",
     "UR5",
     "UR5-voltage",
     "UR5-velocity",

@@ -2,7 +2,10 @@
 //! Figures 3.2, 3.3 and 3.5: the cross-track distance ‖ξ‖ (the distance from the output to
 //! the path, (3.8)) against time for every run on one axes, optionally on a log scale, and
 //! every run's output trace against its path in the plane the motion spans (seen from
-//! above, x–y, unless the path is vertical, as Chapter 3's circle in x–z).
+//! above, x–y, unless the path is vertical, as Chapter 3's circle in x–z). A push on the
+//! tool (`pathfollow compare --push`) is marked on both: its time window on the distance
+//! plot, and on the top view where each run's tool was when it began, with the force's
+//! direction.
 
 use std::path::{Path, PathBuf};
 
@@ -28,6 +31,21 @@ pub struct OverlayRun {
     pub path: Vec<[f64; 3]>,
     /// Whether the path is closed (the polyline is then drawn back to its start).
     pub path_closed: bool,
+    /// A push on the tool during the run, if any.
+    pub push: Option<PushMark>,
+}
+
+/// Where and when a run was pushed.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PushMark {
+    /// When the force starts (s).
+    pub start: f64,
+    /// When it ends (s).
+    pub end: f64,
+    /// The force (N, world frame, first three coordinates).
+    pub force: [f64; 3],
+    /// The output's position when the force starts (m).
+    pub at: [f64; 3],
 }
 
 const SIZE: (u32, u32) = (1000, 620);
@@ -41,6 +59,7 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 const PATH_COLOR: RGBColor = RGBColor(40, 40, 40);
+const PUSH_COLOR: RGBColor = RGBColor(230, 120, 0);
 /// Floor of the log-scale axis (m): a distance of exactly 0 is drawn there.
 const LOG_FLOOR: f64 = 1e-7;
 const MAX_POINTS: usize = 3000;
@@ -80,6 +99,31 @@ macro_rules! legend {
     }};
 }
 
+/// The first run's push (every run of a compare gets the same one).
+fn first_push(runs: &[OverlayRun]) -> Option<&PushMark> {
+    runs.iter().find_map(|r| r.push.as_ref())
+}
+
+/// The legend entry of a push: its force and window.
+fn push_label(p: &PushMark) -> String {
+    let f = p.force;
+    format!(
+        "push ({:.0} N) {:.2}–{:.2} s",
+        (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt(),
+        p.start,
+        p.end
+    )
+}
+
+/// The push's time window over the distance axis from `lo` to `hi`: a shaded band with
+/// its edges drawn, so that a short push stays visible on a long run.
+fn push_window(p: &PushMark, lo: f64, hi: f64) -> Vec<Rectangle<(f64, f64)>> {
+    vec![
+        Rectangle::new([(p.start, lo), (p.end, hi)], PUSH_COLOR.mix(0.25).filled()),
+        Rectangle::new([(p.start, lo), (p.end, hi)], PUSH_COLOR.stroke_width(1)),
+    ]
+}
+
 fn draw_cross_track<DB: DrawingBackend>(
     runs: &[OverlayRun],
     log: bool,
@@ -113,6 +157,13 @@ where
             .light_line_style(WHITE)
             .bold_line_style(BLACK.mix(0.12))
             .draw()?;
+        if let Some(p) = first_push(runs) {
+            let (lo, hi) = (mm(LOG_FLOOR), hi);
+            chart
+                .draw_series(push_window(p, lo, hi))?
+                .label(push_label(p))
+                .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], PUSH_COLOR.mix(0.35).filled()));
+        }
         for (k, r) in runs.iter().enumerate() {
             let c = color(k);
             chart
@@ -144,6 +195,12 @@ where
             .light_line_style(WHITE)
             .bold_line_style(BLACK.mix(0.12))
             .draw()?;
+        if let Some(p) = first_push(runs) {
+            chart
+                .draw_series(push_window(p, 0.0, hi))?
+                .label(push_label(p))
+                .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], PUSH_COLOR.mix(0.35).filled()));
+        }
         for (k, r) in runs.iter().enumerate() {
             let c = color(k);
             chart
@@ -252,6 +309,38 @@ where
             chart.draw_series(std::iter::once(Circle::new((p[a], p[b]), 5, c.filled())))?;
         }
     }
+    // Each run's tool where the push began, and the force's direction in the plane
+    // (an arrow of a tenth of the view's width).
+    let mut labelled = false;
+    for (k, r) in runs.iter().enumerate() {
+        let Some(p) = &r.push else { continue };
+        let (x, y) = (p.at[a], p.at[b]);
+        let (fx, fy) = (p.force[a], p.force[b]);
+        let norm = (fx * fx + fy * fy).sqrt();
+        let len = 0.2 * half;
+        let mut arrow = vec![(x, y)];
+        if norm > 0.0 {
+            let (ux, uy) = (fx / norm, fy / norm);
+            let (tx, ty) = (x + len * ux, y + len * uy);
+            // The head: two strokes back from the tip, ±25° off the shaft.
+            let (c, s) = (25f64.to_radians().cos(), 25f64.to_radians().sin());
+            let h = 0.3 * len;
+            arrow.extend([
+                (tx, ty),
+                (tx - h * (c * ux - s * uy), ty - h * (s * ux + c * uy)),
+                (tx, ty),
+                (tx - h * (c * ux + s * uy), ty - h * (-s * ux + c * uy)),
+            ]);
+        }
+        let series = chart.draw_series(std::iter::once(PathElement::new(arrow, PUSH_COLOR.stroke_width(3))))?;
+        if !labelled {
+            series.label(format!("{}, in the view plane", push_label(p))).legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], PUSH_COLOR.stroke_width(3))
+            });
+            labelled = true;
+        }
+        chart.draw_series(std::iter::once(Cross::new((x, y), 7, color(k).stroke_width(3))))?;
+    }
     legend!(chart)
 }
 
@@ -321,6 +410,7 @@ mod tests {
             t,
             path,
             path_closed: true,
+            push: None,
         }
     }
 
@@ -338,6 +428,33 @@ mod tests {
         assert_eq!(view_plane(std::slice::from_ref(&r)), (1, 2), "y–z");
         let svg = top_view_svg(&[r]).expect("svg");
         assert!(svg.contains("y–z plane"), "caption names the plane");
+    }
+
+    #[test]
+    fn a_push_is_marked_on_both_overlays() {
+        let mut runs = [run("pushed", 2.0), run("quiet", 0.5)];
+        for r in &mut runs {
+            let k = r.t.iter().position(|t| *t >= 4.0).expect("t = 4 s");
+            r.push = Some(PushMark {
+                start: 4.0,
+                end: 4.2,
+                force: [0.0, 12.0, 16.0],
+                at: r.trace[k],
+            });
+        }
+        for log in [false, true] {
+            let svg = cross_track_svg(&runs, log).expect("svg");
+            assert_eq!(svg.matches("push (20 N) 4.00–4.20 s").count(), 1, "one legend entry");
+            assert!(svg.contains("fill=\"#E67800\""), "the shaded window");
+        }
+        let top = top_view_svg(&runs).expect("svg");
+        assert_eq!(
+            top.matches("push (20 N) 4.00–4.20 s, in the view plane").count(),
+            1
+        );
+        assert!(top.contains("stroke=\"#E67800\""), "the arrows");
+        let plain = cross_track_svg(&[run("quiet", 0.5)], false).expect("svg");
+        assert!(!plain.contains("push"), "no push, no mark");
     }
 
     #[test]

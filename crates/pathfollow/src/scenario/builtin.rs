@@ -48,6 +48,7 @@ builtins! {
     "S9-160" => "s9-160.toml",
     "Panda" => "panda.toml",
     "Panda-voltage" => "panda-voltage.toml",
+    "Panda-osc" => "panda-osc.toml",
     "UR5" => "ur5.toml",
     "UR5-voltage" => "ur5-voltage.toml",
     "UR5-velocity" => "ur5-velocity.toml",
