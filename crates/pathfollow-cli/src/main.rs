@@ -4,6 +4,7 @@
 //! * `pathfollow run [SCENARIO|FILE.toml] [--out DIR] [--duration S]` — the main job.
 //! * `pathfollow scenario show NAME` / `pathfollow scenario schema` — scenario files.
 //! * `pathfollow list` — the built-in scenarios.
+//! * `pathfollow compare A B … [--push FX,FY,FZ,T0,DURATION]` — runs side by side.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -76,6 +77,10 @@ enum Command {
         /// Plot the cross-track distance on a log scale.
         #[arg(long)]
         log: bool,
+        /// Push every run's tool: force FX,FY,FZ (N, world frame) from T0 for DURATION (s),
+        /// e.g. 0,11.2,16.6,3.6,0.2; the table gains the push measures.
+        #[arg(long, value_name = "FX,FY,FZ,T0,DURATION", value_parser = compare_cmd::parse_push, allow_hyphen_values = true)]
+        push: Option<pathfollow::system::PushSettings>,
     },
     /// Monte Carlo over the scenario's plant uncertainty ranges on all cores; resumable.
     Sweep {
@@ -174,11 +179,13 @@ fn main() -> ExitCode {
             out,
             duration,
             log,
+            push,
         } => compare_cmd::compare(&compare_cmd::CompareArgs {
             scenarios,
             out,
             duration,
             log_scale: log,
+            push,
         }),
         Command::Sweep {
             scenario,

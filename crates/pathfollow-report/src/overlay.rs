@@ -162,7 +162,9 @@ where
             chart
                 .draw_series(push_window(p, lo, hi))?
                 .label(push_label(p))
-                .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], PUSH_COLOR.mix(0.35).filled()));
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 20, y + 6)], PUSH_COLOR.mix(0.35).filled())
+                });
         }
         for (k, r) in runs.iter().enumerate() {
             let c = color(k);
@@ -199,7 +201,9 @@ where
             chart
                 .draw_series(push_window(p, 0.0, hi))?
                 .label(push_label(p))
-                .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], PUSH_COLOR.mix(0.35).filled()));
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 20, y + 6)], PUSH_COLOR.mix(0.35).filled())
+                });
         }
         for (k, r) in runs.iter().enumerate() {
             let c = color(k);
@@ -332,11 +336,14 @@ where
                 (tx - h * (c * ux + s * uy), ty - h * (-s * ux + c * uy)),
             ]);
         }
-        let series = chart.draw_series(std::iter::once(PathElement::new(arrow, PUSH_COLOR.stroke_width(3))))?;
+        let series = chart.draw_series(std::iter::once(PathElement::new(
+            arrow,
+            PUSH_COLOR.stroke_width(3),
+        )))?;
         if !labelled {
-            series.label(format!("{}, in the view plane", push_label(p))).legend(|(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], PUSH_COLOR.stroke_width(3))
-            });
+            series
+                .label(format!("{}, in the view plane", push_label(p)))
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PUSH_COLOR.stroke_width(3)));
             labelled = true;
         }
         chart.draw_series(std::iter::once(Cross::new((x, y), 7, color(k).stroke_width(3))))?;
@@ -444,7 +451,11 @@ mod tests {
         }
         for log in [false, true] {
             let svg = cross_track_svg(&runs, log).expect("svg");
-            assert_eq!(svg.matches("push (20 N) 4.00–4.20 s").count(), 1, "one legend entry");
+            assert_eq!(
+                svg.matches("push (20 N) 4.00–4.20 s").count(),
+                1,
+                "one legend entry"
+            );
             assert!(svg.contains("fill=\"#E67800\""), "the shaded window");
         }
         let top = top_view_svg(&runs).expect("svg");

@@ -126,7 +126,7 @@ pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
             let controller = TrajectoryPid::new(pid, reference, &limits.u_min, &limits.u_max)?;
             let plant = sim.plant.build(arm)?;
             let x0 = arm_state(sim, &plant)?;
-            let (log, times) = simulate(sim, plant, &x0, controller, hooks)?;
+            let (log, times) = simulate_pushed(sim, plant, &x0, controller, hooks)?;
             Ok(finish(sim, log, &times, path.curve(), path.length(), limits))
         }
         (

@@ -350,6 +350,15 @@ pub(super) fn build(
             Some(p) => {
                 p.validate(robot.output_dim())
                     .map_err(|e| issue("simulation.push", e.to_string()))?;
+                if p.start >= sim.duration {
+                    return Err(issue(
+                        "simulation.push.start",
+                        format!(
+                            "the push starts at {} s, not before the end of the run ({} s)",
+                            p.start, sim.duration
+                        ),
+                    ));
+                }
                 if !matches!(robot, Robot::Urdf(_) | Robot::Arm(_) | Robot::Cpm(_)) {
                     return Err(issue(
                         "simulation.push",
