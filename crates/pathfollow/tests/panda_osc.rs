@@ -1,12 +1,15 @@
 //! The Panda-osc built-in is the Panda built-in with another controller: the same
 //! robot, plant, path, loop, start and measures (its file copies those tables, and this
 //! test keeps the copies equal), and an operational-space tracker whose timed reference
-//! runs at the path follower's speed profile from where the path follower starts.
+//! runs at the path follower's speed profile from where the path follower starts. And a
+//! push (`[simulation.push]`, what `pathfollow compare --push` sets) acts on every
+//! controller it applies to.
 
 mod common;
 
 use pathfollow::control::outer::{SpeedProfile, TangentialLaw};
 use pathfollow::scenario::built::ControllerChoice;
+use pathfollow::system::PushSettings;
 
 #[test]
 fn panda_osc_is_the_panda_plant_path_start_and_loop() {
@@ -58,4 +61,55 @@ fn the_tracker_reference_is_the_path_followers_speed_from_its_start() {
         "osc.start = {} m, the path follower starts at η1 = {eta1} m",
         o.start
     );
+}
+
+/// The scenario `name` run for `duration` seconds, with `push` as its `[simulation.push]`.
+fn run_pushed(name: &str, duration: f64, push: Option<PushSettings>) -> pathfollow::experiment::Outcome {
+    let s = common::edited(name, |spec| {
+        let sim = spec.simulation.as_mut().expect("[simulation]");
+        sim.duration = duration;
+        sim.push = push;
+        if let Some(out) = spec.outputs.as_mut() {
+            out.settle_time = 0.0;
+        }
+    });
+    pathfollow::experiment::run(&s, Default::default()).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// Every controller a push applies to runs on the pushed plant (what `compare --push`
+/// relies on): the log is the unpushed run's up to the push, and departs from it after.
+#[test]
+fn every_controller_a_push_applies_to_runs_pushed() {
+    for (name, force) in [
+        ("Panda", vec![0.0, 0.0, 20.0]),
+        ("Panda-osc", vec![0.0, 0.0, 20.0]),
+        ("S2-pid", vec![0.0, 0.0, 5.0, 0.0]),
+    ] {
+        let push = PushSettings {
+            force,
+            start: 1.0,
+            duration: 0.2,
+        };
+        let quiet = run_pushed(name, 1.5, None);
+        let pushed = run_pushed(name, 1.5, Some(push));
+        let k0 = quiet.log.time.iter().position(|t| *t >= 1.0).expect("t0");
+        let moved = (k0..quiet.log.len())
+            .flat_map(|k| (0..3).map(move |i| (k, i)))
+            .map(|(k, i)| (pushed.log.output(k)[i] - quiet.log.output(k)[i]).abs())
+            .fold(0.0f64, f64::max);
+        println!("{name}: the push moves the output by up to {moved:.3e} m");
+        for k in 0..k0 {
+            assert_eq!(
+                pushed.log.output(k),
+                quiet.log.output(k),
+                "{name}: step {k} before the push"
+            );
+        }
+        assert!(moved > 1e-4, "{name}: the push did not act ({moved} m)");
+        let m = pushed.extras.push.expect("push measures");
+        assert!(
+            (m.start, m.end) == (1.0, 1.2) && m.path.max > 1e-4,
+            "{name}: {m:?}"
+        );
+    }
 }
