@@ -43,6 +43,7 @@ const BUILTINS: &[&str] = &[
     "Panda",
     "Panda-reach",
     "Panda-voltage",
+    "Panda-osc",
     "UR5",
     "UR5-voltage",
     "UR5-velocity",

@@ -49,6 +49,7 @@ builtins! {
     "Panda" => "panda.toml",
     "Panda-reach" => "panda-reach.toml",
     "Panda-voltage" => "panda-voltage.toml",
+    "Panda-osc" => "panda-osc.toml",
     "UR5" => "ur5.toml",
     "UR5-voltage" => "ur5-voltage.toml",
     "UR5-velocity" => "ur5-velocity.toml",
