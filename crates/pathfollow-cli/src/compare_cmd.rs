@@ -155,12 +155,19 @@ const COLUMNS: &[Column] = &[
     }),
     ("worst_joint_excess", |m| m.worst_joint_excess),
     ("saturated_fraction", |m| m.saturated_fraction),
-    ("iterations_mean", |m| m.iterations_mean),
-    ("iterations_max", |m| m.iterations_max),
-    ("segment_switches", |m| m.segment_switches),
+    ("iterations_mean", |m| m.iterations_mean.unwrap_or(f64::NAN)),
+    ("iterations_max", |m| m.iterations_max.unwrap_or(f64::NAN)),
+    ("segment_switches", |m| m.segment_switches.unwrap_or(f64::NAN)),
     ("damped_steps", |m| m.damped_steps as f64),
     ("settle_time", |m| m.settle_time),
 ];
+
+/// A measure for the markdown table at `decimals`, "—" when the run has none (a speed
+/// error without a speed reference, Algorithm 1 iterations of a timed tracker).
+fn readable(v: Option<f64>, decimals: usize) -> String {
+    v.filter(|v| v.is_finite())
+        .map_or_else(|| "—".to_string(), |v| format!("{v:.decimals$}"))
+}
 
 /// Shortest text that parses back to the same `f64` (as serde_json writes it); empty
 /// for NaN.
@@ -227,16 +234,16 @@ fn table_markdown(rows: &[Row]) -> String {
     for r in rows {
         let (label, m) = (&r.label, &r.measures);
         out.push_str(&format!(
-            "| {label} | {:.3} | {:.4} | {:.4} | {:.5} | {:.3} | {:.1} | {} ({}) | {:.2} |",
+            "| {label} | {:.3} | {:.4} | {:.4} | {} | {:.3} | {:.1} | {} ({}) | {} |",
             m.cross_track.max * 1e3,
             m.cross_track.rms_after * 1e3,
             m.cross_track.max_after * 1e3,
-            m.speed_error.map_or(f64::NAN, |s| s.rms_after),
+            readable(m.speed_error.map(|s| s.rms_after), 5),
             m.laps,
             m.saturated_fraction * 100.0,
             m.joint_limit_violations,
             m.joint_limit_violations_after,
-            m.iterations_mean,
+            readable(m.iterations_mean, 2),
         ));
         if pushed {
             match &r.push {

@@ -204,8 +204,8 @@ fn sample_values(m: &pathfollow::sim::metrics::Measures) -> BTreeMap<String, Opt
     );
     put("worst_joint_excess", m.worst_joint_excess);
     put("saturated_fraction", m.saturated_fraction);
-    put("iterations_mean", m.iterations_mean);
-    put("iterations_max", m.iterations_max);
+    put("iterations_mean", m.iterations_mean.unwrap_or(f64::NAN));
+    put("iterations_max", m.iterations_max.unwrap_or(f64::NAN));
     put("damped_steps", m.damped_steps as f64);
     v
 }

@@ -156,7 +156,7 @@ pub fn headline_with_joints(summary: &Value, joints: &[LimitedChannel]) -> Vec<H
         "laps",
         number(m.get("laps")).map(format_number),
         "",
-        "η1 travelled / path length",
+        "arclength travelled / path length",
     );
     if let (Some(mean), Some(max)) = (number(m.get("iterations_mean")), number(m.get("iterations_max"))) {
         push(

@@ -113,3 +113,33 @@ fn every_controller_a_push_applies_to_runs_pushed() {
         );
     }
 }
+
+/// A timed tracker logs no η1 and does no projection: its laps are measured from the
+/// plant's output (a warm-started projection, step to step), and its summary has no
+/// Algorithm 1 figures rather than zeros. The tracker follows its clock to within the
+/// tracking error, so the measured travel is the reference's, s_ref(end) − s_ref(0),
+/// to within a few millimetres (independent: s_ref is the controller's clock, the
+/// measure is the plant's output projected by the measures).
+#[test]
+fn a_trackers_laps_are_measured_from_the_plant_and_it_reports_no_iterations() {
+    let run = run_pushed("Panda-osc", 4.0, None);
+    let s_ref = run.log.channel("s_ref").expect("the tracker logs s_ref");
+    let (first, last) = (s_ref[0], s_ref[s_ref.len() - 1]);
+    let length = run.path_length.expect("the path's length");
+    let m = run.measures.expect("measures");
+    let measured = m.laps * length;
+    println!(
+        "Panda-osc over 4 s: the reference travels {:.5} m, the plant's output {measured:.5} m",
+        last - first
+    );
+    assert!(last - first > 0.3, "the reference moves ({} m)", last - first);
+    assert!(
+        (measured - (last - first)).abs() < 5e-3,
+        "measured {measured} m against the reference's {} m",
+        last - first
+    );
+    assert_eq!(
+        (m.iterations_mean, m.iterations_max, m.segment_switches),
+        (None, None, None)
+    );
+}

@@ -37,7 +37,7 @@ fn report(name: &str, r: &S3Run) {
     let m = &r.measures;
     println!(
         "{name}: cross-track max {:.2} mm, RMS after {:.0} s {:.3} mm (max {:.3} mm); speed error RMS {:.4} m/s; laps {:.2}; \
-         saturated {:.1} %; iterations mean {:.1} max {}; switches {}; damped {}; step median {:.1} µs p99 {:.1} µs",
+         saturated {:.1} %; iterations mean {:.1} max {:?}; switches {:?}; damped {}; step median {:.1} µs p99 {:.1} µs",
         m.cross_track.max * 1e3,
         m.settle_time,
         m.cross_track.rms_after * 1e3,
@@ -45,7 +45,7 @@ fn report(name: &str, r: &S3Run) {
         m.speed_error.map_or(f64::NAN, |s| s.rms_after),
         m.laps,
         m.saturated_fraction * 100.0,
-        m.iterations_mean,
+        m.iterations_mean.unwrap_or(f64::NAN),
         m.iterations_max,
         m.segment_switches,
         m.damped_steps,

@@ -13,7 +13,8 @@
 use serde::Serialize;
 
 use super::Log;
-use crate::path::projection::global_search;
+use crate::path::arclength::ArcLength;
+use crate::path::projection::{ProjectionSettings, WarmStart, global_search, project};
 use crate::path::{Curve, Vector};
 
 /// Samples per segment of the independent global search.
@@ -144,7 +145,9 @@ pub struct Measures {
     pub xi: Vec<Stats>,
     /// η2 − η2_ref (when a speed reference is given).
     pub speed_error: Option<Stats>,
-    /// Laps (closed paths) or fraction of the path (open) travelled, from η1.
+    /// Laps (closed paths) or fraction of the path (open) travelled: from η1 when the
+    /// controller logs it; for a controller that does not project (a timed tracker), from
+    /// the measures' own warm-started projection of the plant's output, step to step.
     pub laps: f64,
     /// Steps with some joint outside its limits.
     pub joint_limit_violations: usize,
@@ -157,12 +160,16 @@ pub struct Measures {
     pub joint_limit_violations_after: usize,
     /// Fraction of steps with a saturated input.
     pub saturated_fraction: f64,
-    /// Mean Algorithm 1 iterations per step.
-    pub iterations_mean: f64,
-    /// Most Algorithm 1 iterations in a step.
-    pub iterations_max: f64,
-    /// Segment switches over the run.
-    pub segment_switches: f64,
+    /// Mean Algorithm 1 iterations per step; `None` (left out of the summary) when the
+    /// controller does not project onto the path (the timed trackers).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub iterations_mean: Option<f64>,
+    /// Most Algorithm 1 iterations in a step (`None` as for `iterations_mean`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub iterations_max: Option<f64>,
+    /// Segment switches over the run (`None` as for `iterations_mean`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub segment_switches: Option<f64>,
     /// Steps the controller solved with damping (near-singular β).
     pub damped_steps: usize,
     /// Compute time of the control step, when measured.
@@ -259,20 +266,10 @@ pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &M
         channel(log, "eta2")
             .map(|e| Stats::of(t, &e.iter().map(|v| v - r).collect::<Vec<_>>(), s.settle_time))
     });
-    // Laps: unwrap η1 across the closure jumps.
-    let laps = channel(log, "eta1").map_or(0.0, |e| {
-        let mut travelled = 0.0;
-        for w in e.windows(2) {
-            let mut d = w[1] - w[0];
-            if d > 0.5 * s.length {
-                d -= s.length;
-            } else if d < -0.5 * s.length {
-                d += s.length;
-            }
-            travelled += d;
-        }
-        travelled / s.length
-    });
+    let laps = match channel(log, "eta1") {
+        Some(eta1) => unwrapped_travel(&eta1, s.length),
+        None => unwrapped_travel(&measured_arclength(log, curve), s.length),
+    } / s.length;
     let (qmin, qmax) = s.joint_limits;
     let (mut violations, mut violations_after, mut worst) = (0, 0, 0.0f64);
     for k in 0..n {
@@ -290,8 +287,8 @@ pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &M
             worst = worst.max(excess);
         }
     }
-    let iterations = channel(log, "iterations").unwrap_or_default();
-    let switches = channel(log, "segment_switches").unwrap_or_default();
+    let iterations = channel(log, "iterations");
+    let switches = channel(log, "segment_switches");
     let damped = channel(log, "damped").unwrap_or_default();
     Measures {
         settle_time: s.settle_time,
@@ -304,18 +301,55 @@ pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &M
         min_joint_margin: min_joint_margin(log, qmin, qmax),
         joint_limit_violations_after: violations_after,
         saturated_fraction: log.saturated_fraction(),
-        iterations_mean: if iterations.is_empty() {
-            0.0
-        } else {
-            iterations.iter().sum::<f64>() / iterations.len() as f64
-        },
-        iterations_max: iterations.iter().copied().fold(0.0, f64::max),
-        segment_switches: switches.iter().sum(),
+        iterations_mean: iterations
+            .as_ref()
+            .filter(|i| !i.is_empty())
+            .map(|i| i.iter().sum::<f64>() / i.len() as f64),
+        iterations_max: iterations.map(|i| i.iter().copied().fold(0.0, f64::max)),
+        segment_switches: switches.map(|w| w.iter().sum()),
         damped_steps: damped.iter().filter(|d| **d > 0.5).count(),
         step_time: s.step_times.and_then(TimeStats::of),
         input_chatter_after: input_chatter(log, s.settle_time),
         slowdown: channel(log, "speed_scale").map(|scale| SlowdownStats::of(t, &scale)),
     }
+}
+
+/// The arclength travelled along `s` (η1 or a measured arclength), unwrapped across the
+/// closure jumps of a closed path of length `length`.
+fn unwrapped_travel(s: &[f64], length: f64) -> f64 {
+    let mut travelled = 0.0;
+    for w in s.windows(2) {
+        let mut d = w[1] - w[0];
+        if d > 0.5 * length {
+            d -= length;
+        } else if d < -0.5 * length {
+            d += length;
+        }
+        travelled += d;
+    }
+    travelled
+}
+
+/// The arclength (4.4) of the plant's output's closest point, step by step: a global
+/// search at the first step, then Algorithm 1 warm-started from the previous step, so
+/// that the point follows the branch the tool is on through a self-crossing (a global
+/// search per step could jump between branches there).
+fn measured_arclength<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C) -> Vec<f64> {
+    if log.is_empty() {
+        return Vec::new();
+    }
+    let arc = ArcLength::new(curve);
+    let settings = ProjectionSettings::default();
+    let y = |k: usize| Vector::<P>::from_column_slice(&log.output(k)[..P]);
+    let first = global_search(curve, &y(0), MEASURE_SAMPLES);
+    let mut warm = WarmStart::new(first.segment, first.lambda, settings.initial_step);
+    let mut s = Vec::with_capacity(log.len());
+    s.push(arc.along(curve, first.segment, first.lambda));
+    for k in 1..log.len() {
+        let p = project(curve, &y(k), &mut warm, &settings);
+        s.push(arc.along(curve, p.segment, p.lambda));
+    }
+    s
 }
 
 /// Per input, the RMS of the second difference (u_k − 2u_{k−1} + u_{k−2})/4 of the
