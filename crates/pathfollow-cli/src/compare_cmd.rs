@@ -119,7 +119,10 @@ struct Row {
 }
 
 /// The push columns of `compare.csv`: name and how to read it (lengths in m, times in s).
-const PUSH_COLUMNS: &[(&str, fn(&PushMeasures) -> f64)] = &[
+/// A push column: its name and how to read it from the push measures.
+type PushColumn = (&'static str, fn(&PushMeasures) -> f64);
+
+const PUSH_COLUMNS: &[PushColumn] = &[
     ("push_start", |p| p.start),
     ("push_end", |p| p.end),
     ("push_before", |p| p.path.before),
