@@ -154,7 +154,31 @@ enum PathCommand {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    // A panic is a bug, never a user's mistake: say so once, without a backtrace unless
+    // RUST_BACKTRACE asks for one, and end with a non-zero exit wherever it happened.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if std::env::var_os("RUST_BACKTRACE").is_some() {
+            default_hook(info);
+        }
+        let what = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic".into());
+        let at = info.location().map_or_else(String::new, |l| format!(" ({l})"));
+        eprintln!("internal error: {what}{at}; this is a bug of pathfollow, please report it with the input");
+    }));
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli.command))) {
+        Ok(code) => code,
+        Err(_) => ExitCode::from(101),
+    }
+}
+
+/// Runs one command and maps its result to the exit code.
+fn dispatch(command: Command) -> ExitCode {
+    let result = match command {
         Command::Path { command } => match command {
             PathCommand::Info { file, json, period } => path_cmd::info(&file, json, period),
             PathCommand::Sample { file, n } => path_cmd::sample(&file, n),

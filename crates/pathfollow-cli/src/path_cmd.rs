@@ -257,13 +257,40 @@ pub(crate) fn sample_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, n: u
     out
 }
 
+/// The most rows a sampling of a path writes (`path sample`, a run's `path.csv`): 10⁷
+/// rows of ~40 numbers are a few GB of text.
+pub(crate) const MAX_SAMPLE_ROWS: usize = 10_000_000;
+
+/// The segment count of a loaded path.
+struct Segments;
+
+impl PathVisitor for Segments {
+    type Output = usize;
+    fn visit<const P: usize>(self, path: &AnyPath<P>) -> usize {
+        path.curve().segment_count()
+    }
+}
+
+/// Refuses `n` samples per segment of `loaded` when they exceed [`MAX_SAMPLE_ROWS`].
+pub(crate) fn check_sample_rows(loaded: &LoadedPath, n: usize) -> std::result::Result<(), String> {
+    let segments = loaded.path.visit(Segments);
+    match segments.checked_mul(n) {
+        Some(rows) if rows <= MAX_SAMPLE_ROWS => Ok(()),
+        _ => Err(format!(
+            "{segments} segments × {n} samples is more than the {MAX_SAMPLE_ROWS} rows a sampling writes"
+        )),
+    }
+}
+
 /// `pathfollow path sample FILE [--n N]`: `n` rows per segment at λ = l_k·j/n, plus the
 /// end point of an open path; 17 significant digits.
 pub fn sample(file: &Path, n: usize) -> Result<()> {
     if n == 0 {
         bail!("--n must be at least 1");
     }
-    let csv = load_path(file)?.path.visit(SampleOf(n));
+    let loaded = load_path(file)?;
+    check_sample_rows(&loaded, n).map_err(|e| anyhow::anyhow!("--n {n}: {e}"))?;
+    let csv = loaded.path.visit(SampleOf(n));
     std::io::stdout().write_all(csv.as_bytes())?;
     Ok(())
 }

@@ -142,6 +142,15 @@ pub fn run(args: &RunArgs) -> Result<()> {
     Ok(())
 }
 
+/// Sets its flag when dropped.
+struct SetOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for SetOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
 fn progress_bar(steps: usize) -> indicatif::ProgressBar {
     if !std::io::stderr().is_terminal() {
         return indicatif::ProgressBar::hidden();
@@ -187,6 +196,13 @@ fn simulate(
     let name = scenario.name();
     let steps = sim.steps();
     let period = sim.config.control_period;
+    // path.csv's size is known now: refuse it before the run rather than after.
+    if let Some(path) = sim.path.loaded()
+        && sim.outputs.path_samples > 0
+    {
+        crate::path_cmd::check_sample_rows(path, sim.outputs.path_samples)
+            .map_err(|e| anyhow!("{}: `outputs.path_samples`: {e}", scenario.source))?;
+    }
     for w in &sim.warnings {
         eprintln!("warning: {w}");
     }
@@ -225,15 +241,16 @@ fn simulate(
                 std::thread::sleep(Duration::from_millis(100));
             }
         });
-        let r = experiment::run(
+        // Ends the progress thread however the run ends, a panic included (the scope
+        // would otherwise wait for it for ever).
+        let _stop = SetOnDrop(&done);
+        experiment::run(
             scenario,
             RunHooks {
                 progress: Some(&progress),
                 cancel: Some(&CANCEL),
             },
-        );
-        done.store(true, Ordering::Relaxed);
-        r
+        )
     });
     pb.finish_and_clear();
     let outcome = match result {

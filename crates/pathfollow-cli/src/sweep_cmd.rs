@@ -265,9 +265,19 @@ fn print_summary(s: &SweepSummary, n: usize, secs: f64) {
 }
 
 /// Runs the sweep and writes its files.
+/// The most samples of one sweep: ten million records of ~20 measures are a few GB.
+const MAX_SAMPLES: usize = 10_000_000;
+
 pub fn sweep(args: &SweepArgs) -> Result<()> {
     if args.samples == 0 {
         bail!("--samples must be at least 1");
+    }
+    if args.samples > MAX_SAMPLES {
+        bail!(
+            "--samples {}: more than the {MAX_SAMPLES} one machine's sweep takes (its table is kept in \
+             memory); split it by --seed",
+            args.samples
+        );
     }
     if !(args.criterion_rms.is_finite() && args.criterion_rms > 0.0) {
         bail!("--criterion-rms must be a positive length in metres (e.g. 0.002)");
@@ -334,7 +344,15 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
             values: BTreeMap::new(),
             error: Some(e),
         };
-        match experiment::run(&s, RunHooks::default()) {
+        // A panic in one sample is a bug, recorded as that sample's failure (the hook in
+        // main has printed it); the other samples go on.
+        let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            experiment::run(&s, RunHooks::default())
+        }));
+        let Ok(run) = run else {
+            return failed("internal error: the run panicked".into());
+        };
+        match run {
             Ok(outcome) => match outcome.measures {
                 Some(m) => {
                     let success =

@@ -143,6 +143,26 @@ fn info_reports_the_reference_paths() {
     assert_eq!(v["period"], 0.01);
 }
 
+/// `--n` is bounded by the rows it would write (10⁷), refused before sampling.
+#[test]
+fn sample_counts_are_bounded() {
+    let s3 = examples().join("s3.toml");
+    let out = run(&[
+        "path",
+        "sample",
+        s3.to_str().expect("utf-8"),
+        "--n",
+        "1000000000000",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("--n 1000000000000") && err.contains("10000000 rows"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty(), "nothing on stdout");
+}
+
 #[test]
 fn sample_prints_full_precision_csv() {
     let s3 = examples().join("s3.toml");

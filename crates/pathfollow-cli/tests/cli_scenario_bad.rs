@@ -210,6 +210,45 @@ fn wrong_types() {
     refuses(&t, Some("5.5"), "path.degree", &["invalid type"]);
 }
 
+/// Counts derived from user numbers (control steps, RK4 substeps) are bounded before
+/// anything is allocated: refused at once (the run would otherwise abort allocating
+/// terabytes, or integrate for days), naming the key and the limit.
+#[test]
+fn counts_from_user_numbers_are_bounded() {
+    let start = std::time::Instant::now();
+    let t = edit("period = 0.02", "period = 1e-12");
+    refuses(
+        &t,
+        Some("period = 1e-12"),
+        "simulation.period",
+        &["control steps", "2e6"],
+    );
+    let t = edit("max_step = 0.001", "max_step = 1e-15");
+    refuses(
+        &t,
+        Some("integrator ="),
+        "simulation.integrator.max_step",
+        &["RK4 steps", "1e8"],
+    );
+    let t = edit("duration = 30.0", "duration = 1e5");
+    refuses(&t, Some("period = 0.02"), "simulation.period", &["control steps"]);
+    let t = edit("[outputs]", "[outputs]\npath_samples = 100000000");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let o = run_file(dir.path(), &t);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("outputs.path_samples") && err.contains("rows"),
+        "{err}"
+    );
+    assert!(!err.contains("running S3"), "refused only after the run: {err}");
+    assert!(
+        start.elapsed().as_secs() < 30,
+        "the refusals took {:?}",
+        start.elapsed()
+    );
+}
+
 #[test]
 fn out_of_range_values() {
     let t = edit("mass = 1.25", "mass = -1.25");
@@ -221,8 +260,18 @@ fn out_of_range_values() {
         &t,
         Some("settle_time = 40.0"),
         "outputs.settle_time",
-        &["after the end of the run"],
+        &["not before the end of the run"],
     );
+    // At the end exactly: the window "after convergence" would be empty.
+    let t = edit("[outputs]\nsettle_time = 8.0", "[outputs]\nsettle_time = 30.0");
+    refuses(
+        &t,
+        Some("settle_time = 30.0"),
+        "outputs.settle_time",
+        &["no samples"],
+    );
+    let t = edit("duration = 30.0", "duration = 0.0");
+    refuses(&t, Some("duration = 0.0"), "simulation.duration", &["> 0"]);
     let t = edit("ranges = [[3,", "ranges = [[7,");
     refuses(
         &t,

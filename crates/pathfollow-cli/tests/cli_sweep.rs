@@ -182,6 +182,10 @@ fn bad_sweeps_are_explained() {
             &["sweep", "S3", "--samples", "0", "--mass-range", "0.7,1.3"],
             "--samples must be at least 1",
         ),
+        (
+            &["sweep", "S3", "--samples", "100000000", "--mass-range", "0.7,1.3"],
+            "more than the 10000000",
+        ),
     ];
     for (args, message) in cases {
         let mut a: Vec<String> = args.iter().map(|s| s.to_string()).collect();

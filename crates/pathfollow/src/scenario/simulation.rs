@@ -269,6 +269,15 @@ pub(super) fn table(simulation: Option<&SimulationSpec>) -> Result<&SimulationSp
     simulation.ok_or_else(|| issue("simulation", "missing: a simulation needs a [simulation] table"))
 }
 
+/// The most control steps a run may have (duration / period): the log keeps every step,
+/// about 0.5 kB each for a 7-joint arm, so 2·10⁶ steps is about 1 GB.
+pub const MAX_CONTROL_STEPS: f64 = 2e6;
+
+/// The most RK4 steps over a run (control steps × ⌈T / max_step⌉): 10⁸ model evaluations
+/// ×4 take minutes for a URDF arm; beyond that a typo in `max_step` is far likelier than
+/// a need.
+pub const MAX_RK4_SUBSTEPS: f64 = 1e8;
+
 /// The loop, sensors and measures of `[simulation]` and `[outputs]` for `robot`; the
 /// speed-error measure's reference defaults to `controller`'s tangential law's.
 pub(super) fn build(
@@ -278,7 +287,7 @@ pub(super) fn build(
     robot: &Robot,
 ) -> Result<Loop, Issue> {
     let sim = table(simulation)?;
-    nonnegative("simulation.duration", sim.duration)?;
+    positive("simulation.duration", sim.duration)?;
     if sim.duration > 1e6 {
         return Err(issue(
             "simulation.duration",
@@ -295,9 +304,32 @@ pub(super) fn build(
             ),
         ));
     }
+    let steps = (sim.duration / sim.period).ceil();
+    if steps > MAX_CONTROL_STEPS {
+        return Err(issue(
+            "simulation.period",
+            format!(
+                "{} s at {} s is {steps:.3e} control steps, more than the {MAX_CONTROL_STEPS:.0e} a run \
+                 may log (a longer period or a shorter simulation.duration)",
+                sim.duration, sim.period
+            ),
+        ));
+    }
     let integrator = match sim.integrator {
         IntegratorSpec::Rk4 { max_step } => {
             positive("simulation.integrator.max_step", max_step)?;
+            let substeps = steps * (sim.period / max_step).ceil();
+            if substeps > MAX_RK4_SUBSTEPS {
+                return Err(issue(
+                    "simulation.integrator.max_step",
+                    format!(
+                        "{max_step} s makes {substeps:.3e} RK4 steps over the run, more than the \
+                         {MAX_RK4_SUBSTEPS:.0e} allowed (a larger max_step; ≤ the period {} s \
+                         is one step per control period)",
+                        sim.period
+                    ),
+                ));
+            }
             IntegratorConfig::Rk4 { max_step }
         }
         IntegratorSpec::DormandPrince { rtol, atol, max_step } => {
@@ -316,11 +348,12 @@ pub(super) fn build(
     let sensors = sensors(sim, robot)?;
     let outputs = outputs.cloned().unwrap_or_default();
     nonnegative("outputs.settle_time", outputs.settle_time)?;
-    if outputs.settle_time > sim.duration {
+    if outputs.settle_time >= sim.duration {
         return Err(issue(
             "outputs.settle_time",
             format!(
-                "{} s is after the end of the run ({} s)",
+                "{} s is not before the end of the run ({} s): the measures after convergence \
+                 would have no samples",
                 outputs.settle_time, sim.duration
             ),
         ));
