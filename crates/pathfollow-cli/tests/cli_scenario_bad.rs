@@ -249,6 +249,24 @@ fn counts_from_user_numbers_are_bounded() {
     );
 }
 
+/// The name is the default output folder, `out/NAME/`: a name that would put it
+/// elsewhere is refused, and nothing is written anywhere.
+#[test]
+fn names_that_would_leave_the_output_folder_are_refused() {
+    for (name, why) in [
+        ("../../escape", "`/`"),
+        ("/tmp/absolute", "`/`"),
+        ("a\\\\b", "`\\`"),
+        ("..", "start with `.`"),
+        (".hidden", "start with `.`"),
+        ("", "must not be empty"),
+        (" padded", "spaces"),
+    ] {
+        let t = edit("name = \"S3\"", &format!("name = \"{name}\""));
+        refuses(&t, Some("name = "), "scenario.name", &[why]);
+    }
+}
+
 #[test]
 fn out_of_range_values() {
     let t = edit("mass = 1.25", "mass = -1.25");

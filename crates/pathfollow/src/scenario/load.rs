@@ -62,11 +62,39 @@ pub fn from_spec(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Scenario, S
     }
 }
 
+/// The most characters of a scenario name (it names the output folder).
+const MAX_NAME_CHARS: usize = 100;
+
+/// A scenario's name is the default output folder's name (`out/NAME/`) and a label in
+/// tables: one plain folder name, so that no name can put outputs outside `out/`.
+fn check_name(name: &str) -> Result<(), Issue> {
+    let refuse = |why: &str| Err(issue("scenario.name", why.to_string()));
+    if name.trim().is_empty() {
+        return refuse("must not be empty");
+    }
+    if name.chars().count() > MAX_NAME_CHARS {
+        return refuse(&format!("is longer than {MAX_NAME_CHARS} characters"));
+    }
+    if name.contains(['/', '\\']) {
+        return refuse("names the output folder out/NAME/ and must not contain `/` or `\\`");
+    }
+    if name.starts_with('.') {
+        return refuse(
+            "names the output folder out/NAME/ and must not start with `.` (`..` would leave out/)",
+        );
+    }
+    if name.chars().any(|c| c.is_control() || c == ':') {
+        return refuse("must not contain control characters or `:`");
+    }
+    if name != name.trim() {
+        return refuse("must not start or end with spaces");
+    }
+    Ok(())
+}
+
 /// Checks and builds a parsed spec.
 fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
-    if spec.scenario.name.trim().is_empty() {
-        return Err(issue("scenario.name", "must not be empty"));
-    }
+    check_name(&spec.scenario.name)?;
     if let Some(a) = &spec.analysis {
         return analysis(spec, a).map(Content::Analysis);
     }
