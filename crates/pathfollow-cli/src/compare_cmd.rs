@@ -13,7 +13,7 @@
 //! second before it, the largest distance from the path from its start on, and the time
 //! until the tool is back within 0.1 mm of the path (for 0.2 s), and the overlays mark it.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use pathfollow::experiment::{self, Outcome, RunHooks};
@@ -27,7 +27,7 @@ use pathfollow_report::from_log::path_polyline;
 use pathfollow_report::overlay::{self, OverlayRun, PushMark};
 use rayon::prelude::*;
 
-use crate::output::write_atomic;
+use crate::output::{clear_earlier_run, files_in, record_run, write_atomic};
 use crate::resolve::{CANCEL, Interrupted, install_sigint, resolve_simulation};
 
 /// What `compare` was asked.
@@ -319,6 +319,20 @@ impl PathVisitor for Traced<'_> {
 
 /// Runs the scenarios and writes the table and the overlays.
 pub fn compare(args: &CompareArgs) -> Result<()> {
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join("compare"));
+    // The earlier comparison's files go first, also when this one is then refused.
+    clear_earlier_run(&dir)?;
+    let before = files_in(&dir);
+    let result = compare_into(args, &dir);
+    record_run(&dir, &before)?;
+    result
+}
+
+/// [`compare`] into `dir`, cleared.
+fn compare_into(args: &CompareArgs, dir: &Path) -> Result<()> {
     if args.scenarios.len() < 2 {
         bail!("compare needs at least two scenarios (names or files)");
     }
@@ -345,18 +359,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             format!("{name}#{}", n + 1)
         });
     }
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join("compare"));
-    for old in ["compare.csv", "compare.json"] {
-        match std::fs::remove_file(dir.join(old)) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(e).with_context(|| format!("removing the old {}/{old}", dir.display()));
-            }
-            _ => {}
-        }
-    }
+    let dir = dir.to_path_buf();
     eprintln!(
         "comparing {} on {} threads …",
         labels.join(", "),

@@ -54,6 +54,14 @@ pub fn with_duration(scenario: Scenario, duration: Option<f64>) -> Result<Scenar
             scenario.name()
         );
     }
+    let settle = scenario.spec.outputs.as_ref().map_or(0.0, |o| o.settle_time);
+    if d.is_finite() && d <= settle {
+        bail!(
+            "--duration {d}: not after `{}`'s outputs.settle_time ({settle} s), so the measures after \
+             convergence would have no samples; give more than {settle} s",
+            scenario.name()
+        );
+    }
     scenario
         .edited(|spec| {
             if let Some(sim) = spec.simulation.as_mut() {

@@ -6,7 +6,7 @@
 //! (every control step), `path.csv` (the path sampled with its frame), and last
 //! `summary.json` (the SPEC-NOTES §5 measures, the scenario echoed, the version); the
 //! analyses S4 and S6 write their own files and a `summary.json`. Every file is written
-//! under a temporary name and renamed; an old `summary.json` is removed first, so a
+//! under a temporary name and renamed; the earlier run's files are removed first, so a
 //! present `summary.json` means a complete run. SIGINT stops the run at the next control
 //! step and leaves a `PARTIAL` marker instead of a summary (exit code 130).
 
@@ -27,7 +27,7 @@ use pathfollow::scenario::{Scenario, ScenarioError, builtin};
 use pathfollow::sim::Log;
 use pathfollow_report::from_log::series_from_log;
 
-use crate::output::write_atomic;
+use crate::output::{clear_earlier_run, files_in, record_run, write_atomic};
 use crate::path_cmd::sample_csv;
 use crate::resolve::{CANCEL, Interrupted, install_sigint, resolve, with_duration};
 
@@ -80,22 +80,37 @@ fn write_partial(dir: &Path, what: &str) -> Result<()> {
 }
 
 /// Runs a scenario and writes its outputs.
+///
+/// The earlier run's files in the output folder are removed first
+/// ([`clear_earlier_run`]), as soon as the folder is known (`--out`, or a built-in's
+/// name), so that a refused or failed run never leaves them looking like its own; the
+/// files this run wrote are recorded for the next ([`record_run`]), whatever its end.
 pub fn run(args: &RunArgs) -> Result<()> {
+    let named = args.out.clone().or_else(|| {
+        let name = args.scenario.as_deref().unwrap_or(builtin::DEFAULT);
+        builtin::find(name).map(|b| PathBuf::from("out").join(b.name))
+    });
+    if let Some(dir) = &named {
+        clear_earlier_run(dir)?;
+    }
     let scenario = with_duration(resolve(args.scenario.as_deref())?, args.duration)?;
-    let name = scenario.name().to_string();
     let dir = args
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(&name));
-    // A summary from an earlier run must not outlive an interrupted new one.
-    for old in ["summary.json", "report.html", "PARTIAL"] {
-        match std::fs::remove_file(dir.join(old)) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(e).with_context(|| format!("removing the old {}/{old}", dir.display()));
-            }
-            _ => {}
-        }
+        .unwrap_or_else(|| PathBuf::from("out").join(scenario.name()));
+    if named.as_ref() != Some(&dir) {
+        clear_earlier_run(&dir)?;
     }
+    let before = files_in(&dir);
+    let result = run_into(&scenario, &dir);
+    record_run(&dir, &before)?;
+    result
+}
+
+/// [`run`] once the scenario and its folder are known.
+fn run_into(scenario: &Scenario, dir: &Path) -> Result<()> {
+    let name = scenario.name().to_string();
+    let dir = dir.to_path_buf();
     install_sigint();
     let (mut summary, outcome) = match &scenario.content {
         Content::Analysis(Analysis::ConvexityWindow {
@@ -106,7 +121,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Content::Analysis(Analysis::ZeroDynamics { config, portrait }) => {
             (run_s6(&name, config, portrait, &dir)?, None)
         }
-        Content::Simulation(sim) => simulate(&scenario, sim, &dir)?,
+        Content::Simulation(sim) => simulate(scenario, sim, &dir)?,
     };
     if CANCEL.load(Ordering::SeqCst) {
         write_partial(&dir, "interrupted by SIGINT")?;
@@ -126,7 +141,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     // The figures and report.html, then the summary last: its presence means the run
     // completed.
     if let Some(outcome) = &outcome
-        && let Some(files) = crate::report_out::write(&scenario, outcome, &summary, &dir)?
+        && let Some(files) = crate::report_out::write(scenario, outcome, &summary, &dir)?
     {
         say!(
             "wrote {} figures (PNG and SVG) and {}",

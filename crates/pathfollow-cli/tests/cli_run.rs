@@ -87,3 +87,51 @@ fn a_closed_stdout_does_not_stop_the_run() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(out.join("summary.json").is_file(), "summary.json missing");
 }
+
+/// A folder never mixes two runs: a run removes the earlier run's files (those its
+/// `.pathfollow-files` lists) before it starts, also when it is then refused, so that a
+/// refused or failed run leaves nothing complete-looking behind; the user's own files in
+/// the folder stay.
+#[test]
+fn a_refused_run_leaves_no_earlier_output_and_keeps_the_users_files() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("runs");
+    let out_arg = out.to_str().expect("utf-8");
+    let o = run(&["run", "S1", "--duration", "6", "--out", out_arg]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let names = |d: &std::path::Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .expect("dir")
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let first = names(&out);
+    assert!(
+        first.contains(&"summary.json".to_string()) && first.contains(&".pathfollow-files".to_string()),
+        "{first:?}"
+    );
+    std::fs::write(out.join("notes.txt"), "mine").expect("write");
+    // A scenario file with a typo, run into the same folder.
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[scenario]\nname = \"x\"\n[simulation]\nduraton = 1.0\n").expect("write");
+    let o = run(&["run", bad.to_str().expect("utf-8"), "--out", out_arg]);
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        names(&out),
+        vec!["notes.txt".to_string()],
+        "only the user's file is left"
+    );
+    // An analysis after a simulation: none of the simulation's files remain.
+    let o = run(&["run", "S1", "--duration", "6", "--out", out_arg]);
+    assert!(o.status.success());
+    let o = run(&["run", "S4", "--out", out_arg]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        names(&out),
+        vec![".pathfollow-files", "notes.txt", "summary.json"],
+        "S4's files only"
+    );
+}
