@@ -9,6 +9,9 @@
 //!   joint-limit violations and the smallest joint-limit margin, saturation, Algorithm 1's
 //!   iterations and segment switches, and the compute time of the control step when the
 //!   caller timed it.
+//! * A timed tracker logs no η1, η2: its laps and speed error are the plant's progress
+//!   along the path, the output projected step to step (a global search at the first
+//!   step, then Algorithm 1 warm-started), and it has no Algorithm 1 figures.
 
 use serde::Serialize;
 
@@ -262,13 +265,27 @@ pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &M
     let xi = (1..P)
         .filter_map(|j| channel(log, &format!("xi1_{j}")).map(|x| Stats::of(t, &x, s.settle_time)))
         .collect();
+    // A controller that does not log η1 and η2 (a timed tracker): the plant's own
+    // progress along the path, by the measures' warm-started projection.
+    let measured = channel(log, "eta1")
+        .is_none()
+        .then(|| unwrapped(&measured_arclength(log, curve), s.length));
     let speed_error = s.speed_reference.and_then(|r| {
-        channel(log, "eta2")
-            .map(|e| Stats::of(t, &e.iter().map(|v| v - r).collect::<Vec<_>>(), s.settle_time))
+        let speed = match (&measured, channel(log, "eta2")) {
+            (_, Some(eta2)) => eta2,
+            (Some(arc), None) => central_difference(t, arc),
+            (None, None) => return None,
+        };
+        Some(Stats::of(
+            t,
+            &speed.iter().map(|v| v - r).collect::<Vec<_>>(),
+            s.settle_time,
+        ))
     });
-    let laps = match channel(log, "eta1") {
-        Some(eta1) => unwrapped_travel(&eta1, s.length),
-        None => unwrapped_travel(&measured_arclength(log, curve), s.length),
+    let laps = match (&measured, channel(log, "eta1")) {
+        (_, Some(eta1)) => unwrapped_travel(&eta1, s.length),
+        (Some(arc), None) => arc.last().copied().unwrap_or(0.0) - arc.first().copied().unwrap_or(0.0),
+        (None, None) => 0.0,
     } / s.length;
     let (qmin, qmax) = s.joint_limits;
     let (mut violations, mut violations_after, mut worst) = (0, 0, 0.0f64);
@@ -328,6 +345,36 @@ fn unwrapped_travel(s: &[f64], length: f64) -> f64 {
         travelled += d;
     }
     travelled
+}
+
+/// `s` with the closure jumps of a closed path of length `length` removed (a jump of
+/// more than half the length between steps is a lap boundary).
+fn unwrapped(s: &[f64], length: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(s.len());
+    let mut offset = 0.0;
+    for (k, &v) in s.iter().enumerate() {
+        if k > 0 {
+            let d = v + offset - out[k - 1];
+            if d > 0.5 * length {
+                offset -= length;
+            } else if d < -0.5 * length {
+                offset += length;
+            }
+        }
+        out.push(v + offset);
+    }
+    out
+}
+
+/// ds/dt by central differences (one-sided at the ends).
+fn central_difference(t: &[f64], s: &[f64]) -> Vec<f64> {
+    let n = s.len().min(t.len());
+    (0..n)
+        .map(|k| {
+            let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+            if b > a { (s[b] - s[a]) / (t[b] - t[a]) } else { 0.0 }
+        })
+        .collect()
 }
 
 /// The arclength (4.4) of the plant's output's closest point, step by step: a global
@@ -450,5 +497,46 @@ mod tests {
         let m = min_joint_margin(&log, &[-1.0, -1.0], &[1.0, 1.0]).expect("a margin");
         assert_eq!(m.joint, 1);
         assert!((m.margin - 0.5).abs() < 1e-15);
+    }
+
+    /// A tool going round the unit circle at 0.5 m/s for 1.5 laps, logged without η1
+    /// or η2 (a timed tracker): the laps and the speed error come from the measured
+    /// projection, across the lap boundary.
+    #[test]
+    fn a_trackers_laps_and_speed_are_measured_from_its_output() {
+        let (dt, speed) = (0.01, 0.5);
+        let steps = (1.5 * 2.0 * std::f64::consts::PI / speed / dt) as usize;
+        let mut log = Log::with_capacity(steps, 4, 2, 2, 0, Vec::new());
+        for k in 0..steps {
+            let t = dt * k as f64;
+            log.time.push(t);
+            log.state.extend_from_slice(&[0.0, 0.0, 0.0, 0.0]);
+            log.output
+                .extend_from_slice(&[(speed * t).cos(), (speed * t).sin()]);
+        }
+        let circle = Ellipse::new(
+            Vector::<2>::zeros(),
+            Vector::<2>::new(1.0, 0.0),
+            Vector::<2>::new(0.0, 1.0),
+        )
+        .expect("circle");
+        let length = 2.0 * std::f64::consts::PI;
+        let settings = MeasureSettings {
+            settle_time: 1.0,
+            speed_reference: Some(0.45),
+            joint_limits: (&[-1.0, -1.0], &[1.0, 1.0]),
+            length,
+            step_times: None,
+        };
+        let m = measure(&log, &circle, &settings);
+        let expected = speed * log.time[steps - 1] / length;
+        assert!(
+            (m.laps - expected).abs() < 1e-9,
+            "laps {} against {expected}",
+            m.laps
+        );
+        let e = m.speed_error.expect("a speed error");
+        assert!((e.rms_after - 0.05).abs() < 1e-6, "speed error {e:?}");
+        assert_eq!(m.iterations_mean, None);
     }
 }
