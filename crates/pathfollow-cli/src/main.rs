@@ -235,7 +235,10 @@ fn dispatch(command: Command) -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.is::<resolve::Interrupted>() => ExitCode::from(130),
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!(
+                "error: {}",
+                pathfollow::source::compact_numbers(&format!("{e:#}"))
+            );
             ExitCode::FAILURE
         }
     }

@@ -232,6 +232,14 @@ fn counts_from_user_numbers_are_bounded() {
     );
     let t = edit("duration = 30.0", "duration = 1e5");
     refuses(&t, Some("period = 0.02"), "simulation.period", &["control steps"]);
+    // Numbers in errors are compact (Rust prints 1e300 with 301 digits).
+    let t = edit("duration = 30.0", "duration = 1e300");
+    refuses(
+        &t,
+        Some("duration = 1e300"),
+        "simulation.duration",
+        &["1e300 s is beyond any run"],
+    );
     let t = edit("[outputs]", "[outputs]\npath_samples = 100000000");
     let dir = tempfile::tempdir().expect("tempdir");
     let o = run_file(dir.path(), &t);

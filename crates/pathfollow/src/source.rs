@@ -54,12 +54,45 @@ pub struct Issue {
     pub message: String,
 }
 
-/// An [`Issue`] at `key`.
+/// An [`Issue`] at `key`; long numbers in the message are written compactly
+/// ([`compact_numbers`]).
 pub fn issue(key: impl Into<String>, message: impl Into<String>) -> Issue {
     Issue {
         key: key.into(),
-        message: message.into(),
+        message: compact_numbers(&message.into()),
     }
+}
+
+/// Numbers longer than this many characters are rewritten in scientific notation.
+const LONG_NUMBER: usize = 20;
+
+/// `text` with every decimal number longer than 20 characters in scientific notation
+/// (Rust prints `1e300_f64` with 301 digits and `1e-300` with 300 zeros): `1e300`,
+/// `1.5e301`, `1e-300`. Shorter numbers (line numbers, seeds, the value as the user wrote
+/// it) stay as they are.
+pub fn compact_numbers(text: &str) -> String {
+    let bytes = text.as_bytes();
+    let mut out = String::with_capacity(text.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i].is_ascii_digit() {
+            let start = i;
+            while i < bytes.len() && (bytes[i].is_ascii_digit() || bytes[i] == b'.') {
+                i += 1;
+            }
+            let number = &text[start..i];
+            match number.parse::<f64>() {
+                Ok(v) if number.len() > LONG_NUMBER => out.push_str(&format!("{v:e}")),
+                _ => out.push_str(number),
+            }
+        } else {
+            // Copy one whole character (the text is UTF-8).
+            let c = text[i..].chars().next().unwrap_or(' ');
+            out.push(c);
+            i += c.len_utf8();
+        }
+    }
+    out
 }
 
 /// A parsed TOML text that can place keys: its name, the text and the spanned document.
@@ -342,5 +375,15 @@ mod tests {
         assert_eq!(nearest("perod", &["period", "duration"]), Some("period"));
         assert_eq!(nearest("zzz", &["period", "duration"]), None);
         assert_eq!(suggestion("perod", &["period"]), "; did you mean `period`?");
+    }
+
+    #[test]
+    fn long_numbers_are_written_compactly_and_short_ones_kept() {
+        let long = format!("{} s at {} s", 1e300_f64, 1e-300_f64);
+        assert_eq!(compact_numbers(&long), "1e300 s at 1e-300 s");
+        assert_eq!(compact_numbers(&format!("{}", 1.5e25_f64)), "1.5e25");
+        let short = "s3.toml:12:7: `simulation.period`: 0.02 s, seed 18446744073709551615, ξ1";
+        assert_eq!(compact_numbers(short), short);
+        assert_eq!(issue("k", format!("{}", 1e300_f64)).message, "1e300");
     }
 }
