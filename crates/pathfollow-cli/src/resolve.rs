@@ -33,6 +33,9 @@ pub fn resolve(arg: Option<&str>) -> Result<Scenario> {
     if file.is_file() {
         return Ok(load_file(file)?);
     }
+    if file.exists() {
+        bail!("{name} is not a scenario file: it is a directory or another kind of file");
+    }
     let list: Vec<&str> = builtin::BUILTINS.iter().map(|b| b.name).collect();
     if name.ends_with(".toml") {
         bail!("scenario file {name} not found");

@@ -107,9 +107,15 @@ fn missing_file() {
     assert!(out.stdout.is_empty());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("/nonexistent/dir/path.toml") && err.contains("cannot read"),
+        err.contains("/nonexistent/dir/path.toml: not found") && !err.contains(":0:0"),
         "{err}"
     );
+    // "not found" only when the file does not exist: a directory is unreadable.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = run(&["path", "info", dir.path().to_str().expect("utf-8")]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("cannot read") && !err.contains("not found"), "{err}");
 }
 
 #[test]

@@ -275,6 +275,24 @@ fn names_that_would_leave_the_output_folder_are_refused() {
     }
 }
 
+/// A scenario argument that exists but is not a file is named as such, not "not found".
+#[test]
+fn a_directory_is_not_a_missing_scenario_file() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let arg = dir.path().join("my.toml");
+    std::fs::create_dir(&arg).expect("mkdir");
+    let o = bin()
+        .args(["run", arg.to_str().expect("utf-8")])
+        .output()
+        .expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("is not a scenario file") && !err.contains("not found"),
+        "{err}"
+    );
+}
+
 #[test]
 fn out_of_range_values() {
     let t = edit("mass = 1.25", "mass = -1.25");

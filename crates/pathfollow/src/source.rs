@@ -15,7 +15,8 @@ use toml::de::{DeTable, DeValue};
 /// An input-file error: where, which key, what.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error(
-    "{file}:{line}:{column}: {}{message}",
+    "{file}{}: {}{message}",
+    if *.line == 0 { String::new() } else { format!(":{}:{}", .line, .column) },
     if .key.is_empty() { String::new() } else { format!("`{}`: ", .key) }
 )]
 pub struct SpecError {
@@ -39,7 +40,10 @@ impl SpecError {
             line: 0,
             column: 0,
             key: String::new(),
-            message: format!("cannot read: {cause}"),
+            message: match cause.kind() {
+                std::io::ErrorKind::NotFound => "not found".to_string(),
+                _ => format!("cannot read: {cause}"),
+            },
         }
     }
 }

@@ -83,10 +83,15 @@ pub(super) fn build(
         }
         let resolved: PathBuf = base.map_or_else(|| PathBuf::from(f), |b| b.join(f));
         if !resolved.is_file() {
+            let problem = if resolved.exists() {
+                "is not a file"
+            } else {
+                "not found"
+            };
             return Err(issue(
                 "path.file",
                 format!(
-                    "path file {} not found (relative to the scenario file)",
+                    "path file {} {problem} (relative to the scenario file)",
                     resolved.display()
                 ),
             ));

@@ -566,10 +566,15 @@ fn urdf_source(robot: &RobotSpec, base: Option<&Path>) -> Result<(String, &'stat
         (None, Some(f)) => {
             let resolved: PathBuf = base.map_or_else(|| PathBuf::from(f), |b| b.join(f));
             if !resolved.is_file() {
+                let problem = if resolved.exists() {
+                    "is not a file"
+                } else {
+                    "not found"
+                };
                 return Err(issue(
                     "robot.file",
                     format!(
-                        "URDF file {} not found (relative to the scenario file)",
+                        "URDF file {} {problem} (relative to the scenario file)",
                         resolved.display()
                     ),
                 ));
