@@ -265,6 +265,53 @@ fn malformed_urdfs_name_the_element() {
     assert!(e.contains("/nonexistent/robot.urdf"), "{e}");
 }
 
+/// Nonsense that parses: refused where it cannot be meant, warned about where URDFs
+/// commonly write it for "unknown".
+#[test]
+fn nonsense_limits_and_masses_are_refused_or_warned_about() {
+    let o = UrdfOptions::default();
+    // lower = upper ≠ 0 on a moving joint: it cannot move.
+    let e = error_of(
+        &TINY.replace(r#"lower="-0.1" upper="0.2""#, r#"lower="0.1" upper="0.1""#),
+        &o,
+    );
+    assert!(
+        e.contains("`j2`") && e.contains("cannot move") && !e.contains("Urdf"),
+        "{e}"
+    );
+    // No mass on any link that moves (only inertias): refused.
+    let massless = TINY
+        .replace(r#"<mass value="1"/>"#, r#"<mass value="0"/>"#)
+        .replace(r#"<mass value="0.5"/>"#, r#"<mass value="0"/>"#)
+        .replace(r#"<mass value="0.2"/>"#, r#"<mass value="0"/>"#);
+    assert!(!massless.contains(r#"<mass value="0.5"/>"#));
+    let e = error_of(&massless, &o);
+    assert!(e.contains("zero mass"), "{e}");
+    // Effort and velocity limits of 0, bounds of 0: unbounded, each in a warning.
+    let arm = load_urdf_str(
+        &TINY.replace(
+            r#"lower="-0.1" upper="0.2" effort="50" velocity="1""#,
+            r#"lower="0" upper="0" effort="0" velocity="0""#,
+        ),
+        &o,
+    )
+    .expect("loads with warnings");
+    assert_eq!(arm.warnings.len(), 3, "{:?}", arm.warnings);
+    assert!(
+        arm.warnings.iter().all(|w| w.contains("`j2`")),
+        "{:?}",
+        arm.warnings
+    );
+    assert!(arm.joints[1].effort.is_infinite() && arm.joints[1].upper.is_infinite());
+    // The shipped arms load without a warning.
+    assert!(panda(UrdfOptions::default()).warnings.is_empty());
+    assert!(ur5(UrdfOptions::default()).warnings.is_empty());
+    // The mimic refusal names the scenario key, not a Rust type.
+    let text = std::fs::read_to_string(robot("panda.urdf")).unwrap();
+    let e = error_of(&text, &o);
+    assert!(e.contains("locked = {") && !e.contains("UrdfOptions"), "{e}");
+}
+
 #[test]
 fn locking_a_joint_equals_freezing_it() {
     // The Panda with joint 4 locked at −1.5 has the same M, bias, h as the full model at

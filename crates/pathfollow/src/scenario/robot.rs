@@ -209,8 +209,6 @@ macro_rules! override_set {
     ($p:ident: $($f:ident),* $(,)?) => { $( if let Some(v) = $f { $p.$f = *v; } )* };
 }
 
-/// The robot of `[robot]`, mounted on the `[vehicle]` if there is one; with the model's
-/// warnings.
 /// The robot model the controller uses (and the plant departs from).
 // Built once per scenario and moved rarely: the variants' sizes cost nothing here.
 #[allow(clippy::large_enum_variant)]
@@ -361,6 +359,8 @@ impl Robot {
     }
 }
 
+/// The robot of `[robot]`, mounted on the `[vehicle]` if there is one; with the
+/// warnings of the URDF loader and of the mount.
 pub(super) fn build(
     robot: Option<&RobotSpec>,
     vehicle: Option<&VehicleSpec>,
@@ -373,10 +373,20 @@ pub(super) fn build(
         ));
     };
     let arm = arm(robot, base)?;
-    let Some(v) = vehicle else {
-        return Ok((arm, Vec::new()));
+    // What the URDF loader took on trust (limits of 0 read as unbounded).
+    let urdf: Vec<String> = match &arm {
+        Robot::Urdf(a) => a.warnings.clone(),
+        _ => Vec::new(),
     };
-    let warnings = |w: &[crate::system::mobile::MobileWarning]| w.iter().map(|w| w.to_string()).collect();
+    let Some(v) = vehicle else {
+        return Ok((arm, urdf));
+    };
+    let warnings = |w: &[crate::system::mobile::MobileWarning]| {
+        urdf.iter()
+            .cloned()
+            .chain(w.iter().map(|w| w.to_string()))
+            .collect()
+    };
     match arm {
         Robot::Cpm(a) if a.output_dim() == 3 => {
             let sys = mount(a, v)?;

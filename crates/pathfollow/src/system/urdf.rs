@@ -92,7 +92,9 @@ pub enum UrdfError {
         kind: String,
     },
     /// A joint mimics another and is not locked: the model has independent joints only.
-    #[error("URDF joint `{joint}` mimics `{leader}`: lock it (UrdfOptions::locked) to load the model")]
+    #[error(
+        "URDF joint `{joint}` mimics `{leader}`: lock it to load the model (in a scenario, `locked = {{ {joint} = VALUE }}` in [robot])"
+    )]
     Mimic {
         /// The mimicking joint.
         joint: String,
@@ -109,6 +111,19 @@ pub enum UrdfError {
         /// upper.
         upper: f64,
     },
+    /// A moving joint whose position limits are equal and not both 0: it cannot move.
+    #[error(
+        "URDF joint `{joint}`: limit lower = upper = {value}, so the joint cannot move; lock it at that value instead"
+    )]
+    FrozenJoint {
+        /// The joint.
+        joint: String,
+        /// lower = upper.
+        value: f64,
+    },
+    /// Every link that moves has zero mass: the model has no dynamics to control.
+    #[error("URDF: every link that moves has zero mass (the links after the first movable joint)")]
+    NoMovingMass,
     /// An option refers to a joint that does not exist or cannot be used so.
     #[error("URDF options: {what} joint `{name}` {reason}")]
     BadJointOption {
@@ -230,6 +245,9 @@ pub struct UrdfArm {
     /// Every link's body (None: rigidly attached to the base) and its frame in the body
     /// frame (rotation, origin).
     pub link_frames: HashMap<String, (Option<usize>, Mat3, Vec3)>,
+    /// What the loader took on trust: limits of 0 read as unbounded (URDFs often leave
+    /// them at 0 for "unknown").
+    pub warnings: Vec<String>,
 }
 
 impl UrdfArm {
@@ -491,6 +509,7 @@ pub fn build(robot: &urdf_rs::Robot, options: &UrdfOptions) -> Result<UrdfArm, U
     let mut bodies: Vec<Body> = Vec::new();
     let mut accumulated: Vec<Accumulated> = Vec::new();
     let mut joints: Vec<UrdfJoint> = Vec::new();
+    let mut warnings: Vec<String> = Vec::new();
     let mut stack: Vec<usize> = children[root].iter().rev().copied().collect();
     let mut visited = 1;
     while let Some(k) = stack.pop() {
@@ -573,8 +592,30 @@ pub fn build(robot: &urdf_rs::Robot, options: &UrdfOptions) -> Result<UrdfArm, U
                         });
                     }
                 }
-                // No position limits for continuous joints, nor when lower = upper
-                // (an omitted `<limit>` or bounds left at 0).
+                // No position limits for continuous joints, nor when lower = upper = 0
+                // (an omitted `<limit>` or bounds left at 0: said in a warning); equal
+                // bounds elsewhere freeze the joint, which is a mistake.
+                if !continuous && lim.lower == lim.upper && lim.lower != 0.0 {
+                    return Err(UrdfError::FrozenJoint {
+                        joint: j.name.clone(),
+                        value: lim.lower,
+                    });
+                }
+                if !continuous && lim.lower == 0.0 && lim.upper == 0.0 {
+                    warnings.push(format!(
+                        "URDF joint `{}`: limit lower = upper = 0, taken as no position limits",
+                        j.name
+                    ));
+                }
+                // (A continuous joint may omit `<limit>`, which reads as zeros: no warning.)
+                for (attribute, v) in [("velocity", lim.velocity), ("effort", lim.effort)] {
+                    if v == 0.0 && !continuous {
+                        warnings.push(format!(
+                            "URDF joint `{}`: {attribute} limit 0, taken as unbounded",
+                            j.name
+                        ));
+                    }
+                }
                 let (lower, upper) = if continuous || lim.lower == lim.upper {
                     (f64::NEG_INFINITY, f64::INFINITY)
                 } else if lim.lower > lim.upper {
@@ -642,6 +683,9 @@ pub fn build(robot: &urdf_rs::Robot, options: &UrdfOptions) -> Result<UrdfArm, U
     }
     for (b, acc) in bodies.iter_mut().zip(&accumulated) {
         b.inertial = acc.to_inertial();
+    }
+    if accumulated.iter().all(|a| a.mass == 0.0) {
+        return Err(UrdfError::NoMovingMass);
     }
     for (k, g) in options.gravity.iter().enumerate() {
         if !g.is_finite() {
@@ -745,5 +789,6 @@ pub fn build(robot: &urdf_rs::Robot, options: &UrdfOptions) -> Result<UrdfArm, U
         output_body,
         output_offset,
         link_frames,
+        warnings,
     })
 }
