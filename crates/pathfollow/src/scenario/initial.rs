@@ -248,6 +248,24 @@ impl PathVisitor for Jet {
     }
 }
 
+/// The farthest a start may be placed from the path (m): beyond any workspace, and far
+/// below where squared distances overflow.
+const MAX_START_DISTANCE: f64 = 1e6;
+
+/// A start's length `v` at `key`: finite and within [`MAX_START_DISTANCE`].
+fn start_length(key: &str, v: f64) -> Result<(), Issue> {
+    if !v.is_finite() {
+        return Err(issue(key, format!("must be a finite number, got {v}")));
+    }
+    if v.abs() > MAX_START_DISTANCE {
+        return Err(issue(
+            key,
+            format!("{v} m is beyond any workspace (at most {MAX_START_DISTANCE:e} m)"),
+        ));
+    }
+    Ok(())
+}
+
 /// The start target of `near_path`: σ(segment, λ) + offset, with the offset's length and
 /// finiteness checked against the output dimension `p`.
 fn near_path_target(
@@ -266,7 +284,9 @@ fn near_path_target(
             format!("has {} entries, the output has P = {p}", offset.len()),
         ));
     }
-    finite_all("simulation.initial.offset", offset)?;
+    for (i, o) in offset.iter().enumerate() {
+        start_length(&format!("simulation.initial.offset[{i}]"), *o)?;
+    }
     if !lambda.is_finite() {
         return Err(issue("simulation.initial.lambda", "must be finite"));
     }
@@ -387,10 +407,15 @@ fn mobile(
                 ));
             };
             let heading = heading.unwrap_or(0.0);
-            finite_all(
-                "simulation.initial",
-                &[*lambda, *normal_offset, *azimuth, *reach, heading],
-            )?;
+            for (key, v) in [
+                ("simulation.initial.lambda", *lambda),
+                ("simulation.initial.azimuth", *azimuth),
+                ("simulation.initial.heading", heading),
+            ] {
+                finite_all(key, &[v]).map_err(|_| issue(key, format!("must be a finite number, got {v}")))?;
+            }
+            start_length("simulation.initial.normal_offset", *normal_offset)?;
+            start_length("simulation.initial.reach", *reach)?;
             if *reach <= 0.0 {
                 return Err(issue(
                     "simulation.initial.reach",

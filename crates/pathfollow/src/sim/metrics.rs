@@ -52,6 +52,27 @@ impl Stats {
         }
         s.rms = if n > 0 { (sum / n as f64).sqrt() } else { 0.0 };
         s.rms_after = if na > 0 { (sa / na as f64).sqrt() } else { f64::NAN };
+        // Squares of values beyond ~1e154 overflow: recompute those in units of the max.
+        if sum.is_infinite() && s.max.is_finite() {
+            let rms = |from: f64| {
+                let (mut q, mut k) = (0.0, 0usize);
+                for (ti, xi) in t.iter().zip(x) {
+                    if *ti >= from {
+                        q += (xi / s.max).powi(2);
+                        k += 1;
+                    }
+                }
+                if k > 0 {
+                    s.max * (q / k as f64).sqrt()
+                } else {
+                    f64::NAN
+                }
+            };
+            s.rms = rms(f64::NEG_INFINITY);
+            if sa.is_infinite() {
+                s.rms_after = rms(settle);
+            }
+        }
         s
     }
 }
@@ -538,5 +559,19 @@ mod tests {
         let e = m.speed_error.expect("a speed error");
         assert!((e.rms_after - 0.05).abs() < 1e-6, "speed error {e:?}");
         assert_eq!(m.iterations_mean, None);
+    }
+
+    #[test]
+    fn rms_of_huge_values_does_not_overflow() {
+        let t = [0.0, 1.0, 2.0, 3.0];
+        let s = Stats::of(&t, &[1e300, -1e300, 1e300, 1e300], 1.5);
+        assert_eq!((s.max, s.max_after), (1e300, 1e300));
+        assert!(
+            (s.rms / 1e300 - 1.0).abs() < 1e-15 && (s.rms_after / 1e300 - 1.0).abs() < 1e-15,
+            "{s:?}"
+        );
+        // Ordinary values keep the plain formula's digits.
+        let s = Stats::of(&t, &[3.0, 4.0, 0.0, 0.0], 0.0);
+        assert_eq!(s.rms, (25.0f64 / 4.0).sqrt());
     }
 }

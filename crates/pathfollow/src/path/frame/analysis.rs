@@ -346,12 +346,15 @@ impl<const P: usize> Analysis<P> {
     /// divided by ℓ) and where it is largest.
     pub fn fit_plane(&self) -> (Plane<P>, f64, Located) {
         let ell = self.reference_length;
-        let n = self.samples.len() as f64;
+        // The running mean: a plain sum of points at 1e308 overflows to inf (and the
+        // scatter below to NaN), the mean of them does not.
         let center = self
             .samples
             .iter()
-            .fold(Vector::<P>::zeros(), |acc, s| acc + s.point)
-            / n;
+            .enumerate()
+            .fold(Vector::<P>::zeros(), |mean, (k, s)| {
+                mean + (s.point - mean) / (k + 1) as f64
+            });
         let mut scatter = DMatrix::<f64>::zeros(P, P);
         for s in &self.samples {
             let d = (s.point - center) / ell;
