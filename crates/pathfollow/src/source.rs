@@ -299,6 +299,8 @@ pub fn nearest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
     let limit = 2.max(word.chars().count() / 3);
     candidates
         .iter()
+        // Never the name given: suggesting it back says nothing.
+        .filter(|c| **c != word)
         .map(|c| {
             (
                 strsim::damerau_levenshtein(word, c),
@@ -389,5 +391,12 @@ mod tests {
         let short = "s3.toml:12:7: `simulation.period`: 0.02 s, seed 18446744073709551615, ξ1";
         assert_eq!(compact_numbers(short), short);
         assert_eq!(issue("k", format!("{}", 1e300_f64)).message, "1e300");
+    }
+
+    #[test]
+    fn a_suggestion_is_never_the_name_given() {
+        assert_eq!(nearest("kp", &["kp", "kd"]), Some("kd"));
+        assert_eq!(nearest("joint", &["joint"]), None);
+        assert_eq!(suggestion("joint", &["joint"]), "");
     }
 }

@@ -306,6 +306,22 @@ fn nonsense_limits_and_masses_are_refused_or_warned_about() {
     // The shipped arms load without a warning.
     assert!(panda(UrdfOptions::default()).warnings.is_empty());
     assert!(ur5(UrdfOptions::default()).warnings.is_empty());
+    // A joint locked outside its limits (the Panda's finger opens to 0.04 m).
+    let text = std::fs::read_to_string(robot("panda.urdf")).unwrap();
+    let e = error_of(
+        &text,
+        &UrdfOptions {
+            locked: vec![
+                ("panda_finger_joint1".into(), 0.02),
+                ("panda_finger_joint2".into(), 9.0),
+            ],
+            ..UrdfOptions::default()
+        },
+    );
+    assert!(
+        e.contains("`panda_finger_joint2`") && e.contains("outside its limits [0, 0.04]"),
+        "{e}"
+    );
     // The mimic refusal names the scenario key, not a Rust type.
     let text = std::fs::read_to_string(robot("panda.urdf")).unwrap();
     let e = error_of(&text, &o);

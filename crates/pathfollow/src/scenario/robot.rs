@@ -740,6 +740,7 @@ fn load_urdf(robot: &RobotSpec, base: Option<&Path>) -> Result<UrdfArm, Issue> {
             UrdfError::OutputLink { link, .. } => {
                 issue("robot.tip_link", format!("{e}{}", suggest(link, true)))
             }
+            UrdfError::LockedOutside { joint, .. } => issue(format!("robot.locked.{joint}"), e.to_string()),
             UrdfError::BadJointOption {
                 what: "locked", name, ..
             } => issue(

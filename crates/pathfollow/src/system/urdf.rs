@@ -124,6 +124,18 @@ pub enum UrdfError {
     /// Every link that moves has zero mass: the model has no dynamics to control.
     #[error("URDF: every link that moves has zero mass (the links after the first movable joint)")]
     NoMovingMass,
+    /// A joint locked at a value outside its URDF limits.
+    #[error("URDF joint `{joint}` is locked at {value}, outside its limits [{lower}, {upper}]")]
+    LockedOutside {
+        /// The joint.
+        joint: String,
+        /// The value it is locked at.
+        value: f64,
+        /// Its lower limit.
+        lower: f64,
+        /// Its upper limit.
+        upper: f64,
+    },
     /// An option refers to a joint that does not exist or cannot be used so.
     #[error("URDF options: {what} joint `{name}` {reason}")]
     BadJointOption {
@@ -558,6 +570,16 @@ pub fn build(robot: &urdf_rs::Robot, options: &UrdfOptions) -> Result<UrdfArm, U
                     what: "locked",
                     name: j.name.clone(),
                     reason: "has a non-finite value",
+                });
+            }
+            let lim = &j.limit;
+            let limited = j.joint_type != urdf_rs::JointType::Continuous && lim.lower < lim.upper;
+            if limited && !(lim.lower..=lim.upper).contains(&v) {
+                return Err(UrdfError::LockedOutside {
+                    joint: j.name.clone(),
+                    value: v,
+                    lower: lim.lower,
+                    upper: lim.upper,
                 });
             }
         }
