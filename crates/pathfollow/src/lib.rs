@@ -49,6 +49,7 @@
 
 pub mod analysis;
 pub mod control;
+pub mod embed;
 pub mod experiment;
 pub mod path;
 pub mod scenario;
@@ -59,6 +60,10 @@ pub mod system;
 /// The central types: a path, a model, the controller, a scenario and its run.
 pub mod prelude {
     pub use crate::control::{ControllerSettings, PathFollower};
+    pub use crate::embed::{
+        BuildError, Finish, Interface, IntoPath, KinematicFollower, Options, Status, StatusOptions, StepError,
+        TorqueFollower,
+    };
     pub use crate::experiment::{Outcome, RunHooks, run};
     pub use crate::path::file::{AnyPath, LoadedPath, PathByDimension, PathSpec, PathVisitor};
     pub use crate::path::frame::FrameChoice;

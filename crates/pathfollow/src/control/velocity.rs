@@ -233,6 +233,8 @@ pub struct VelocityFollower<const P: usize, M: MechanicalModel, T: TubeMap<P>> {
     saturate: bool,
     v_max: Vec<f64>,
     lag: f64,
+    /// The user's factor on η2_ref ([`VelocityFollower::set_speed_scale`]).
+    speed_scale: f64,
     // Workspace, allocated once.
     ws: M::Workspace,
     kin: KinematicsTerms,
@@ -399,6 +401,7 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
             saturate: settings.saturate,
             v_max: velocity_limits.to_vec(),
             lag,
+            speed_scale: 1.0,
             ws,
             warm: None,
             xi_integral: [0.0; MAX_OUTPUTS],
@@ -434,6 +437,18 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
     pub fn bias(&self) -> &[f64] {
         &self.r
     }
+    /// Multiplies the designed η̇1 = η2_ref(t) by `scale` ≥ 0 from the next step on: the
+    /// user's speed override (e.g. to bring the tool to rest at the end of an open path).
+    /// The transversal law is untouched. Non-finite or negative values are taken as 0.
+    pub fn set_speed_scale(&mut self, scale: f64) {
+        self.speed_scale = if scale.is_finite() { scale.max(0.0) } else { 0.0 };
+    }
+
+    /// The user's speed factor ([`VelocityFollower::set_speed_scale`]; 1 unless set).
+    pub fn speed_scale(&self) -> f64 {
+        self.speed_scale
+    }
+
     /// Whether ∫ξ1 advances at this ξ1 (the conditional integration window).
     pub fn integrates(&self, xi1: f64) -> bool {
         xi1.abs() < self.window
@@ -561,7 +576,7 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
             }
         }
         let mut w = Vector::<P>::zeros();
-        w[0] = self.speed.at(t).0;
+        w[0] = self.speed_scale * self.speed.at(t).0;
         for jx in 0..axes {
             w[jx + 1] = -self.k[jx] * tube.yhat[jx + 1] - self.ki[jx] * self.xi_integral[jx];
         }

@@ -1,0 +1,240 @@
+//! [`TorqueFollower`]: the path follower of Figure 4.1 for a torque- (or voltage-)
+//! driven arm, in the user's loop.
+
+use super::{
+    BuildError, IntoPath, Options, Progress, Status, StatusOptions, StepError, TorqueController,
+    check_command, check_measurement, cruise_speed, decide,
+};
+use crate::control::{ControllerSettings, Events, PathFollower, StepReport};
+use crate::path::file::AnyPath;
+use crate::scenario::Scenario;
+use crate::scenario::built::{ControllerChoice, Robot, SimPath};
+use crate::system::urdf::UrdfArm;
+use crate::system::{ArmModel, EulerLagrange, MechanicalModel};
+
+/// The path follower of a torque-driven arm for the user's own loop ([module
+/// docs](super)): `step(t, q, q̇, &mut u)` writes the joint torques (the model's inputs:
+/// voltages for motor drives) and returns the [`Status`].
+///
+/// Per step: the model's split ÿ = a + b u at x = (q, q̇) (E1), Algorithm 1 and the tube
+/// coordinates (η1, ξ1), (η2, ξ2) of (4.4), (4.5), (4.9), (4.10), the decoupling
+/// v = β u + α (4.16), the speed PI (3.17) and the robust law (3.20) for v, the
+/// redundancy resolution (4.17)–(4.19) with the kinetic metric, saturation to the
+/// input limits. Allocates nothing.
+///
+/// ```
+/// use pathfollow::prelude::*;
+///
+/// let panda = builtin::load("Panda").expect("the built-in");
+/// let follower: TorqueFollower = TorqueFollower::from_scenario(&panda, &StatusOptions::default())
+///     .expect("the Panda's controller");
+/// assert_eq!(follower.dof(), 7);
+/// ```
+pub struct TorqueFollower<const P: usize = 3> {
+    inner: TorqueController<P>,
+    x: Vec<f64>,
+    n: usize,
+    m: usize,
+    progress: Progress,
+    user_scale: f64,
+    /// The time of the first step and of the previous one.
+    clock: Option<f64>,
+    previous: Option<f64>,
+    singular_threshold: f64,
+    status: Option<Status>,
+}
+
+impl<const P: usize> TorqueFollower<P> {
+    /// The follower of `arm`'s output point on `path`, tuned by `options` (defaults:
+    /// [`Options::default`]; the settings are [`Options::torque_settings`]).
+    pub fn new(arm: &UrdfArm, path: impl IntoPath<P>, options: &Options) -> Result<Self, BuildError> {
+        Self::with_settings(
+            arm.model.clone(),
+            path,
+            &options.torque_settings(P.saturating_sub(1)),
+            &options.status,
+        )
+    }
+
+    /// The follower with the controller's full settings (every gain, metric and bias of
+    /// [`ControllerSettings`]) for any arm model (URDF, planar), e.g. settings from
+    /// [`Options::torque_settings`] edited.
+    pub fn with_settings(
+        model: ArmModel,
+        path: impl IntoPath<P>,
+        settings: &ControllerSettings,
+        status: &StatusOptions,
+    ) -> Result<Self, BuildError> {
+        let path: AnyPath<P> = path.into_path()?;
+        if model.output_dim() != P {
+            return Err(BuildError::PathDimension {
+                expected: model.output_dim(),
+                found: P,
+            });
+        }
+        let progress = Progress::new(status, &path, cruise_speed(&settings.tangential))?;
+        let (n, m) = (model.dof(), model.input_dim());
+        let limits = model.limits().clone();
+        let system = EulerLagrange::new(model);
+        let inner = PathFollower::new(system, path, settings, &limits, n)?;
+        Ok(TorqueFollower {
+            inner,
+            x: vec![0.0; 2 * n],
+            n,
+            m,
+            progress,
+            user_scale: 1.0,
+            clock: None,
+            previous: None,
+            singular_threshold: settings.redundancy.singular_threshold,
+            status: None,
+        })
+    }
+
+    /// The path follower of a scenario file or built-in (`[robot]` a URDF or planar arm,
+    /// `[controller] kind = "path_following"` on the path's frame): its robot, path and
+    /// controller settings; the plant, sensors and simulation tables are not used.
+    pub fn from_scenario(scenario: &Scenario, status: &StatusOptions) -> Result<Self, BuildError> {
+        let sim = scenario.simulation()?;
+        let ControllerChoice::PathFollowing(settings) = &sim.controller else {
+            return Err(BuildError::Unsupported {
+                what: "the torque follower runs `[controller] kind = \"path_following\"`",
+            });
+        };
+        let model = match &sim.robot {
+            Robot::Urdf(arm) => arm.model.clone(),
+            Robot::Arm(model) => model.clone(),
+            _ => {
+                return Err(BuildError::Unsupported {
+                    what: "the torque follower runs a fixed-base URDF or planar arm",
+                });
+            }
+        };
+        let SimPath::Frame(loaded) = &sim.path else {
+            return Err(BuildError::Unsupported {
+                what: "the torque follower follows a path on its moving frame",
+            });
+        };
+        Self::with_settings(model, loaded, settings, status)
+    }
+
+    /// Starts (or restarts) the run at the measured (q, q̇): the global search for the
+    /// tool's place on the path (Assumption 4.2.1), so that the first step is as fast as
+    /// the others. The next step's time becomes the controller's t = 0. Optional: the
+    /// first step does it otherwise.
+    pub fn initialize(&mut self, q: &[f64], qdot: &[f64]) -> Result<(), StepError> {
+        check_measurement(self.n, self.m, 0.0, q, qdot, self.m, None)?;
+        let (xq, xv) = self.x.split_at_mut(self.n);
+        xq.copy_from_slice(q);
+        xv.copy_from_slice(qdot);
+        self.inner.initialize(&self.x)?;
+        self.restart();
+        Ok(())
+    }
+
+    fn restart(&mut self) {
+        self.progress.reset();
+        self.clock = None;
+        self.previous = None;
+        self.status = None;
+        self.inner.set_speed_scale(self.user_scale);
+    }
+
+    /// One control step at time `t` (s) with the measured joint positions `q` and
+    /// velocities `q̇` (N each, in the model's joint order): writes the m inputs into `u`
+    /// and returns the step's [`Status`].
+    ///
+    /// Errors: [`StepError::WrongLength`], [`StepError::NotFinite`] and
+    /// [`StepError::TimeNotIncreasing`] before anything is computed (`u` untouched);
+    /// [`StepError::Singular`] with the damped command in `u`; a model or path failure
+    /// as [`StepError::Control`]. Allocates nothing (but for the errors of the model and
+    /// the path).
+    pub fn step(&mut self, t: f64, q: &[f64], qdot: &[f64], u: &mut [f64]) -> Result<Status, StepError> {
+        check_measurement(self.n, self.m, t, q, qdot, u.len(), self.previous)?;
+        let t0 = *self.clock.get_or_insert(t);
+        self.previous = Some(t);
+        let (xq, xv) = self.x.split_at_mut(self.n);
+        xq.copy_from_slice(q);
+        xv.copy_from_slice(qdot);
+        let time = t - t0;
+        let report = *self.inner.compute(time, &self.x, u)?;
+        check_command(u)?;
+        let finish_scale = self
+            .progress
+            .advance(report.tube.yhat[0], report.tube.yhat_dot[0]);
+        self.inner.set_speed_scale(self.user_scale * finish_scale);
+        let status = decide(
+            report.saturated > 0,
+            self.progress.finished,
+            report.tube.projection.distance,
+            self.progress.options.on_path,
+            report.speed_scale < 1.0,
+        );
+        self.status = Some(status);
+        if report.resolution.damped {
+            return Err(StepError::Singular {
+                t: time,
+                sigma_min: report.resolution.sigma_min,
+                threshold: self.singular_threshold,
+            });
+        }
+        Ok(status)
+    }
+
+    /// The user's speed override s ≥ 0 (1: as designed), multiplying the speed reference
+    /// from the next step on, with the singularity slow-down and the stop at the end.
+    pub fn set_speed_override(&mut self, scale: f64) {
+        self.user_scale = if scale.is_finite() { scale.max(0.0) } else { 0.0 };
+    }
+
+    /// The last step's status (None before the first).
+    pub fn status(&self) -> Option<Status> {
+        self.status
+    }
+
+    /// Whether the run has ended ([`Status::Finished`], whatever outranked it).
+    pub fn is_finished(&self) -> bool {
+        self.progress.finished
+    }
+
+    /// The last step's distance from the tool to the path, ‖ξ1‖ (m; NaN before).
+    pub fn cross_track(&self) -> f64 {
+        self.inner.last().map_or(f64::NAN, |r| r.tube.projection.distance)
+    }
+
+    /// Arclength travelled along the path since the first step (m).
+    pub fn travelled(&self) -> f64 {
+        self.progress.travelled
+    }
+
+    /// Arclength still to go to the end of the run (m; ∞ when it does not end).
+    pub fn remaining(&self) -> f64 {
+        self.progress.remaining()
+    }
+
+    /// Everything the last step computed: (η1, ξ1), (η2, ξ2), the projection (k*, λ*),
+    /// v, σ_min(β), the inputs clamped, the speed scales.
+    pub fn report(&self) -> Option<&StepReport<P>> {
+        self.inner.last()
+    }
+
+    /// Counts over the run (damped and saturated steps, the lowest speed scale).
+    pub fn events(&self) -> &Events {
+        self.inner.events()
+    }
+
+    /// The number of joints N (the length of q and q̇).
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// The number of inputs m (the length of u).
+    pub fn inputs(&self) -> usize {
+        self.m
+    }
+
+    /// The controller inside, for what this type does not show (α, β, the model).
+    pub fn controller(&self) -> &PathFollower<P, EulerLagrange<ArmModel>, AnyPath<P>> {
+        &self.inner
+    }
+}
