@@ -53,7 +53,9 @@ fn bench(c: &mut Criterion) {
             }
             let (t, x) = &states[i];
             i += 1;
-            controller.compute(black_box(*t), black_box(x), &mut u).expect("step");
+            controller
+                .compute(black_box(*t), black_box(x), &mut u)
+                .expect("step");
             black_box(u[0])
         })
     });

@@ -37,8 +37,8 @@
 //! # Finishing: bringing the tool to rest
 //!
 //! A run ends at [`StatusOptions::finish`]: the end of an open path (the default; a
-//! closed path is then followed for ever), an arclength travelled from where the tool
-//! first met the path, or a number of laps of a closed one. Let d be the arclength
+//! closed path is then followed for ever), an arclength travelled from the tool's
+//! projection at the first step, or a number of laps of a closed one. Let d be the arclength
 //! still to go (the distance travelled is the unwrapped change of η1 (4.4), laps
 //! included), v the cruise speed and a = [`StatusOptions::deceleration`]. The speed
 //! reference is scaled, through [`crate::control::PathFollower::set_speed_scale`], by
@@ -126,8 +126,8 @@ pub enum Finish {
     /// At the end of an open path; a closed path is followed for ever.
     #[default]
     PathEnd,
-    /// After this arclength (m) from where the tool first met the path (at most to the
-    /// end of an open path).
+    /// After this arclength (m) from the tool's projection at the first step (at most to
+    /// the end of an open path).
     Distance(f64),
     /// After this many laps (n·length) of a closed path.
     Laps(f64),
@@ -493,7 +493,11 @@ fn check_measurement(
 ) -> Result<(), StepError> {
     for (what, expected, found) in [("q", n, q.len()), ("q̇", n, qdot.len()), ("u", m, u_len)] {
         if found != expected {
-            return Err(StepError::WrongLength { what, expected, found });
+            return Err(StepError::WrongLength {
+                what,
+                expected,
+                found,
+            });
         }
     }
     if !t.is_finite() {
@@ -521,10 +525,7 @@ fn check_measurement(
 /// The first non-finite entry of a command, as the error.
 fn check_command(u: &[f64]) -> Result<(), StepError> {
     match u.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-        Some((index, value)) => Err(StepError::NonFiniteCommand {
-            index,
-            value: *value,
-        }),
+        Some((index, value)) => Err(StepError::NonFiniteCommand { index, value: *value }),
         None => Ok(()),
     }
 }
@@ -573,7 +574,10 @@ impl Progress {
         let bad = |name: &'static str, reason: String| Err(BuildError::InvalidOption { name, reason });
         let o = options;
         if !(o.on_path.is_finite() && o.on_path > 0.0) {
-            return bad("status.on_path", format!("must be finite and > 0 m, got {}", o.on_path));
+            return bad(
+                "status.on_path",
+                format!("must be finite and > 0 m, got {}", o.on_path),
+            );
         }
         if !(o.deceleration.is_finite() && o.deceleration > 0.0) {
             return bad(
@@ -589,13 +593,19 @@ impl Progress {
         let closed = path.is_closed();
         match o.finish {
             Finish::Distance(d) if !(d.is_finite() && d >= 0.0) => {
-                return bad("status.finish", format!("a distance must be finite and ≥ 0 m, got {d}"));
+                return bad(
+                    "status.finish",
+                    format!("a distance must be finite and ≥ 0 m, got {d}"),
+                );
             }
             Finish::Laps(n) if !(n.is_finite() && n >= 0.0) => {
                 return bad("status.finish", format!("laps must be finite and ≥ 0, got {n}"));
             }
             Finish::Laps(_) if !closed => {
-                return bad("status.finish", "an open path has no laps: finish at its end or after a distance".into());
+                return bad(
+                    "status.finish",
+                    "an open path has no laps: finish at its end or after a distance".into(),
+                );
             }
             _ => {}
         }

@@ -61,8 +61,8 @@ pub mod system;
 pub mod prelude {
     pub use crate::control::{ControllerSettings, PathFollower};
     pub use crate::embed::{
-        BuildError, Finish, Interface, IntoPath, KinematicFollower, Options, Status, StatusOptions, StepError,
-        TorqueFollower,
+        BuildError, Finish, Interface, IntoPath, KinematicFollower, Options, Status, StatusOptions,
+        StepError, TorqueFollower, TorqueGains, VelocityGains,
     };
     pub use crate::experiment::{Outcome, RunHooks, run};
     pub use crate::path::file::{AnyPath, LoadedPath, PathByDimension, PathSpec, PathVisitor};
