@@ -1,5 +1,72 @@
 //! # pathfollow
 //!
+//! A path-following controller for robot arms, to call from your own control loop: build
+//! it once for a URDF arm and a path, then call `step(t, q, q̇, &mut u)` every period
+//! ([`embed`]). A torque-controlled Franka Panda at 1 kHz, here on a simulation of its
+//! model (on the arm, read q, q̇ from and send τ to libfranka's torque interface):
+//!
+//! ```
+//! use pathfollow::prelude::*;
+//! use pathfollow::sim::{Integrator, IntegratorConfig};
+//! use pathfollow::system::DynamicalSystem;
+//! use pathfollow::system::ik::start_configuration;
+//! use pathfollow::system::urdf::ShippedUrdf;
+//!
+//! // Once, before the real-time loop: the arm (output: the tool centre point), the path
+//! // (a path file's text) and the controller with its default (1 kHz Panda) tuning.
+//! let fingers = ["panda_finger_joint1", "panda_finger_joint2"];
+//! let urdf = UrdfOptions {
+//!     output_link: Some("panda_hand_tcp".into()),
+//!     locked: fingers.iter().map(|j| (j.to_string(), 0.02)).collect(),
+//!     ..UrdfOptions::default()
+//! };
+//! let panda = load_urdf_str(ShippedUrdf::Panda.text(), &urdf)?;
+//! let circle = r#"
+//!     [path]
+//!     kind = "circle"
+//!     center = [0.5, 0.0, 0.45]
+//!     radius = 0.08
+//!     axis1 = [0.0, 1.0, 0.0]
+//!     axis2 = [0.0, 0.0, 1.0]
+//! "#;
+//! let path = pathfollow::path::file::parse("circle", circle)?;
+//! let mut follower: TorqueFollower = TorqueFollower::new(&panda, &path, &Options::default())?;
+//!
+//! // The "robot": the model's own dynamics, integrated; it starts at rest 5 mm off the
+//! // path.
+//! let robot = EulerLagrange::new(panda.model.clone());
+//! let mut workspace = robot.workspace();
+//! let mut integrator = Integrator::new(IntegratorConfig::Rk4 { max_step: 1e-3 }, 14)?;
+//! let q0 = start_configuration(&panda.model, &[0.5, 0.005, 0.53], &panda.mid_configuration())?;
+//! let mut x = [0.0; 14];
+//! x[..7].copy_from_slice(&q0);
+//!
+//! // The loop: measure, step, send. `initialize` does the global search for the tool's
+//! // place on the path, so that every step is as fast as the next.
+//! follower.initialize(&x[..7], &x[7..])?;
+//! let mut tau = [0.0; 7];
+//! let mut first_on_path = None;
+//! for k in 0..300 {
+//!     let t = k as f64 * 1e-3;
+//!     let status = follower.step(t, &x[..7], &x[7..], &mut tau)?;
+//!     if status == Status::OnPath && first_on_path.is_none() {
+//!         first_on_path = Some(t);
+//!     }
+//!     integrator.advance(&robot, &mut workspace, &tau, &mut x, t, 1e-3)?;
+//! }
+//! assert!(first_on_path.is_some_and(|t| t < 0.2), "on the path at {first_on_path:?} s");
+//! assert_eq!(follower.status(), Some(Status::OnPath));
+//! assert!(follower.cross_track() < 0.1e-3);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! The examples (`crates/pathfollow/examples/`) run this loop on a robot that differs
+//! from the model (`panda_torque`), stream servoj-style position setpoints to a UR5
+//! ([`embed::KinematicFollower`], `ur5_streaming`), and project measured points onto a
+//! path file (`project_points`): `cargo run -p pathfollow --example panda_torque`.
+//!
+//! ## The method
+//!
 //! Robust spline path following for redundant mechanical systems, after the thesis
 //! *Robust Spline Path Following for Redundant Mechanical Systems* (cited as "the thesis",
 //! equations as (4.19)) with the errata of the project's `SPEC-NOTES.md` (cited as E1–E9):
