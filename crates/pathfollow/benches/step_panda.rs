@@ -2,12 +2,16 @@
 //! closed quintic, kinetic metric W = AᵀM⁻¹A with the inertial damping and the joint-limit
 //! bias), at the measured states of the built-in's own run after it settled, in order.
 //!
+//! `path_follower` times [`PathFollower::compute`]; `torque_follower` the same through
+//! [`TorqueFollower::step`] (issue 14's embedding API).
+//!
 //! `cargo bench -p pathfollow --bench step_panda`
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pathfollow::control::PathFollower;
+use pathfollow::embed::{StatusOptions, TorqueFollower};
 use pathfollow::system::EulerLagrange;
 
 mod common;
@@ -57,6 +61,26 @@ fn bench(c: &mut Criterion) {
                 .compute(black_box(*t), black_box(x), &mut u)
                 .expect("step");
             black_box(u[0])
+        })
+    });
+    // The same through the embedding API: the checks of the measurement, the status and
+    // the progress toward the end of the run on top.
+    let mut follower: TorqueFollower = TorqueFollower::from_scenario(&panda, &StatusOptions::default())
+        .expect("the Panda's follower");
+    let (q0, v0) = states[0].1.split_at(n);
+    follower.initialize(q0, v0).expect("start");
+    let mut i = 0;
+    c.bench_function("step_panda/torque_follower", |b| {
+        b.iter(|| {
+            if i == states.len() {
+                i = 0;
+                follower.initialize(q0, v0).expect("start");
+            }
+            let (t, x) = &states[i];
+            i += 1;
+            let (q, v) = x.split_at(n);
+            let status = follower.step(black_box(*t), black_box(q), black_box(v), &mut u);
+            black_box((status.expect("step"), u[0]))
         })
     });
 }

@@ -182,6 +182,67 @@ impl ArmModel {
     }
 }
 
+/// The bodies of the terms after [`RigidChain::update_transforms`] at q (the sizes
+/// checked by the caller).
+impl ArmModel {
+    fn dynamics_at_transforms(&self, ws: &mut ArmWorkspace, q: &[f64], qd: &[f64], out: &mut DynamicsTerms) {
+        self.chain
+            .inverse_dynamics(&mut ws.chain, qd, None, true, out.bias.as_mut_slice());
+        self.chain.inertia_matrix(&mut ws.chain, &mut out.mass);
+        out.input.fill(0.0);
+        for (i, t) in self.transmissions.iter().enumerate() {
+            let gain = t.add_terms(q[i], qd[i], &mut out.mass[(i, i)], &mut out.bias[i]);
+            if let Some(c) = self.input_of_joint[i] {
+                out.input[(i, c)] = gain;
+            }
+        }
+    }
+
+    fn check_kinematics(&self, out: &KinematicsTerms) -> Result<(), SystemError> {
+        let (n, p) = (self.dof(), self.output_dim);
+        SystemError::check_dim("kinematics.y", p, out.y.len())?;
+        SystemError::check_dim("kinematics.jacobian rows", p, out.jacobian.nrows())?;
+        SystemError::check_dim("kinematics.jacobian columns", n, out.jacobian.ncols())?;
+        SystemError::check_dim("kinematics.jdot_qdot", p, out.jdot_qdot.len())
+    }
+
+    fn kinematics_at_transforms(&self, ws: &mut ArmWorkspace, q: &[f64], qd: &[f64], out: &mut KinematicsTerms) {
+        self.chain.world_kinematics(&mut ws.chain, Some(qd));
+        let mut row = 0;
+        for c in &self.outputs {
+            match c {
+                OutputComponent::Position { body, offset, axes } => {
+                    let pos = self.chain.point_position(&ws.chain, *body, offset);
+                    for (r, &ax) in axes.iter().enumerate() {
+                        out.y[row + r] = pos[ax];
+                    }
+                    self.chain.point_jacobian(
+                        &ws.chain,
+                        *body,
+                        offset,
+                        qd,
+                        axes,
+                        row,
+                        &mut out.jacobian,
+                        &mut out.jdot_qdot,
+                    );
+                    row += axes.len();
+                }
+                OutputComponent::JointCombination { weights, offset } => {
+                    let mut y = *offset;
+                    for (k, w) in weights.iter().enumerate() {
+                        y += w * q[k];
+                        out.jacobian[(row, k)] = *w;
+                    }
+                    out.y[row] = y;
+                    out.jdot_qdot[row] = 0.0;
+                    row += 1;
+                }
+            }
+        }
+    }
+}
+
 impl MechanicalModel for ArmModel {
     type Workspace = ArmWorkspace;
 
@@ -224,16 +285,7 @@ impl MechanicalModel for ArmModel {
         SystemError::check_dim("terms.input rows", n, out.input.nrows())?;
         SystemError::check_dim("terms.input columns", self.input_dim(), out.input.ncols())?;
         self.chain.update_transforms(&mut ws.chain, q);
-        self.chain
-            .inverse_dynamics(&mut ws.chain, qd, None, true, out.bias.as_mut_slice());
-        self.chain.inertia_matrix(&mut ws.chain, &mut out.mass);
-        out.input.fill(0.0);
-        for (i, t) in self.transmissions.iter().enumerate() {
-            let gain = t.add_terms(q[i], qd[i], &mut out.mass[(i, i)], &mut out.bias[i]);
-            if let Some(c) = self.input_of_joint[i] {
-                out.input[(i, c)] = gain;
-            }
-        }
+        self.dynamics_at_transforms(ws, q, qd, out);
         Ok(())
     }
 
@@ -245,45 +297,33 @@ impl MechanicalModel for ArmModel {
         out: &mut KinematicsTerms,
     ) -> Result<(), SystemError> {
         self.check_q(q, Some(qd))?;
-        let (n, p) = (self.dof(), self.output_dim);
-        SystemError::check_dim("kinematics.y", p, out.y.len())?;
-        SystemError::check_dim("kinematics.jacobian rows", p, out.jacobian.nrows())?;
-        SystemError::check_dim("kinematics.jacobian columns", n, out.jacobian.ncols())?;
-        SystemError::check_dim("kinematics.jdot_qdot", p, out.jdot_qdot.len())?;
+        self.check_kinematics(out)?;
         self.chain.update_transforms(&mut ws.chain, q);
-        self.chain.world_kinematics(&mut ws.chain, Some(qd));
-        let mut row = 0;
-        for c in &self.outputs {
-            match c {
-                OutputComponent::Position { body, offset, axes } => {
-                    let pos = self.chain.point_position(&ws.chain, *body, offset);
-                    for (r, &ax) in axes.iter().enumerate() {
-                        out.y[row + r] = pos[ax];
-                    }
-                    self.chain.point_jacobian(
-                        &ws.chain,
-                        *body,
-                        offset,
-                        qd,
-                        axes,
-                        row,
-                        &mut out.jacobian,
-                        &mut out.jdot_qdot,
-                    );
-                    row += axes.len();
-                }
-                OutputComponent::JointCombination { weights, offset } => {
-                    let mut y = *offset;
-                    for (k, w) in weights.iter().enumerate() {
-                        y += w * q[k];
-                        out.jacobian[(row, k)] = *w;
-                    }
-                    out.y[row] = y;
-                    out.jdot_qdot[row] = 0.0;
-                    row += 1;
-                }
-            }
-        }
+        self.kinematics_at_transforms(ws, q, qd, out);
+        Ok(())
+    }
+
+    /// Both at once: the joint transforms (the sines and cosines of q) are computed once
+    /// for both, which the controller's every step asks for (E1's split).
+    fn dynamics_and_kinematics_terms(
+        &self,
+        ws: &mut ArmWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        dynamics: &mut DynamicsTerms,
+        kinematics: &mut KinematicsTerms,
+    ) -> Result<(), SystemError> {
+        self.check_q(q, Some(qd))?;
+        let n = self.dof();
+        SystemError::check_dim("terms.mass", n, dynamics.mass.nrows())?;
+        SystemError::check_dim("terms.mass columns", n, dynamics.mass.ncols())?;
+        SystemError::check_dim("terms.bias", n, dynamics.bias.len())?;
+        SystemError::check_dim("terms.input rows", n, dynamics.input.nrows())?;
+        SystemError::check_dim("terms.input columns", self.input_dim(), dynamics.input.ncols())?;
+        self.check_kinematics(kinematics)?;
+        self.chain.update_transforms(&mut ws.chain, q);
+        self.dynamics_at_transforms(ws, q, qd, dynamics);
+        self.kinematics_at_transforms(ws, q, qd, kinematics);
         Ok(())
     }
 

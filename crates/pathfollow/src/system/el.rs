@@ -48,7 +48,8 @@ pub struct ElWorkspace<W> {
     /// h, J, J̇q̇ at the last evaluation.
     pub kin: KinematicsTerms,
     rhs: DVector<f64>,
-    minv_a: DMatrix<f64>,
+    /// M⁻¹Jᵀ (N × P) of the last split.
+    minv_jt: DMatrix<f64>,
 }
 
 impl<W> ElWorkspace<W> {
@@ -59,7 +60,7 @@ impl<W> ElWorkspace<W> {
             terms: DynamicsTerms::zeros(dof, inputs),
             kin: KinematicsTerms::zeros(outputs, dof),
             rhs: DVector::zeros(dof),
-            minv_a: DMatrix::zeros(dof, inputs),
+            minv_jt: DMatrix::zeros(dof, outputs),
         }
     }
 }
@@ -151,28 +152,33 @@ impl<M: MechanicalModel> ControlAffineSystem for EulerLagrange<M> {
         SystemError::check_dim("split.b rows", p, split.b.nrows())?;
         SystemError::check_dim("split.b columns", m, split.b.ncols())?;
         let (q, qd) = x.split_at(n);
-        self.model.dynamics_terms(&mut ws.model, q, qd, &mut ws.terms)?;
-        self.model.kinematics_terms(&mut ws.model, q, qd, &mut ws.kin)?;
+        self.model
+            .dynamics_and_kinematics_terms(&mut ws.model, q, qd, &mut ws.terms, &mut ws.kin)?;
         factor_mass(&mut ws.terms, q)?;
-        ws.rhs.copy_from(&ws.terms.bias);
-        cholesky_solve(&ws.terms.mass, &mut ws.rhs);
-        ws.minv_a.copy_from(&ws.terms.input);
-        cholesky_solve_matrix(&ws.terms.mass, &mut ws.minv_a);
+        // M is symmetric, so J M⁻¹ bias = (M⁻¹Jᵀ)ᵀ bias and J M⁻¹ A = (M⁻¹Jᵀ)ᵀ A: P
+        // solves with the factor instead of the m + 1 of M⁻¹A and M⁻¹bias.
         let jac = &ws.kin.jacobian;
+        for r in 0..p {
+            for k in 0..n {
+                ws.minv_jt[(k, r)] = jac[(r, k)];
+            }
+        }
+        cholesky_solve_matrix(&ws.terms.mass, &mut ws.minv_jt);
+        let (w, bias, input) = (&ws.minv_jt, &ws.terms.bias, &ws.terms.input);
         for r in 0..p {
             split.y[r] = ws.kin.y[r];
             let mut yd = 0.0;
             let mut a = ws.kin.jdot_qdot[r];
             for k in 0..n {
                 yd += jac[(r, k)] * qd[k];
-                a -= jac[(r, k)] * ws.rhs[k];
+                a -= w[(k, r)] * bias[k];
             }
             split.ydot[r] = yd;
             split.a[r] = a;
             for c in 0..m {
                 let mut b = 0.0;
                 for k in 0..n {
-                    b += jac[(r, k)] * ws.minv_a[(k, c)];
+                    b += w[(k, r)] * input[(k, c)];
                 }
                 split.b[(r, c)] = b;
             }

@@ -94,6 +94,21 @@ pub trait MechanicalModel: Send + Sync {
         out: &mut KinematicsTerms,
     ) -> Result<(), SystemError>;
 
+    /// [`MechanicalModel::dynamics_terms`] and [`MechanicalModel::kinematics_terms`] at
+    /// the same (q, q̇), with the same results: for models that share work between the
+    /// two (a URDF chain's joint transforms), done once.
+    fn dynamics_and_kinematics_terms(
+        &self,
+        ws: &mut Self::Workspace,
+        q: &[f64],
+        qd: &[f64],
+        dynamics: &mut DynamicsTerms,
+        kinematics: &mut KinematicsTerms,
+    ) -> Result<(), SystemError> {
+        self.dynamics_terms(ws, q, qd, dynamics)?;
+        self.kinematics_terms(ws, q, qd, kinematics)
+    }
+
     /// G(q) = ∇𝒫(q) alone (the bias at q̇ = 0 without model damping).
     fn gravity(&self, ws: &mut Self::Workspace, q: &[f64], out: &mut DVector<f64>)
     -> Result<(), SystemError>;
