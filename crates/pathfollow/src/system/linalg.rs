@@ -11,27 +11,29 @@ use nalgebra::{DMatrix, DVector};
 /// value of the first pivot that is not positive (or not finite).
 pub fn cholesky_in_place(m: &mut DMatrix<f64>) -> Result<(), (usize, f64)> {
     let n = m.nrows();
+    assert_eq!(m.ncols(), n, "cholesky_in_place: a square matrix");
+    // Column-major storage: (r, c) at r + c·n. The same operations in the same order as
+    // the indexed form, on the slice, so that the bounds checks leave the loops.
+    let a = m.as_mut_slice();
     for j in 0..n {
-        let mut d = m[(j, j)];
+        let mut d = a[j + j * n];
         for k in 0..j {
-            d -= m[(j, k)] * m[(j, k)];
+            d -= a[j + k * n] * a[j + k * n];
         }
         if d.is_nan() || d <= 0.0 || !d.is_finite() {
             return Err((j, d));
         }
         let ljj = d.sqrt();
-        m[(j, j)] = ljj;
+        a[j + j * n] = ljj;
         for i in (j + 1)..n {
-            let mut s = m[(i, j)];
+            let mut s = a[i + j * n];
             for k in 0..j {
-                s -= m[(i, k)] * m[(j, k)];
+                s -= a[i + k * n] * a[j + k * n];
             }
-            m[(i, j)] = s / ljj;
+            a[i + j * n] = s / ljj;
         }
-        for i in 0..j {
-            // Clear the strict upper triangle so the buffer holds L exactly.
-            m[(i, j)] = 0.0;
-        }
+        // Clear the strict upper triangle so the buffer holds L exactly.
+        a[j * n..j * n + j].fill(0.0);
     }
     Ok(())
 }
@@ -39,19 +41,25 @@ pub fn cholesky_in_place(m: &mut DMatrix<f64>) -> Result<(), (usize, f64)> {
 /// Solves L Lᵀ x = b in place (`b` becomes x), with L from [`cholesky_in_place`].
 pub fn cholesky_solve_slice(l: &DMatrix<f64>, b: &mut [f64]) {
     let n = l.nrows();
+    let l = l.as_slice();
+    assert!(l.len() == n * n && b.len() == n, "cholesky_solve_slice: an n × n factor and n entries");
     for i in 0..n {
+        // Row i of L, k < i: strided in column-major storage.
         let mut s = b[i];
         for k in 0..i {
-            s -= l[(i, k)] * b[k];
+            s -= l[i + k * n] * b[k];
         }
-        b[i] = s / l[(i, i)];
+        b[i] = s / l[i + i * n];
     }
     for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in (i + 1)..n {
-            s -= l[(k, i)] * b[k];
+        // Column i of L below the diagonal: contiguous.
+        let column = &l[i * n + i + 1..(i + 1) * n];
+        let (head, tail) = b.split_at_mut(i + 1);
+        let mut s = head[i];
+        for (lk, bk) in column.iter().zip(tail.iter()) {
+            s -= lk * bk;
         }
-        b[i] = s / l[(i, i)];
+        head[i] = s / l[i + i * n];
     }
 }
 
