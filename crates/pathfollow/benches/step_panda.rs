@@ -65,8 +65,8 @@ fn bench(c: &mut Criterion) {
     });
     // The same through the embedding API: the checks of the measurement, the status and
     // the progress toward the end of the run on top.
-    let mut follower: TorqueFollower = TorqueFollower::from_scenario(&panda, &StatusOptions::default())
-        .expect("the Panda's follower");
+    let mut follower: TorqueFollower =
+        TorqueFollower::from_scenario(&panda, &StatusOptions::default()).expect("the Panda's follower");
     let (q0, v0) = states[0].1.split_at(n);
     follower.initialize(q0, v0).expect("start");
     let mut i = 0;

@@ -187,7 +187,7 @@ pub fn run() -> Result<Summary, Box<dyn std::error::Error>> {
         1e6 * summary.mean_step,
         1e6 * summary.slowest_step
     );
-    if !(summary.max <= CROSS_TRACK_BOUND) {
+    if summary.max > CROSS_TRACK_BOUND || summary.max.is_nan() {
         return Err(format!(
             "the cross-track error reached {:.4} mm, above {:.2} mm",
             1e3 * summary.max,

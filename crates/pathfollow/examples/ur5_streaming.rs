@@ -172,7 +172,7 @@ pub fn run() -> Result<Summary, Box<dyn std::error::Error>> {
         1e3 * summary.max,
         summary.saturated
     );
-    if !(summary.max <= CROSS_TRACK_BOUND) {
+    if summary.max > CROSS_TRACK_BOUND || summary.max.is_nan() {
         return Err(format!(
             "the cross-track error reached {:.4} mm, above {:.2} mm",
             1e3 * summary.max,

@@ -536,7 +536,8 @@ fn decide(saturated: bool, finished: bool, distance: f64, on_path: f64, slowed: 
         Status::Saturated
     } else if finished {
         Status::Finished
-    } else if !(distance <= on_path) {
+    } else if distance > on_path || distance.is_nan() {
+        // A NaN distance (no projection) is not on the path.
         Status::Approaching
     } else if slowed {
         Status::SlowedBySingularity

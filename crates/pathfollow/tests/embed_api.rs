@@ -7,7 +7,9 @@ use pathfollow::prelude::*;
 use pathfollow::sim::{Integrator, IntegratorConfig};
 use pathfollow::system::DynamicalSystem;
 use pathfollow::system::ik::start_configuration;
-use pathfollow::system::kinematic::{CommandInterface, KinematicPlant, KinematicPlantSettings, VelocityResponse};
+use pathfollow::system::kinematic::{
+    CommandInterface, KinematicPlant, KinematicPlantSettings, VelocityResponse,
+};
 use pathfollow::system::urdf::ShippedUrdf;
 
 const CIRCLE: &str = r#"
@@ -80,7 +82,8 @@ fn the_torque_follower_approaches_from_off_the_path_and_gets_on_it() {
     for k in 0..400 {
         let t = k as f64 * 1e-3;
         statuses.push(f.step(t, &x[..7], &x[7..], &mut u).expect("step"));
-        rk4.advance(&robot, &mut ws, &u, &mut x, t, 1e-3).expect("advance");
+        rk4.advance(&robot, &mut ws, &u, &mut x, t, 1e-3)
+            .expect("advance");
     }
     assert!(
         matches!(statuses[0], Status::Approaching | Status::Saturated),
@@ -88,7 +91,10 @@ fn the_torque_follower_approaches_from_off_the_path_and_gets_on_it() {
         statuses[0]
     );
     // The approach may overshoot the 1 mm band once; from 0.2 s on it stays on the path.
-    assert!(statuses[200..].iter().all(|&s| s == Status::OnPath), "{statuses:?}");
+    assert!(
+        statuses[200..].iter().all(|&s| s == Status::OnPath),
+        "{statuses:?}"
+    );
     assert!(f.cross_track() <= StatusOptions::default().on_path);
     assert!(f.travelled() > 0.0, "moved along: {}", f.travelled());
 }
@@ -116,7 +122,8 @@ fn ur5_run(f: &mut KinematicFollower, start: [f64; 3], steps: usize) -> (Vec<Sta
     for k in 0..steps {
         let t = k as f64 * 0.002;
         statuses.push(f.step(t, &x[..6], &x[6..12], &mut u).expect("step"));
-        rk4.advance(&robot, &mut ws, &u, &mut x, t, 0.002).expect("advance");
+        rk4.advance(&robot, &mut ws, &u, &mut x, t, 0.002)
+            .expect("advance");
     }
     (statuses, x)
 }
@@ -127,22 +134,39 @@ fn the_kinematic_follower_finishes_at_rest_at_the_end_of_an_open_path() {
     let options = Options {
         speed: 0.15,
         rise_time: 0.2,
-        preferred_ranges: ELBOW_UP.iter().enumerate().map(|(j, c)| (j, c - 0.6, c + 0.6)).collect(),
+        preferred_ranges: ELBOW_UP
+            .iter()
+            .enumerate()
+            .map(|(j, c)| (j, c - 0.6, c + 0.6))
+            .collect(),
         ..Options::default()
     };
     let mut f: KinematicFollower = KinematicFollower::new(&arm, &s_curve(), &options).expect("follower");
     let length = f.remaining();
-    assert!(length.is_infinite(), "before the first step the run has no target");
+    assert!(
+        length.is_infinite(),
+        "before the first step the run has no target"
+    );
     // On the path's first point: the run is the whole open path.
     let (statuses, x) = ur5_run(&mut f, [0.45, 0.0, 0.38], 2000);
-    let done = statuses.iter().position(|&s| s == Status::Finished).expect("never finished");
-    assert!(statuses[done..].iter().all(|&s| s == Status::Finished), "finished stays finished");
+    let done = statuses
+        .iter()
+        .position(|&s| s == Status::Finished)
+        .expect("never finished");
+    assert!(
+        statuses[done..].iter().all(|&s| s == Status::Finished),
+        "finished stays finished"
+    );
     assert!(f.is_finished());
     let o = StatusOptions::default();
     assert!(f.remaining() <= o.arrival, "{} m to go", f.remaining());
     let report = f.report().expect("a report");
     let path_length = TubeMap::length(f.controller().path());
-    assert!((report.tube.eta1() - path_length).abs() <= o.arrival, "η1 {} of {path_length}", report.tube.eta1());
+    assert!(
+        (report.tube.eta1() - path_length).abs() <= o.arrival,
+        "η1 {} of {path_length}",
+        report.tube.eta1()
+    );
     // At rest: the measured joint speeds after 1 s of holding are tiny.
     let speed = x[6..12].iter().map(|v| v.abs()).fold(0.0, f64::max);
     assert!(speed < 1e-3, "joint speed {speed} rad/s at the end");
@@ -154,7 +178,11 @@ fn a_speed_override_of_zero_stops_the_tool_on_the_path() {
     let arm = ur5();
     let options = Options {
         rise_time: 0.2,
-        preferred_ranges: ELBOW_UP.iter().enumerate().map(|(j, c)| (j, c - 0.6, c + 0.6)).collect(),
+        preferred_ranges: ELBOW_UP
+            .iter()
+            .enumerate()
+            .map(|(j, c)| (j, c - 0.6, c + 0.6))
+            .collect(),
         ..Options::default()
     };
     let mut f: KinematicFollower = KinematicFollower::new(&arm, &s_curve(), &options).expect("follower");
@@ -172,11 +200,19 @@ fn bad_measurements_are_refused_naming_the_problem_and_leave_u_untouched() {
     let x = panda_at(&arm, [0.5, 0.0, 0.53]);
     let (q, qdot) = (&x[..7], &x[7..]);
     let mut u = [7.0; 7];
-    let cases: [(&[f64], &[f64], usize, &str); 3] = [(&q[..6], qdot, 7, "q"), (q, &qdot[..5], 7, "q̇"), (q, qdot, 8, "u")];
+    let cases: [(&[f64], &[f64], usize, &str); 3] = [
+        (&q[..6], qdot, 7, "q"),
+        (q, &qdot[..5], 7, "q̇"),
+        (q, qdot, 8, "u"),
+    ];
     for (q, qdot, m, what) in cases {
         let mut buf = vec![7.0; m];
         match f.step(0.0, q, qdot, &mut buf) {
-            Err(StepError::WrongLength { what: w, expected, found }) => {
+            Err(StepError::WrongLength {
+                what: w,
+                expected,
+                found,
+            }) => {
                 assert_eq!(w, what);
                 assert_eq!(expected, 7);
                 assert_ne!(found, 7);
@@ -189,7 +225,11 @@ fn bad_measurements_are_refused_naming_the_problem_and_leave_u_untouched() {
     bad.copy_from_slice(q);
     bad[3] = f64::NAN;
     match f.step(0.0, &bad, qdot, &mut u) {
-        Err(e @ StepError::NotFinite { what: "q", index: 3, .. }) => {
+        Err(
+            e @ StepError::NotFinite {
+                what: "q", index: 3, ..
+            },
+        ) => {
             assert!(e.to_string().contains("q[3]"), "{e}");
         }
         other => panic!("NaN in q: {other:?}"),
@@ -198,7 +238,11 @@ fn bad_measurements_are_refused_naming_the_problem_and_leave_u_untouched() {
     bad_v[6] = f64::INFINITY;
     assert!(matches!(
         f.step(0.0, q, &bad_v, &mut u),
-        Err(StepError::NotFinite { what: "q̇", index: 6, .. })
+        Err(StepError::NotFinite {
+            what: "q̇",
+            index: 6,
+            ..
+        })
     ));
     assert!(matches!(
         f.step(f64::NAN, q, qdot, &mut u),
@@ -223,18 +267,27 @@ fn bad_measurements_are_refused_naming_the_problem_and_leave_u_untouched() {
 #[test]
 fn the_kinematic_follower_refuses_bad_measurements_too() {
     let arm = ur5();
-    let mut f: KinematicFollower = KinematicFollower::new(&arm, &s_curve(), &Options::default()).expect("follower");
+    let mut f: KinematicFollower =
+        KinematicFollower::new(&arm, &s_curve(), &Options::default()).expect("follower");
     let q = start_configuration(&arm.model, &[0.45, 0.0, 0.38], &ELBOW_UP).expect("IK");
     let mut u = [0.0; 6];
     assert!(matches!(
         f.step(0.0, &q, &[0.0; 7], &mut u),
-        Err(StepError::WrongLength { what: "q̇", expected: 6, found: 7 })
+        Err(StepError::WrongLength {
+            what: "q̇",
+            expected: 6,
+            found: 7
+        })
     ));
     let mut bad = q.clone();
     bad[0] = f64::NAN;
     assert!(matches!(
         f.step(0.0, &bad, &[0.0; 6], &mut u),
-        Err(StepError::NotFinite { what: "q", index: 0, .. })
+        Err(StepError::NotFinite {
+            what: "q",
+            index: 0,
+            ..
+        })
     ));
     f.step(0.0, &q, &[0.0; 6], &mut u).expect("good");
     assert!(matches!(
@@ -290,7 +343,10 @@ fn bad_options_are_refused_naming_the_option() {
     });
     assert!(matches!(
         KinematicFollower::<3>::new(&ur5(), &s_curve(), &laps),
-        Err(BuildError::InvalidOption { name: "status.finish", .. })
+        Err(BuildError::InvalidOption {
+            name: "status.finish",
+            ..
+        })
     ));
     // A planar path for an arm whose output is in R^3.
     let planar = pathfollow::path::file::parse(
@@ -300,21 +356,28 @@ fn bad_options_are_refused_naming_the_option() {
     .expect("a planar line");
     assert!(matches!(
         TorqueFollower::<3>::new(&arm, &planar, &Options::default()),
-        Err(BuildError::PathDimension { expected: 3, found: 2 })
+        Err(BuildError::PathDimension {
+            expected: 3,
+            found: 2
+        })
     ));
     // A streaming period that is no period.
     let mut zero = Options::default();
     zero.velocity.interface = Interface::Position { period: 0.0 };
     assert!(matches!(
         KinematicFollower::<3>::new(&ur5(), &s_curve(), &zero),
-        Err(BuildError::InvalidOption { name: "velocity.interface.period", .. })
+        Err(BuildError::InvalidOption {
+            name: "velocity.interface.period",
+            ..
+        })
     ));
 }
 
 #[test]
 fn the_built_in_panda_and_ur5_velocity_embed_and_step() {
     let panda = builtin::load("Panda").expect("Panda");
-    let mut f: TorqueFollower = TorqueFollower::from_scenario(&panda, &StatusOptions::default()).expect("Panda");
+    let mut f: TorqueFollower =
+        TorqueFollower::from_scenario(&panda, &StatusOptions::default()).expect("Panda");
     assert_eq!((f.dof(), f.inputs()), (7, 7));
     let x0 = &panda.simulation().expect("sim").x0;
     let mut u = [0.0; 7];

@@ -85,7 +85,9 @@ fn torque_run(arm: &UrdfArm, follower: &mut TorqueFollower, start: [f64; 3], ste
                 break;
             }
         }
-        integrator.advance(&robot, &mut ws, &u, &mut x, t, 1e-3).expect("advance");
+        integrator
+            .advance(&robot, &mut ws, &u, &mut x, t, 1e-3)
+            .expect("advance");
     }
     (allocations, seen)
 }
@@ -114,7 +116,12 @@ fn the_torque_step_allocates_nothing_from_saturated_to_finished() {
     let mut follower: TorqueFollower = TorqueFollower::new(&arm, &path, &options).expect("follower");
     // 2 cm off the circle's top: the first steps clamp torques, then it approaches.
     let (allocations, seen) = torque_run(&arm, &mut follower, [0.49, 0.015, 0.545], 3000);
-    for s in [Status::Saturated, Status::Approaching, Status::OnPath, Status::Finished] {
+    for s in [
+        Status::Saturated,
+        Status::Approaching,
+        Status::OnPath,
+        Status::Finished,
+    ] {
         assert!(seen.has(s), "never {s}: {seen:?}");
     }
     assert_eq!(allocations, 0);
@@ -205,18 +212,28 @@ fn kinematic_run(
                 break;
             }
         }
-        integrator.advance(&robot, &mut ws, &u, &mut x, t, 0.002).expect("advance");
+        integrator
+            .advance(&robot, &mut ws, &u, &mut x, t, 0.002)
+            .expect("advance");
     }
     (allocations, seen)
 }
 
 /// The follower with velocity bounds of 0.3 rad/s (so that the approach from 3 cm
 /// saturates) and the given interface and slow-down.
-fn ur5_follower(arm: &UrdfArm, interface: Interface, singularity: Option<SingularitySlowdown>) -> KinematicFollower {
+fn ur5_follower(
+    arm: &UrdfArm,
+    interface: Interface,
+    singularity: Option<SingularitySlowdown>,
+) -> KinematicFollower {
     let path = pathfollow::path::file::parse("s-curve", S_CURVE).expect("path");
     let options = Options {
         rise_time: 0.2,
-        preferred_ranges: ELBOW_UP.iter().enumerate().map(|(j, c)| (j, c - 0.6, c + 0.6)).collect(),
+        preferred_ranges: ELBOW_UP
+            .iter()
+            .enumerate()
+            .map(|(j, c)| (j, c - 0.6, c + 0.6))
+            .collect(),
         status: StatusOptions {
             finish: Finish::Distance(0.03),
             deceleration: 0.5,
@@ -242,7 +259,12 @@ fn the_kinematic_steps_allocate_nothing_from_saturated_to_finished() {
     for interface in [Interface::Velocity, Interface::Position { period: 0.002 }] {
         let mut follower = ur5_follower(&arm, interface, None);
         let (allocations, seen) = kinematic_run(&arm, &mut follower, interface, [0.44, -0.02, 0.40], 3000);
-        for s in [Status::Saturated, Status::Approaching, Status::OnPath, Status::Finished] {
+        for s in [
+            Status::Saturated,
+            Status::Approaching,
+            Status::OnPath,
+            Status::Finished,
+        ] {
             assert!(seen.has(s), "{interface:?}: never {s}: {seen:?}");
         }
         assert_eq!(allocations, 0, "{interface:?}");

@@ -206,7 +206,13 @@ impl ArmModel {
         SystemError::check_dim("kinematics.jdot_qdot", p, out.jdot_qdot.len())
     }
 
-    fn kinematics_at_transforms(&self, ws: &mut ArmWorkspace, q: &[f64], qd: &[f64], out: &mut KinematicsTerms) {
+    fn kinematics_at_transforms(
+        &self,
+        ws: &mut ArmWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        out: &mut KinematicsTerms,
+    ) {
         self.chain.world_kinematics(&mut ws.chain, Some(qd));
         let mut row = 0;
         for c in &self.outputs {

@@ -42,7 +42,10 @@ pub fn cholesky_in_place(m: &mut DMatrix<f64>) -> Result<(), (usize, f64)> {
 pub fn cholesky_solve_slice(l: &DMatrix<f64>, b: &mut [f64]) {
     let n = l.nrows();
     let l = l.as_slice();
-    assert!(l.len() == n * n && b.len() == n, "cholesky_solve_slice: an n × n factor and n entries");
+    assert!(
+        l.len() == n * n && b.len() == n,
+        "cholesky_solve_slice: an n × n factor and n entries"
+    );
     for i in 0..n {
         // Row i of L, k < i: strided in column-major storage.
         let mut s = b[i];
