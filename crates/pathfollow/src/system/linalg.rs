@@ -71,11 +71,74 @@ pub fn cholesky_solve(l: &DMatrix<f64>, b: &mut DVector<f64>) {
     cholesky_solve_slice(l, b.as_mut_slice());
 }
 
-/// Solves L Lᵀ X = B column by column in place (`b` becomes X).
+/// Solves L Lᵀ X = B for every column of B in place (`b` becomes X).
+///
+/// Each column gets exactly the operations of [`cholesky_solve_slice`]; the columns go
+/// through each row together, so that their independent divisions overlap instead of
+/// waiting on one column's chain of substitutions.
 pub fn cholesky_solve_matrix(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
-    let rows = b.nrows();
-    for c in 0..b.ncols() {
-        let col = &mut b.as_mut_slice()[c * rows..(c + 1) * rows];
-        cholesky_solve_slice(l, col);
+    let (n, cols) = (l.nrows(), b.ncols());
+    let l = l.as_slice();
+    assert!(
+        l.len() == n * n && b.nrows() == n,
+        "cholesky_solve_matrix: an n × n factor and n rows"
+    );
+    let x = b.as_mut_slice();
+    for i in 0..n {
+        let d = l[i + i * n];
+        for c in 0..cols {
+            let col = &mut x[c * n..(c + 1) * n];
+            let mut s = col[i];
+            for k in 0..i {
+                s -= l[i + k * n] * col[k];
+            }
+            col[i] = s / d;
+        }
+    }
+    for i in (0..n).rev() {
+        let d = l[i + i * n];
+        let column = &l[i * n + i + 1..(i + 1) * n];
+        for c in 0..cols {
+            let (head, tail) = x[c * n..(c + 1) * n].split_at_mut(i + 1);
+            let mut s = head[i];
+            for (lk, bk) in column.iter().zip(tail.iter()) {
+                s -= lk * bk;
+            }
+            head[i] = s / d;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_matrix_solve_is_the_column_solve_to_the_bit() {
+        let n = 7;
+        // A symmetric positive definite M = RᵀR + n·I from a fixed pseudo-random R.
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let r = DMatrix::from_fn(n, n, |_, _| next());
+        let mut l = r.transpose() * &r + DMatrix::identity(n, n) * n as f64;
+        let m = l.clone();
+        cholesky_in_place(&mut l).expect("positive definite");
+        let b = DMatrix::from_fn(n, 3, |_, _| next());
+        let mut x = b.clone();
+        cholesky_solve_matrix(&l, &mut x);
+        for c in 0..3 {
+            let mut col: Vec<f64> = b.column(c).iter().copied().collect();
+            cholesky_solve_slice(&l, &mut col);
+            for i in 0..n {
+                assert_eq!(x[(i, c)].to_bits(), col[i].to_bits(), "({i}, {c})");
+            }
+        }
+        let residual = (&m * &x - &b).amax();
+        assert!(residual < 1e-13, "‖MX − B‖ = {residual}");
     }
 }
