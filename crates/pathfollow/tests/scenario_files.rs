@@ -31,7 +31,7 @@ fn with_duration(name: &str, duration: f64) -> pathfollow::scenario::Scenario {
     common::edited(name, |spec| {
         spec.simulation.as_mut().expect("simulation").duration = duration;
         if let Some(o) = spec.outputs.as_mut() {
-            o.settle_time = o.settle_time.min(duration);
+            o.settle_time = o.settle_time.min(0.5 * duration);
         }
     })
 }
