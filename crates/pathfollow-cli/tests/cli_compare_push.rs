@@ -200,7 +200,7 @@ fn a_bad_push_is_refused_with_the_option_named() {
     for (args, says) in [
         (vec!["Panda", "Panda-osc", "--push", "0,20,3.6,0.2"], "push.force"),
         (
-            vec!["Panda", "Panda-osc", "--push", PUSH, "--duration", "3"],
+            vec!["Panda", "Panda-osc", "--push", PUSH, "--duration", "3.5"],
             "simulation.push.start",
         ),
         (
