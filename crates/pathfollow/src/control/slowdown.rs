@@ -20,7 +20,7 @@
 //! (η2_ref, η̇2_ref); the feed-forward omits ṡ·η2_ref, which the PI absorbs.
 //!
 //! σ_min(J) is the square root of the smallest eigenvalue of the P × P matrix JJᵀ,
-//! computed on the stack ([`super::spectrum`]).
+//! computed on the stack (the control module's `spectrum`).
 
 use nalgebra::{DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};

@@ -73,7 +73,7 @@ pub fn cholesky_solve(l: &DMatrix<f64>, b: &mut DVector<f64>) {
 
 /// Solves L Lᵀ X = B for every column of B in place (`b` becomes X).
 ///
-/// Each column gets exactly the operations of [`cholesky_solve_slice`]; the columns go
+/// Each column gets exactly the operations of `cholesky_solve_slice`; the columns go
 /// through each row together, so that their independent divisions overlap instead of
 /// waiting on one column's chain of substitutions.
 pub fn cholesky_solve_matrix(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
