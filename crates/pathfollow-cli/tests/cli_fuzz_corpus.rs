@@ -64,6 +64,15 @@ fn the_malformed_corpus_is_refused_cleanly_through_the_cli() {
         if o.status.code() == Some(1) {
             let line = err.lines().find(|l| l.starts_with("error: ")).unwrap_or("");
             assert!(!line.is_empty() && line.len() < 400, "{name}: {err}");
+            // No clause of 20 characters or more said twice (a message wrapped in itself).
+            let clauses: Vec<&str> = line
+                .split(": ")
+                .flat_map(|c| c.split("; "))
+                .filter(|c| c.chars().count() >= 20)
+                .collect();
+            for (i, c) in clauses.iter().enumerate() {
+                assert!(!clauses[i + 1..].contains(c), "{name}: repeats {c:?}: {line}");
+            }
         }
         // Nothing but the output folder (if any) in the working folder.
         let stray: Vec<String> = std::fs::read_dir(tmp.path())

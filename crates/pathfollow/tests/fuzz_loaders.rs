@@ -7,7 +7,8 @@
 //! * no panic (each input runs under `catch_unwind`; a panic fails the test with the
 //!   input written out for replay) and no hang (a watchdog aborts the process when one
 //!   input takes longer than [`HANG`], naming it);
-//! * an error names something: its message is not empty;
+//! * an error names something: its message is not empty, and it does not say the same
+//!   clause twice (a message wrapped in its own context);
 //! * a run that succeeds reports finite measures (no NaN or inf with success).
 //!
 //! `PATHFOLLOW_FUZZ_CASES` sets the number of generated inputs (default 100 000, the
@@ -368,6 +369,9 @@ fn check(kind: Kind, text: &str) -> Result<Tally, String> {
         if m.trim().is_empty() {
             return Err("an error with an empty message".to_string());
         }
+        if let Some(clause) = repeated_clause(&m) {
+            return Err(format!("an error that repeats itself ({clause:?}): {m}"));
+        }
         tally.refused += 1;
         Ok(())
     };
@@ -436,6 +440,22 @@ fn check(kind: Kind, text: &str) -> Result<Tally, String> {
         }
     }
     Ok(tally)
+}
+
+/// A clause of `message` (split at ": " and "; ") of 20 characters or more that occurs
+/// twice: the sign of a message wrapped in its own context.
+fn repeated_clause(message: &str) -> Option<String> {
+    let clauses: Vec<&str> = message
+        .split(": ")
+        .flat_map(|c| c.split("; "))
+        .map(str::trim)
+        .filter(|c| c.chars().count() >= 20)
+        .collect();
+    clauses
+        .iter()
+        .enumerate()
+        .find(|(i, c)| clauses[i + 1..].contains(c))
+        .map(|(_, c)| c.to_string())
 }
 
 fn env_u64(name: &str, default: u64) -> u64 {
