@@ -489,28 +489,73 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
 
     /// The names of the logged channels (see [`Controller::channels`]).
     pub fn channel_names() -> Vec<String> {
-        let mut c = vec!["eta1".to_string(), "eta2".to_string()];
-        c.extend((1..P).map(|j| format!("xi1_{j}")));
-        c.extend((1..P).map(|j| format!("xi2_{j}")));
-        c.extend(
-            [
-                "segment",
-                "lambda",
-                "iterations",
-                "newton_iterations",
-                "segment_switches",
-                "distance",
-                "margin",
-                "sigma_min",
-                "damped",
-                "saturated",
-                "speed_scale",
-            ]
-            .map(String::from),
-        );
+        let mut c = step_channel_names::<P>();
+        c.push("speed_scale".to_string());
         c.extend((0..P).map(|i| format!("v{i}")));
         c
     }
+}
+
+/// The channels every path follower logs first, in this order: η1, η2, ξ1_j, ξ2_j, the
+/// projection (k*, λ*, iterations, Newton steps, switches, distance), the tube's margin,
+/// the resolution's σ_min and damping, and the saturated input count
+/// ([`write_step_channels`] writes their values). Shared by [`PathFollower`] and the
+/// velocity-level follower, so the two logs mean the same by the same name.
+pub(crate) fn step_channel_names<const P: usize>() -> Vec<String> {
+    let mut c = vec!["eta1".to_string(), "eta2".to_string()];
+    c.extend((1..P).map(|j| format!("xi1_{j}")));
+    c.extend((1..P).map(|j| format!("xi2_{j}")));
+    c.extend(
+        [
+            "segment",
+            "lambda",
+            "iterations",
+            "newton_iterations",
+            "segment_switches",
+            "distance",
+            "margin",
+            "sigma_min",
+            "damped",
+            "saturated",
+        ]
+        .map(String::from),
+    );
+    c
+}
+
+/// Writes the values of [`step_channel_names`] at the start of `out`; returns how many.
+pub(crate) fn write_step_channels<const P: usize>(
+    tube: &TubeCoordinates<P>,
+    sigma_min: f64,
+    damped: bool,
+    saturated: usize,
+    out: &mut [f64],
+) -> usize {
+    let p = &tube.projection;
+    let head = [tube.yhat[0], tube.yhat_dot[0]];
+    let tail = [
+        p.segment as f64,
+        p.lambda,
+        p.iterations as f64,
+        p.newton_iterations as f64,
+        p.segment_switches as f64,
+        p.distance,
+        tube.margin,
+        sigma_min,
+        f64::from(u8::from(damped)),
+        saturated as f64,
+    ];
+    let values = head
+        .into_iter()
+        .chain((1..P).map(|j| tube.yhat[j]))
+        .chain((1..P).map(|j| tube.yhat_dot[j]))
+        .chain(tail);
+    let mut n = 0;
+    for (slot, x) in out.iter_mut().zip(values) {
+        *slot = x;
+        n += 1;
+    }
+    n
 }
 
 impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> Controller for PathFollower<P, S, T> {
@@ -536,37 +581,15 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> Controller for PathF
 
     fn report(&self, out: &mut [f64]) {
         let Some(r) = &self.last else { return };
-        let mut i = 0;
-        let mut put = |x: f64| {
-            out[i] = x;
-            i += 1;
-        };
-        put(r.tube.yhat[0]);
-        put(r.tube.yhat_dot[0]);
-        for j in 1..P {
-            put(r.tube.yhat[j]);
-        }
-        for j in 1..P {
-            put(r.tube.yhat_dot[j]);
-        }
-        let p = &r.tube.projection;
-        for x in [
-            p.segment as f64,
-            p.lambda,
-            p.iterations as f64,
-            p.newton_iterations as f64,
-            p.segment_switches as f64,
-            p.distance,
-            r.tube.margin,
+        let mut i = write_step_channels(
+            &r.tube,
             r.resolution.sigma_min,
-            f64::from(u8::from(r.resolution.damped)),
-            r.saturated as f64,
-            r.speed_scale,
-        ] {
-            put(x);
-        }
-        for j in 0..P {
-            put(r.v[j]);
-        }
+            r.resolution.damped,
+            r.saturated,
+            out,
+        );
+        out[i] = r.speed_scale;
+        i += 1;
+        out[i..i + P].copy_from_slice(r.v.as_slice());
     }
 }

@@ -60,6 +60,7 @@ pub use streaming::PositionStreaming;
 use nalgebra::{DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};
 
+use super::controller::{step_channel_names, write_step_channels};
 use super::error::ControlError;
 use super::outer::SpeedProfile;
 use super::spectrum::min_eigenvalue;
@@ -690,24 +691,7 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
     /// the designed tube velocity), then "scale" and the commanded tube velocity
     /// "eta2_cmd", "xi2_cmd_j".
     pub fn channel_names() -> Vec<String> {
-        let mut c = vec!["eta1".to_string(), "eta2".to_string()];
-        c.extend((1..P).map(|j| format!("xi1_{j}")));
-        c.extend((1..P).map(|j| format!("xi2_{j}")));
-        c.extend(
-            [
-                "segment",
-                "lambda",
-                "iterations",
-                "newton_iterations",
-                "segment_switches",
-                "distance",
-                "margin",
-                "sigma_min",
-                "damped",
-                "saturated",
-            ]
-            .map(String::from),
-        );
+        let mut c = step_channel_names::<P>();
         c.extend((0..P).map(|i| format!("v{i}")));
         c.push("scale".to_string());
         c.push("eta2_cmd".to_string());
@@ -834,40 +818,11 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> Controller for VelocityF
 
     fn report(&self, out: &mut [f64]) {
         let Some(r) = &self.last else { return };
-        let mut i = 0;
-        let mut put = |x: f64| {
-            out[i] = x;
-            i += 1;
-        };
-        put(r.tube.yhat[0]);
-        put(r.tube.yhat_dot[0]);
-        for j in 1..P {
-            put(r.tube.yhat[j]);
-        }
-        for j in 1..P {
-            put(r.tube.yhat_dot[j]);
-        }
-        let p = &r.tube.projection;
-        for x in [
-            p.segment as f64,
-            p.lambda,
-            p.iterations as f64,
-            p.newton_iterations as f64,
-            p.segment_switches as f64,
-            p.distance,
-            r.tube.margin,
-            r.sigma_min,
-            f64::from(u8::from(r.damped)),
-            r.saturated as f64,
-        ] {
-            put(x);
-        }
-        for j in 0..P {
-            put(r.w[j]);
-        }
-        put(r.scale);
-        for j in 0..P {
-            put(r.commanded[j]);
-        }
+        let mut i = write_step_channels(&r.tube, r.sigma_min, r.damped, r.saturated, out);
+        out[i..i + P].copy_from_slice(r.w.as_slice());
+        i += P;
+        out[i] = r.scale;
+        i += 1;
+        out[i..i + P].copy_from_slice(r.commanded.as_slice());
     }
 }
