@@ -464,26 +464,7 @@ impl Redundancy {
                 constrained: Some(outcome),
             };
         }
-        if damped {
-            // Damped least squares (Nakamura–Hanafusa): δ² grows to threshold² at σ = 0.
-            let ratio = if self.singular_threshold > 0.0 {
-                sigma_min / self.singular_threshold
-            } else {
-                0.0
-            };
-            let delta2 = (1.0 - ratio * ratio).max(0.0) * self.singular_threshold.max(1e-12).powi(2);
-            for i in 0..P {
-                g[(i, i)] += delta2;
-            }
-        }
-        let z = match g.cholesky() {
-            Some(c) => c.solve(&rhs),
-            None => {
-                // Only with a zero threshold at an exact singularity: command the bias.
-                damped = true;
-                Vector::<P>::zeros()
-            }
-        };
+        let z = damped_solve(g, rhs, sigma_min, self.singular_threshold, &mut damped);
         for k in 0..m {
             let mut s = r[k];
             for i in 0..P {
@@ -496,6 +477,39 @@ impl Redundancy {
             sigma_min,
             damped,
             constrained: None,
+        }
+    }
+}
+
+/// z = G⁻¹ rhs for the weighted minimum-norm resolution (4.17)–(4.19), damped when
+/// `damped` (σ_min below `threshold`): damped least squares (Nakamura–Hanafusa), δ²
+/// growing from 0 at the threshold to threshold² at σ = 0, so the command stays
+/// continuous. When G is not positive definite even so (only with a zero threshold at
+/// an exact singularity) z = 0, which commands the bias alone, and `damped` is set.
+/// Shared by the torque-level resolution here and the velocity-level one.
+pub(crate) fn damped_solve<const P: usize>(
+    mut g: SMatrix<f64, P, P>,
+    rhs: Vector<P>,
+    sigma_min: f64,
+    threshold: f64,
+    damped: &mut bool,
+) -> Vector<P> {
+    if *damped {
+        let ratio = if threshold > 0.0 {
+            sigma_min / threshold
+        } else {
+            0.0
+        };
+        let delta2 = (1.0 - ratio * ratio).max(0.0) * threshold.max(1e-12).powi(2);
+        for i in 0..P {
+            g[(i, i)] += delta2;
+        }
+    }
+    match g.cholesky() {
+        Some(c) => c.solve(&rhs),
+        None => {
+            *damped = true;
+            Vector::<P>::zeros()
         }
     }
 }

@@ -63,6 +63,7 @@ use serde::{Deserialize, Serialize};
 use super::controller::{step_channel_names, write_step_channels};
 use super::error::ControlError;
 use super::outer::SpeedProfile;
+use super::redundancy::damped_solve;
 use super::spectrum::min_eigenvalue;
 use crate::path::projection::WarmStart;
 use crate::path::{TubeCoordinates, TubeMap, Vector};
@@ -608,27 +609,7 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
         }
         let sigma_min = min_eigenvalue(aat).max(0.0).sqrt();
         let mut damped = sigma_min.is_nan() || sigma_min < self.threshold;
-        if damped {
-            // Damped least squares (Nakamura–Hanafusa), as redundancy.rs: δ² grows from 0
-            // at the threshold to threshold² at σ = 0, so the command stays continuous.
-            let ratio = if self.threshold > 0.0 {
-                sigma_min / self.threshold
-            } else {
-                0.0
-            };
-            let delta2 = (1.0 - ratio * ratio).max(0.0) * self.threshold.max(1e-12).powi(2);
-            for i in 0..P {
-                g[(i, i)] += delta2;
-            }
-        }
-        let z = match g.cholesky() {
-            Some(c) => c.solve(&rhs),
-            None => {
-                // Only with a zero threshold at an exact singularity: command the bias.
-                damped = true;
-                Vector::<P>::zeros()
-            }
-        };
+        let z = damped_solve(g, rhs, sigma_min, self.threshold, &mut damped);
         for c in 0..n {
             let mut s = self.r[c];
             for r in 0..P {
