@@ -23,7 +23,6 @@ macro_rules! say {
 mod compare_cmd;
 mod output;
 mod path_cmd;
-mod report_out;
 mod resolve;
 mod run_cmd;
 mod sweep;

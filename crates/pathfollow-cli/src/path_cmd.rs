@@ -9,7 +9,8 @@ use pathfollow::path::any::AnyCurve;
 use pathfollow::path::convexity::{ConvexityTest, PathWindow, path_window};
 use pathfollow::path::file::{AnyPath, LoadedPath, PathVisitor, load};
 use pathfollow::path::projection::try_global_search;
-use pathfollow::path::{Curve, FramedPath, MAX_DERIVATIVE, TubeMap, Vector};
+use pathfollow::path::{Curve, FramedPath, TubeMap, Vector};
+use pathfollow_report::run_files::sample_csv;
 use serde::Serialize;
 
 /// Samples per segment for curvature ranges and convexity windows, on paths of up to
@@ -204,57 +205,6 @@ pub fn info(file: &Path, json: bool, period: f64) -> Result<()> {
     };
     std::io::stdout().write_all(text.as_bytes())?;
     Ok(())
-}
-
-pub(crate) fn sample_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, n: usize) -> String {
-    let curve = path.curve();
-    let orders = curve.sample_orders().min(MAX_DERIVATIVE);
-    let needed = orders.max(path.frame().derivatives_needed()).min(MAX_DERIVATIVE);
-    let mut out = String::new();
-    let mut header = vec!["segment".to_string(), "lambda".into(), "s".into()];
-    header.extend((0..P).map(|i| format!("x{i}")));
-    for k in 1..=orders {
-        header.extend((0..P).map(|i| format!("d{k}_{i}")));
-    }
-    for j in 1..=P {
-        header.extend((0..P).map(|i| format!("e{j}_{i}")));
-    }
-    header.extend((1..P).map(|i| format!("chi{i}")));
-    out.push_str(&header.join(","));
-    out.push('\n');
-    // Cells are written straight into `out` (no String per cell: 10⁵ segments give
-    // millions of them).
-    let mut row = |k: usize, lambda: f64| {
-        let mut d = [Vector::<P>::zeros(); MAX_DERIVATIVE + 1];
-        curve.eval(k, lambda, &mut d[..=needed]);
-        let frame = path.frame().eval(curve, k, lambda, &d[..=needed]);
-        let _ = write!(
-            out,
-            "{k},{lambda:.16e},{:.16e}",
-            path.arclength().along(curve, k, lambda)
-        );
-        let cells = d
-            .iter()
-            .take(orders + 1)
-            .chain(frame.e.iter())
-            .flat_map(|v| v.iter())
-            .chain(frame.curvature.iter().take(P - 1));
-        for x in cells {
-            let _ = write!(out, ",{x:.16e}");
-        }
-        out.push('\n');
-    };
-    for k in 0..curve.segment_count() {
-        let (lo, hi) = curve.domain(k);
-        for j in 0..n {
-            row(k, lo + (hi - lo) * j as f64 / n as f64);
-        }
-    }
-    if !curve.is_closed() {
-        let last = curve.segment_count() - 1;
-        row(last, curve.domain(last).1);
-    }
-    out
 }
 
 /// The most rows a sampling of a path writes (`path sample`, a run's `path.csv`): 10⁷

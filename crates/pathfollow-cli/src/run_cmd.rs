@@ -10,7 +10,6 @@
 //! present `summary.json` means a complete run. SIGINT stops the run at the next control
 //! step and leaves a `PARTIAL` marker instead of a summary (exit code 130).
 
-use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -24,11 +23,9 @@ use pathfollow::path::convexity::{ConvexityTest, path_window};
 use pathfollow::path::file::{AnyPath, LoadedPath, PathVisitor};
 use pathfollow::scenario::built::{Analysis, Content, Simulation};
 use pathfollow::scenario::{Scenario, ScenarioError, builtin};
-use pathfollow::sim::Log;
-use pathfollow_report::from_log::series_from_log;
+use pathfollow_report::run_files;
 
 use crate::output::{clear_earlier_run, files_in, record_run, write_atomic};
-use crate::path_cmd::sample_csv;
 use crate::resolve::{CANCEL, Interrupted, install_sigint, resolve, with_duration};
 
 /// What `run` was asked.
@@ -40,36 +37,6 @@ pub struct RunArgs {
     pub out: Option<PathBuf>,
     /// Override of `simulation.duration` (s).
     pub duration: Option<f64>,
-}
-
-/// `timeseries.csv`: the columns of [`series_from_log`] (one source for their names),
-/// time to 0.1 ms, inputs to 7 significant digits, states, outputs and the controller's
-/// channels to 10.
-fn timeseries_csv(log: &Log) -> String {
-    let series = series_from_log(log);
-    let is_input = |name: &str| {
-        let digits = name.strip_prefix("u_cmd").or_else(|| name.strip_prefix('u'));
-        digits.is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
-    };
-    let mut out = String::new();
-    let names: Vec<&str> = series.columns.iter().map(|c| c.name.as_str()).collect();
-    out.push_str(&names.join(","));
-    out.push('\n');
-    for k in 0..log.len() {
-        for (i, c) in series.columns.iter().enumerate() {
-            if i > 0 {
-                out.push(',');
-            }
-            let v = c.values[k];
-            let _ = match c.name.as_str() {
-                "t" => write!(out, "{v:.4}"),
-                name if is_input(name) => write!(out, "{v:.6e}"),
-                _ => write!(out, "{v:.9e}"),
-            };
-        }
-        out.push('\n');
-    }
-    out
 }
 
 fn write_partial(dir: &Path, what: &str) -> Result<()> {
@@ -127,21 +94,12 @@ fn run_into(scenario: &Scenario, dir: &Path) -> Result<()> {
         write_partial(&dir, "interrupted by SIGINT")?;
         return Err(Interrupted.into());
     }
-    if let serde_json::Value::Object(map) = &mut summary {
-        map.insert("scenario".into(), name.clone().into());
-        map.insert(
-            "description".into(),
-            scenario.spec.scenario.description.clone().into(),
-        );
-        map.insert("figure".into(), scenario.spec.scenario.figure.clone().into());
-        map.insert("source".into(), scenario.source.clone().into());
-        map.insert("version".into(), env!("CARGO_PKG_VERSION").into());
-        map.insert("spec".into(), serde_json::to_value(&scenario.spec)?);
-    }
+    run_files::echo_scenario(&mut summary, scenario)?;
     // The figures and report.html, then the summary last: its presence means the run
     // completed.
     if let Some(outcome) = &outcome
-        && let Some(files) = crate::report_out::write(scenario, outcome, &summary, &dir)?
+        && let Some(files) = run_files::write_figures(scenario, outcome, &summary, &dir)
+            .with_context(|| format!("writing the report into {}", dir.display()))?
     {
         say!(
             "wrote {} figures (PNG and SVG) and {}",
@@ -149,10 +107,7 @@ fn run_into(scenario: &Scenario, dir: &Path) -> Result<()> {
             files.html.display()
         );
     }
-    write_atomic(
-        &dir.join("summary.json"),
-        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
-    )?;
+    run_files::write_summary(&summary, &dir)?;
     say!("wrote {}/summary.json", dir.display());
     Ok(())
 }
@@ -177,20 +132,6 @@ fn progress_bar(steps: usize) -> indicatif::ProgressBar {
         pb.set_style(style.progress_chars("=> "));
     }
     pb
-}
-
-/// `path.csv`: the path sampled with its frame.
-struct PathCsv(usize);
-
-impl PathVisitor for PathCsv {
-    type Output = String;
-    fn visit<const P: usize>(self, path: &AnyPath<P>) -> String {
-        sample_csv(path, self.0)
-    }
-}
-
-fn path_csv(loaded: &LoadedPath, n: usize) -> String {
-    loaded.path.visit(PathCsv(n))
 }
 
 /// Algorithm 1's safe speed on the path at `period` (E4).
@@ -286,38 +227,12 @@ fn simulate(
     if CANCEL.load(Ordering::SeqCst) {
         return Ok((serde_json::Value::Null, None));
     }
-    let outputs = sim.outputs;
-    let mut written = Vec::new();
-    if outputs.timeseries {
-        write_atomic(
-            &dir.join("timeseries.csv"),
-            timeseries_csv(&outcome.log).as_bytes(),
-        )?;
-        written.push("timeseries.csv");
-    }
-    if let Some(path) = sim.path.loaded()
-        && outputs.path_samples > 0
-    {
-        write_atomic(
-            &dir.join("path.csv"),
-            path_csv(path, outputs.path_samples).as_bytes(),
-        )?;
-        written.push("path.csv");
-    }
+    let written = run_files::write_data(sim, &outcome, dir)?;
     print_summary(name, &outcome);
-    if !written.is_empty() {
-        say!("wrote {}/{{{}}}", dir.display(), written.join(", "));
+    if !written.data.is_empty() {
+        say!("wrote {}/{{{}}}", dir.display(), written.data.join(", "));
     }
-    let summary = serde_json::json!({
-        "convergence_rule": format!(
-            "after convergence = t ≥ {} s (outputs.settle_time of the scenario)",
-            sim.measures.settle_time
-        ),
-        "measures": outcome.measures,
-        "extras": outcome.extras,
-        "path_length": outcome.path_length,
-        "control_steps": outcome.log.len(),
-    });
+    let summary = run_files::simulation_summary(sim, &outcome);
     Ok((summary, Some(outcome)))
 }
 

@@ -32,6 +32,7 @@ mod html;
 pub mod overlay;
 mod plots;
 mod record;
+pub mod run_files;
 
 use std::path::{Path, PathBuf};
 
