@@ -6,36 +6,12 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use pathfollow::path::any::AnyCurve;
-use pathfollow::path::convexity::{ConvexityTest, PathWindow, path_window};
 use pathfollow::path::file::{AnyPath, LoadedPath, PathVisitor, load};
+use pathfollow::path::info::{PathInfo, path_info, projection_samples};
 use pathfollow::path::projection::try_global_search;
-use pathfollow::path::{Curve, FramedPath, TubeMap, Vector};
+use pathfollow::path::{Curve, FramedPath, Vector};
 use pathfollow_report::run_files::sample_csv;
 use serde::Serialize;
-
-/// Samples per segment for curvature ranges and convexity windows, on paths of up to
-/// [`SHARED_SEGMENTS`] segments.
-const INFO_SAMPLES: usize = 64;
-/// Longer paths share `INFO_SAMPLES · SHARED_SEGMENTS` samples among their segments, at
-/// least [`LONG_INFO_SAMPLES`] each, so that `path info` stays linear with a small
-/// constant in the number of waypoints. The squared-distance window does not depend on
-/// the grid beyond locating its minimum (it is refined in the continuum, see
-/// `pathfollow::path::convexity`); the curvature range is a sampled range either way.
-const SHARED_SEGMENTS: usize = 64;
-const LONG_INFO_SAMPLES: usize = 8;
-
-/// Samples per segment for a path of `segments` segments.
-fn info_samples(segments: usize) -> usize {
-    (INFO_SAMPLES * SHARED_SEGMENTS / segments.max(1)).clamp(LONG_INFO_SAMPLES, INFO_SAMPLES)
-}
-/// Samples per segment of the global search of `path project`, on paths of up to
-/// [`SHARED_SEGMENTS`] segments; longer paths share `PROJECT_SAMPLES · SHARED_SEGMENTS`
-/// among their segments, at least [`LONG_PROJECT_SAMPLES`] each. The samples only have
-/// to put each segment's minimum in the right bracket (safeguarded Newton does the rest),
-/// and a point sees ~√(2 d n / L) segments within the pruning margin, so 1024 samples on
-/// each of 10⁵ short segments would cost milliseconds per point for nothing.
-const PROJECT_SAMPLES: usize = 1024;
-const LONG_PROJECT_SAMPLES: usize = 32;
 
 fn load_path(file: &Path) -> Result<LoadedPath> {
     Ok(load(file)?)
@@ -74,26 +50,12 @@ impl PathVisitor for ProjectOf<'_> {
     }
 }
 
-/// What `path info` reports.
+/// What `path info` reports: the file and the path's figures.
 #[derive(Debug, Serialize)]
 pub(crate) struct Info {
     pub(crate) file: String,
-    pub(crate) kind: &'static str,
-    pub(crate) dimension: usize,
-    pub(crate) closed: bool,
-    pub(crate) segments: usize,
-    pub(crate) degree: Option<usize>,
-    pub(crate) length: f64,
-    pub(crate) segment_lengths: Vec<f64>,
-    pub(crate) curvature_min: f64,
-    pub(crate) curvature_max: f64,
-    pub(crate) curvature_min_at: (usize, f64),
-    pub(crate) frame: String,
-    pub(crate) frame_reason: String,
-    pub(crate) window_thesis: PathWindow,
-    pub(crate) window_squared: PathWindow,
-    pub(crate) period: f64,
-    pub(crate) safe_speed: f64,
+    #[serde(flatten)]
+    pub(crate) info: PathInfo,
 }
 
 pub(crate) fn gather_info<const P: usize>(
@@ -101,62 +63,19 @@ pub(crate) fn gather_info<const P: usize>(
     path: &FramedPath<P, AnyCurve<P>>,
     period: f64,
 ) -> Info {
-    let curve = path.curve();
-    let samples = info_samples(curve.segment_count());
-    let mut kmin = (f64::INFINITY, (0, 0.0));
-    let mut kmax = 0.0f64;
-    for k in 0..curve.segment_count() {
-        let (lo, hi) = curve.domain(k);
-        for j in 0..=samples {
-            let lambda = lo + (hi - lo) * j as f64 / samples as f64;
-            let mut d = [Vector::<P>::zeros(); 3];
-            curve.eval(k, lambda, &mut d);
-            // κ = ‖σ' ∧ σ''‖ / ‖σ'‖³ in any dimension.
-            let s = d[1].norm();
-            let perp = d[2] - d[1] * (d[1].dot(&d[2]) / (s * s));
-            let kappa = perp.norm() / (s * s);
-            if kappa < kmin.0 {
-                kmin = (kappa, (k, lambda));
-            }
-            kmax = kmax.max(kappa);
-        }
-    }
-    let window_thesis = path_window(curve, ConvexityTest::Distance, samples);
-    let window_squared = path_window(curve, ConvexityTest::SquaredDistance, samples);
-    let degree = match curve {
-        AnyCurve::Spline(s) => Some(s.degree()),
-        _ => None,
-    };
-    let report = path.frame_report();
     Info {
         file: file.display().to_string(),
-        kind: curve.kind_name(),
-        dimension: P,
-        closed: curve.is_closed(),
-        segments: curve.segment_count(),
-        degree,
-        length: path.length(),
-        segment_lengths: (0..curve.segment_count())
-            .map(|k| path.arclength().segment_length(k))
-            .collect(),
-        curvature_min: kmin.0,
-        curvature_max: kmax,
-        curvature_min_at: kmin.1,
-        frame: format!("{:?}", report.kind),
-        frame_reason: report.reason.clone(),
-        window_thesis,
-        window_squared,
-        period,
-        safe_speed: window_squared.safe_speed(period),
+        info: path_info(path, period),
     }
 }
 
-fn info_text(i: &Info) -> String {
+fn info_text(info: &Info) -> String {
+    let i = &info.info;
     let mut s = String::new();
     let _ = writeln!(
         s,
         "path {}: {} in R^{}, {}",
-        i.file,
+        info.file,
         i.kind,
         i.dimension,
         if i.closed { "closed" } else { "open" }
@@ -280,8 +199,7 @@ fn parse_points<const P: usize>(points: &Path) -> Result<Vec<Vector<P>>> {
 fn project_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, points: &Path) -> Result<String> {
     let pts = parse_points::<P>(points)?;
     let segments = path.curve().segment_count();
-    let samples =
-        (PROJECT_SAMPLES * SHARED_SEGMENTS / segments.max(1)).clamp(LONG_PROJECT_SAMPLES, PROJECT_SAMPLES);
+    let samples = projection_samples(segments);
     let mut out = String::from("segment,lambda,s,distance\n");
     for (i, y) in pts.iter().enumerate() {
         // Nearest box first through the spline's bounding-box tree, so each point costs

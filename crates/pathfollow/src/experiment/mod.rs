@@ -10,4 +10,4 @@ pub mod mobile_measures;
 pub mod runner;
 
 pub use mobile_measures::{LapBounds, MobileMeasures};
-pub use runner::{BlocksOutcome, Extras, Outcome, RunHooks, run};
+pub use runner::{BlocksOutcome, Extras, Outcome, RunHooks, outcome_of_log, run};

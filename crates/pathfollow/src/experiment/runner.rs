@@ -127,7 +127,14 @@ pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
             let plant = sim.plant.build(arm)?;
             let x0 = arm_state(sim, &plant)?;
             let (log, times) = simulate_pushed(sim, plant, &x0, controller, hooks)?;
-            Ok(finish(sim, log, &times, path.curve(), path.length(), limits))
+            Ok(finish(
+                sim,
+                log,
+                Some(&times),
+                path.curve(),
+                path.length(),
+                limits,
+            ))
         }
         (
             _,
@@ -151,7 +158,7 @@ pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
             Ok(finish(
                 sim,
                 log,
-                &times,
+                Some(&times),
                 path.curve(),
                 path.length(),
                 arm.model.limits(),
@@ -220,7 +227,7 @@ impl Follow<'_> {
                 (log, times, path.length())
             }
         };
-        Ok(finish(sim, log, &times, path.curve(), length, limits))
+        Ok(finish(sim, log, Some(&times), path.curve(), length, limits))
     }
 
     /// An arm on a wheeled base (Chapter 5): the same [`PathFollower`] on the split of
@@ -246,7 +253,7 @@ impl Follow<'_> {
             layout.config_dim(),
         )?;
         let (log, times) = simulate(sim, plant, &x0, controller, self.hooks)?;
-        let mut out = finish(sim, log, &times, path.curve(), path.length(), limits);
+        let mut out = finish(sim, log, Some(&times), path.curve(), path.length(), limits);
         let waist = match &self.settings.redundancy.bias {
             BiasSettings::PreferredRanges { ranges } => {
                 ranges.iter().find(|r| r.0 == 0).map(|r| 0.5 * (r.1 + r.2))
@@ -344,7 +351,14 @@ fn velocity<M: MechanicalModel + Clone>(
             simulate(sim, plant, &x0, streaming, hooks)?
         }
     };
-    Ok(finish(sim, log, &times, path.curve(), path.length(), limits))
+    Ok(finish(
+        sim,
+        log,
+        Some(&times),
+        path.curve(),
+        path.length(),
+        limits,
+    ))
 }
 
 /// [`simulate`] on `plant`, pushed when the scenario has a `[simulation.push]`.
@@ -403,6 +417,87 @@ impl<C: Controller> Controller for Monitored<'_, C> {
     }
 }
 
+/// The measures and extras of a run made elsewhere — another simulator's plant (the
+/// Python package's MuJoCo loop), a real robot's record — of a fixed-base arm scenario:
+/// the log's outputs y (the plant's own tool positions) against the scenario's path by
+/// the same global projection as [`run`]'s, with the scenario's settle time, speed
+/// reference, joint limits and push. `step_times` are the controller's compute times per
+/// step (s), when measured.
+pub fn outcome_of_log(s: &Scenario, log: Log, step_times: Option<&[f64]>) -> Result<Outcome, ScenarioError> {
+    let sim = s.simulation()?;
+    let unfit = || unsupported("a log is measured against a fixed-base arm on a framed path");
+    let model = match &sim.robot {
+        Robot::Urdf(arm) => &arm.model,
+        Robot::Arm(model) => model,
+        _ => return Err(unfit()),
+    };
+    let SimPath::Frame(loaded) = &sim.path else {
+        return Err(unfit());
+    };
+    let mismatch = |what: String| Err(ScenarioError::LogMismatch(what));
+    let rows = log.len();
+    if log.dof != model.dof() || log.output_dim != model.output_dim() {
+        return mismatch(format!(
+            "it has {} joints and a {}-dimensional output, the scenario's arm {} and {}",
+            log.dof,
+            log.output_dim,
+            model.dof(),
+            model.output_dim()
+        ));
+    }
+    let widths = [
+        ("state", log.state.len(), log.state_dim),
+        ("output", log.output.len(), log.output_dim),
+        ("command", log.command.len(), log.input_dim),
+        ("input", log.input.len(), log.input_dim),
+        ("report", log.report.len(), log.channels.len()),
+    ];
+    for (what, len, width) in widths {
+        if len != rows * width {
+            return mismatch(format!("{what} holds {len} numbers, not {rows} rows of {width}"));
+        }
+    }
+    if log.state_dim < 2 * log.dof {
+        return mismatch(format!(
+            "a state of {} cannot hold q and q̇ of {} joints",
+            log.state_dim, log.dof
+        ));
+    }
+    // NaN times count as not increasing.
+    if let Some(k) = log
+        .time
+        .windows(2)
+        .position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+    {
+        return mismatch(format!("the time does not increase at row {}", k + 1));
+    }
+    struct Measure<'a> {
+        sim: &'a Simulation,
+        log: Log,
+        times: Option<&'a [f64]>,
+        limits: &'a Limits,
+    }
+    impl PathVisitor for Measure<'_> {
+        type Output = Outcome;
+        fn visit<const P: usize>(self, path: &AnyPath<P>) -> Outcome {
+            finish(
+                self.sim,
+                self.log,
+                self.times,
+                path.curve(),
+                path.length(),
+                self.limits,
+            )
+        }
+    }
+    Ok(loaded.path.visit(Measure {
+        sim,
+        log,
+        times: step_times,
+        limits: model.limits(),
+    }))
+}
+
 /// Runs `controller` on `plant` from the plant state `x0`, timed and monitored; returns
 /// the log and each step's compute time.
 fn simulate<P: PhysicalPlant, C: Controller>(
@@ -425,7 +520,7 @@ fn simulate<P: PhysicalPlant, C: Controller>(
 fn finish<const P: usize>(
     sim: &Simulation,
     log: Log,
-    times: &[f64],
+    times: Option<&[f64]>,
     curve: &AnyCurve<P>,
     length: f64,
     limits: &Limits,
@@ -435,7 +530,7 @@ fn finish<const P: usize>(
         speed_reference: sim.measures.speed_reference,
         joint_limits: (&limits.q_min, &limits.q_max),
         length,
-        step_times: Some(times),
+        step_times: times,
     };
     let measures = measure(&log, curve, &settings);
     let initial_cross_track = (!log.is_empty()).then(|| {

@@ -26,6 +26,7 @@ pub mod curve;
 pub mod error;
 pub mod file;
 pub mod frame;
+pub mod info;
 pub mod level_set;
 pub mod projection;
 pub mod quadrature;

@@ -46,6 +46,10 @@ pub enum ScenarioError {
     /// The simulation failed.
     #[error("simulation: {0}")]
     Sim(crate::sim::SimError),
+    /// A log recorded elsewhere (another simulator, a robot) does not fit the scenario
+    /// it is measured against ([`crate::experiment::outcome_of_log`]).
+    #[error("the log does not fit the scenario: {0}")]
+    LogMismatch(String),
     /// The run was interrupted (SIGINT) at simulated time `t` (s).
     #[error("interrupted at t = {t} s")]
     Interrupted {
