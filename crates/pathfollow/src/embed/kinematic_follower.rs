@@ -308,6 +308,11 @@ impl<const P: usize> KinematicFollower<P> {
         self.n
     }
 
+    /// m = N: one velocity (or position setpoint) per joint.
+    pub fn inputs(&self) -> usize {
+        self.dof()
+    }
+
     /// The controller inside.
     pub fn controller(&self) -> &VelocityFollower<P, ArmModel, AnyPath<P>> {
         &self.inner

@@ -1,0 +1,438 @@
+//! `pathfollow.Controller`: the path follower in the user's own loop
+//! (`pathfollow::embed`): `step(t, q, qd) -> u` every control period, with the status,
+//! the distance to the path and the controller's channels (η, ξ, Algorithm 1, …) for
+//! logging. Joint torques from the torque follower (Figure 4.1: decoupling (4.16), the
+//! speed PI (3.17), the robust law (3.20), the redundancy resolution (4.17)–(4.19)), or
+//! joint velocities / streamed positions from the kinematic follower.
+//!
+//! A step copies q and q̇ into buffers made once and writes u into `out` when given, so
+//! that the cost over the Rust step is the call and the argument checks.
+
+use std::collections::BTreeMap;
+
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayMethods};
+use pyo3::prelude::*;
+
+use pathfollow::embed::{
+    BuildError, Finish, Interface, KinematicFollower, Options, Status, StatusOptions, StepError,
+    TorqueFollower,
+};
+use pathfollow::path::file::LoadedPath;
+use pathfollow::scenario::built::ControllerChoice;
+use pathfollow::sim::Controller as SimController;
+
+use crate::arm::PyArm;
+use crate::arrays::{array1, check_out, read_vector};
+use crate::errors;
+use crate::path::PyPath;
+use crate::scenario::PyScenario;
+
+/// The follower at its path dimension and command kind.
+enum Inner {
+    Torque2(Box<TorqueFollower<2>>),
+    Torque3(Box<TorqueFollower<3>>),
+    Kinematic3(Box<KinematicFollower<3>>),
+}
+
+/// `$body` with `$f` bound to the follower, whatever its kind.
+macro_rules! each {
+    ($inner:expr, $f:ident => $body:expr) => {
+        match $inner {
+            Inner::Torque2($f) => $body,
+            Inner::Torque3($f) => $body,
+            Inner::Kinematic3($f) => $body,
+        }
+    };
+}
+
+/// A path follower for the user's loop.
+#[pyclass(name = "Controller", module = "pathfollow._native")]
+pub struct PyController {
+    inner: Inner,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    u: Vec<f64>,
+    channel_names: Vec<String>,
+    joint_names: Vec<String>,
+}
+
+fn build_error(e: BuildError) -> PyErr {
+    match e {
+        BuildError::Urdf(e) => errors::urdf(e),
+        BuildError::PathSpec { .. } | BuildError::PathDimension { .. } => errors::path(e),
+        BuildError::InvalidOption { .. } => errors::value(e.to_string()),
+        e => errors::spec(e),
+    }
+}
+
+fn step_error(py: Python<'_>, e: StepError, u: &[f64]) -> PyErr {
+    match e {
+        StepError::WrongLength { .. } | StepError::NotFinite { .. } | StepError::TimeNotIncreasing { .. } => {
+            errors::value(e.to_string())
+        }
+        StepError::Singular { .. } => {
+            let err = errors::raise("SingularConfiguration", e.to_string());
+            // The damped least-squares command, to apply or not.
+            let _ = err.value(py).setattr("command", array1(py, u));
+            err
+        }
+        e => errors::raise("StepError", e.to_string()),
+    }
+}
+
+fn status_options(on_path: f64, finish: Option<(&str, f64)>) -> PyResult<StatusOptions> {
+    let mut s = StatusOptions {
+        on_path,
+        ..StatusOptions::default()
+    };
+    s.finish = match finish {
+        None => Finish::PathEnd,
+        Some(("distance", d)) => Finish::Distance(d),
+        Some(("laps", n)) => Finish::Laps(n),
+        Some((other, _)) => {
+            return Err(errors::value(format!(
+                "finish = ({other:?}, …): expected (\"distance\", metres) or (\"laps\", count)"
+            )));
+        }
+    };
+    Ok(s)
+}
+
+impl PyController {
+    fn wrap(inner: Inner, joint_names: Vec<String>) -> Self {
+        let (n, m, channel_names) = each!(&inner, f => (f.dof(), f.inputs(), f.controller().channels()));
+        PyController {
+            inner,
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            u: vec![0.0; m],
+            channel_names,
+            joint_names,
+        }
+    }
+}
+
+#[pymethods]
+impl PyController {
+    /// The controller of a scenario (a `Scenario`, a built-in name or a scenario file):
+    /// its robot, path and controller settings; its plant and simulation tables are not
+    /// used. `on_path` (m) is the distance beyond which the status is "approaching";
+    /// `finish` ends the run: None (the end of an open path), ("distance", metres) or
+    /// ("laps", count).
+    #[new]
+    #[pyo3(signature = (scenario, *, on_path=1e-3, finish=None))]
+    fn new(scenario: &Bound<'_, PyAny>, on_path: f64, finish: Option<(String, f64)>) -> PyResult<Self> {
+        let owned;
+        let s = if let Ok(s) = scenario.cast::<PyScenario>() {
+            owned = s.get().scenario.clone();
+            &owned
+        } else if let Ok(name) = scenario.extract::<std::path::PathBuf>() {
+            owned = PyScenario::resolve(&name.to_string_lossy())?;
+            &owned
+        } else {
+            return Err(errors::type_error(
+                "scenario: give a Scenario, a built-in name or a scenario file",
+            ));
+        };
+        let status = status_options(on_path, finish.as_ref().map(|(k, v)| (k.as_str(), *v)))?;
+        let sim = s.simulation().map_err(errors::spec)?;
+        let joint_names = sim.robot.joint_names();
+        let dimension = sim.path.loaded().map(|p| p.path.dimension());
+        let inner = match (&sim.controller, dimension) {
+            (ControllerChoice::VelocityFollowing(_), _) => Inner::Kinematic3(Box::new(
+                KinematicFollower::from_scenario(s, &status).map_err(build_error)?,
+            )),
+            (_, Some(2)) => Inner::Torque2(Box::new(
+                TorqueFollower::from_scenario(s, &status).map_err(build_error)?,
+            )),
+            (_, Some(3)) => Inner::Torque3(Box::new(
+                TorqueFollower::from_scenario(s, &status).map_err(build_error)?,
+            )),
+            _ => {
+                return Err(errors::spec(format!(
+                    "{}: a Controller runs a fixed-base arm on a path in R² or R³",
+                    s.name()
+                )));
+            }
+        };
+        Ok(Self::wrap(inner, joint_names))
+    }
+
+    /// The controller of a URDF arm (an `Arm`, or `urdf` as `Arm` takes it with
+    /// `tip_link`, `tip_offset`, `locked`, `gravity`) on `path`, every gain defaulted
+    /// (`pathfollow::embed::Options`):
+    ///
+    /// * `kind` "torque" (joint torques; gains `speed_pole`, `transversal_pole`, `rho`,
+    ///   `mu`, `internal_damping`) or "velocity" / "position" (joint velocities or
+    ///   position setpoints streamed every `period` s; gains `velocity_pole`,
+    ///   `bias_speed`);
+    /// * `speed` (m/s) after a smooth start over `rise_time` (s);
+    /// * `preferred_ranges`: {joint name: (min, max)} for the bias (4.18);
+    /// * `on_path`, `finish`: as for the constructor.
+    #[staticmethod]
+    #[pyo3(signature = (urdf, path, *, kind="torque", tip_link=None, tip_offset=[0.0, 0.0, 0.0], locked=BTreeMap::new(),
+        gravity=pathfollow::system::params::STANDARD_GRAVITY, speed=None, rise_time=None, preferred_ranges=BTreeMap::new(),
+        speed_pole=None, transversal_pole=None, rho=None, mu=None, internal_damping=None,
+        velocity_pole=None, bias_speed=None, period=None, on_path=1e-3, finish=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn for_urdf(
+        urdf: &Bound<'_, PyAny>,
+        path: &PyPath,
+        kind: &str,
+        tip_link: Option<String>,
+        tip_offset: [f64; 3],
+        locked: BTreeMap<String, f64>,
+        gravity: f64,
+        speed: Option<f64>,
+        rise_time: Option<f64>,
+        preferred_ranges: BTreeMap<String, (f64, f64)>,
+        speed_pole: Option<f64>,
+        transversal_pole: Option<f64>,
+        rho: Option<f64>,
+        mu: Option<f64>,
+        internal_damping: Option<f64>,
+        velocity_pole: Option<f64>,
+        bias_speed: Option<f64>,
+        period: Option<f64>,
+        on_path: f64,
+        finish: Option<(String, f64)>,
+    ) -> PyResult<Self> {
+        let arm = if let Ok(a) = urdf.cast::<PyArm>() {
+            a.borrow().arm.clone()
+        } else if let Ok(text) = urdf.extract::<String>() {
+            PyArm::load(&text, tip_link, tip_offset, locked, gravity)?
+        } else {
+            return Err(errors::type_error(
+                "urdf: give an Arm, a shipped robot's name, a URDF file or URDF text",
+            ));
+        };
+        let mut o = Options {
+            status: status_options(on_path, finish.as_ref().map(|(k, v)| (k.as_str(), *v)))?,
+            ..Options::default()
+        };
+        let set = |slot: &mut f64, v: Option<f64>| {
+            if let Some(v) = v {
+                *slot = v;
+            }
+        };
+        set(&mut o.speed, speed);
+        set(&mut o.rise_time, rise_time);
+        set(&mut o.torque.speed_pole, speed_pole);
+        set(&mut o.torque.transversal_pole, transversal_pole);
+        set(&mut o.torque.rho, rho);
+        set(&mut o.torque.mu, mu);
+        set(&mut o.torque.internal_damping, internal_damping);
+        set(&mut o.velocity.transversal_pole, velocity_pole);
+        set(&mut o.velocity.bias_speed, bias_speed);
+        for (name, (lo, hi)) in &preferred_ranges {
+            let Some(j) = arm.joint_index(name) else {
+                return Err(errors::value(format!(
+                    "preferred_ranges: no joint `{name}` (the joints: {})",
+                    arm.joints
+                        .iter()
+                        .map(|j| j.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+            };
+            o.preferred_ranges.push((j, *lo, *hi));
+        }
+        let loaded: &LoadedPath = &path.loaded;
+        let joint_names = arm.joints.iter().map(|j| j.name.clone()).collect();
+        let inner = match kind {
+            "torque" => match loaded.path.dimension() {
+                3 => Inner::Torque3(Box::new(
+                    TorqueFollower::new(&arm, loaded, &o).map_err(build_error)?,
+                )),
+                d => {
+                    return Err(errors::path(format!(
+                        "the path is in R^{d}; a URDF arm's tool point follows a path in R^3"
+                    )));
+                }
+            },
+            "velocity" | "position" => {
+                o.velocity.interface = if kind == "velocity" {
+                    Interface::Velocity
+                } else {
+                    Interface::Position {
+                        period: period.ok_or_else(|| {
+                            errors::value("kind = \"position\" needs the streaming period (s)")
+                        })?,
+                    }
+                };
+                Inner::Kinematic3(Box::new(
+                    KinematicFollower::new(&arm, loaded, &o).map_err(build_error)?,
+                ))
+            }
+            other => {
+                return Err(errors::value(format!(
+                    "kind = {other:?}: expected \"torque\", \"velocity\" or \"position\""
+                )));
+            }
+        };
+        Ok(Self::wrap(inner, joint_names))
+    }
+
+    /// Starts (or restarts) the run at the measured (q, q̇): the global search for the
+    /// tool's place on the path, so that the first step is as fast as the others.
+    fn initialize(
+        &mut self,
+        q: PyArrayLike1<'_, f64, AllowTypeChange>,
+        qd: PyArrayLike1<'_, f64, AllowTypeChange>,
+    ) -> PyResult<()> {
+        read_vector("q", &q, self.q.len(), &mut self.q)?;
+        read_vector("qd", &qd, self.qd.len(), &mut self.qd)?;
+        each!(&mut self.inner, f => f.initialize(&self.q, &self.qd))
+            .map_err(|e| Python::attach(|py| step_error(py, e, &self.u)))
+    }
+
+    /// One control step at time `t` (s, increasing) with the measured joint positions
+    /// `q` and velocities `qd` (N each, in `joint_names` order): the command u (torques,
+    /// velocities or position setpoints), written into `out` when given (a float64 array
+    /// of length `inputs`, returned). The step's status is `status` after it.
+    ///
+    /// Raises ValueError for wrong lengths, NaN or a time that does not increase (before
+    /// anything is computed); `SingularConfiguration` (with the damped command in its
+    /// `command`) at a singular configuration; `StepError` if the model or path failed.
+    #[pyo3(signature = (t, q, qd, out=None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+        qd: PyArrayLike1<'py, f64, AllowTypeChange>,
+        out: Option<Bound<'py, PyArray1<f64>>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if !t.is_finite() {
+            return Err(errors::value(format!("t = {t} is not finite")));
+        }
+        read_vector("q", &q, self.q.len(), &mut self.q)?;
+        read_vector("qd", &qd, self.qd.len(), &mut self.qd)?;
+        if let Some(out) = &out {
+            check_out(out, self.u.len())?;
+        }
+        let result = each!(&mut self.inner, f => f.step(t, &self.q, &self.qd, &mut self.u));
+        if let Err(e) = result {
+            return Err(step_error(py, e, &self.u));
+        }
+        match out {
+            Some(out) => {
+                // Checked contiguous and of the right length above.
+                let mut w = out.readwrite();
+                if let Ok(slice) = w.as_slice_mut() {
+                    slice.copy_from_slice(&self.u);
+                }
+                drop(w);
+                Ok(out)
+            }
+            None => Ok(array1(py, &self.u)),
+        }
+    }
+
+    /// The last step's status: "approaching", "on path", "slowed by a singularity",
+    /// "saturated" or "finished" (None before the first step).
+    #[getter]
+    fn status(&self) -> Option<&'static str> {
+        each!(&self.inner, f => f.status()).map(Status::name)
+    }
+
+    /// Whether the tool has come to rest at the end of the run.
+    #[getter]
+    fn finished(&self) -> bool {
+        each!(&self.inner, f => f.is_finished())
+    }
+
+    /// The last step's distance to the path (m), ‖ξ1‖ of (4.9).
+    #[getter]
+    fn cross_track(&self) -> f64 {
+        each!(&self.inner, f => f.cross_track())
+    }
+
+    /// The arclength travelled since the first step (m).
+    #[getter]
+    fn travelled(&self) -> f64 {
+        each!(&self.inner, f => f.travelled())
+    }
+
+    /// The arclength still to go to the end of the run (m; inf on a closed path with no
+    /// finish).
+    #[getter]
+    fn remaining(&self) -> f64 {
+        each!(&self.inner, f => f.remaining())
+    }
+
+    /// Scales the speed reference by `scale` ∈ [0, 1] (a feed-rate override).
+    fn set_speed_override(&mut self, scale: f64) -> PyResult<()> {
+        if !(0.0..=1.0).contains(&scale) {
+            return Err(errors::value(format!("scale = {scale}: must be in [0, 1]")));
+        }
+        each!(&mut self.inner, f => f.set_speed_override(scale));
+        Ok(())
+    }
+
+    /// N, the joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.q.len()
+    }
+
+    /// m, the inputs.
+    #[getter]
+    fn inputs(&self) -> usize {
+        self.u.len()
+    }
+
+    /// The joints' names, in the order of q.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.joint_names.clone()
+    }
+
+    /// "torque", or "kinematic" (velocity or position setpoints).
+    #[getter]
+    fn kind(&self) -> &'static str {
+        match self.inner {
+            Inner::Torque2(_) | Inner::Torque3(_) => "torque",
+            Inner::Kinematic3(_) => "kinematic",
+        }
+    }
+
+    /// The names of the controller's channels (the columns `pathfollow run` writes after
+    /// the inputs: eta1, eta2, xi…, the projection, the margins, …).
+    #[getter]
+    fn channels(&self) -> Vec<String> {
+        self.channel_names.clone()
+    }
+
+    /// The last step's channel values, in `channels` order (into `out` when given).
+    #[pyo3(signature = (out=None))]
+    fn report<'py>(
+        &self,
+        py: Python<'py>,
+        out: Option<Bound<'py, PyArray1<f64>>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let out = match out {
+            Some(o) => {
+                check_out(&o, self.channel_names.len())?;
+                o
+            }
+            None => PyArray1::zeros(py, self.channel_names.len(), false),
+        };
+        {
+            let mut w = out.readwrite();
+            if let Ok(slice) = w.as_slice_mut() {
+                each!(&self.inner, f => f.controller().report(slice));
+            }
+        }
+        Ok(out)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Controller({}, {} joints, {} inputs)",
+            self.kind(),
+            self.dof(),
+            self.inputs()
+        )
+    }
+}

@@ -1,0 +1,46 @@
+//! `pathfollow._native`: the Python bindings of the `pathfollow` library (PyO3 and
+//! rust-numpy). The Python package `pathfollow` (python/pathfollow) re-exports these and
+//! adds the MuJoCo plant (`pathfollow.mujoco`).
+//!
+//! * [`path::PyPath`] — paths through waypoints and analytic curves: sample, project, info;
+//! * [`scenario::PyScenario`] — built-ins and scenario files, loaded and checked;
+//! * [`controller::PyController`] — `step(t, q, qd) -> u` for the user's loop;
+//! * [`arm::PyArm`] — a URDF arm's M, bias, J, J̇q̇ as the controller sees them;
+//! * [`run::run`], [`run::measure_log`] — the library's simulation, and a run made
+//!   elsewhere measured and written in the same format.
+//!
+//! Errors are Python exceptions of `pathfollow.errors` carrying the library's message.
+
+use pyo3::prelude::*;
+
+mod arm;
+mod arrays;
+mod controller;
+mod errors;
+mod json;
+mod path;
+mod run;
+mod scenario;
+
+/// The built-in scenarios' names (`pathfollow list`).
+#[pyfunction]
+fn builtins() -> Vec<&'static str> {
+    pathfollow::scenario::builtin::BUILTINS
+        .iter()
+        .map(|b| b.name)
+        .collect()
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<path::PyPath>()?;
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<controller::PyController>()?;
+    m.add_class::<arm::PyArm>()?;
+    m.add_function(wrap_pyfunction!(arm::robot_urdf, m)?)?;
+    m.add_function(wrap_pyfunction!(builtins, m)?)?;
+    m.add_function(wrap_pyfunction!(run::run, m)?)?;
+    m.add_function(wrap_pyfunction!(run::measure_log, m)?)?;
+    Ok(())
+}
