@@ -13,42 +13,27 @@ use std::collections::BTreeMap;
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayMethods};
 use pyo3::prelude::*;
 
+use pathfollow::control::osc::OperationalSpaceTracker;
 use pathfollow::embed::{
-    BuildError, Finish, Interface, KinematicFollower, Options, Status, StatusOptions, StepError,
-    TorqueFollower,
+    BuildError, Finish, Interface, KinematicFollower, Options, Status, StatusOptions, TorqueFollower,
 };
-use pathfollow::path::file::LoadedPath;
-use pathfollow::scenario::built::ControllerChoice;
-use pathfollow::sim::Controller as SimController;
+use pathfollow::path::file::{LoadedPath, PathByDimension};
+use pathfollow::scenario::Scenario;
+use pathfollow::scenario::built::{ControllerChoice, Robot, SimPath};
+use pathfollow::sim::{Controller as SimController, Measurement};
+use pathfollow::system::MechanicalModel;
 
 use crate::arm::PyArm;
 use crate::arrays::{array1, check_out, read_vector};
 use crate::errors;
+use crate::follow::{Follow, Tracker};
 use crate::path::PyPath;
 use crate::scenario::PyScenario;
-
-/// The follower at its path dimension and command kind.
-enum Inner {
-    Torque2(Box<TorqueFollower<2>>),
-    Torque3(Box<TorqueFollower<3>>),
-    Kinematic3(Box<KinematicFollower<3>>),
-}
-
-/// `$body` with `$f` bound to the follower, whatever its kind.
-macro_rules! each {
-    ($inner:expr, $f:ident => $body:expr) => {
-        match $inner {
-            Inner::Torque2($f) => $body,
-            Inner::Torque3($f) => $body,
-            Inner::Kinematic3($f) => $body,
-        }
-    };
-}
 
 /// A path follower for the user's loop.
 #[pyclass(name = "Controller", module = "pathfollow._native")]
 pub struct PyController {
-    inner: Inner,
+    inner: Box<dyn Follow>,
     q: Vec<f64>,
     qd: Vec<f64>,
     u: Vec<f64>,
@@ -65,19 +50,35 @@ fn build_error(e: BuildError) -> PyErr {
     }
 }
 
-fn step_error(py: Python<'_>, e: StepError, u: &[f64]) -> PyErr {
-    match e {
-        StepError::WrongLength { .. } | StepError::NotFinite { .. } | StepError::TimeNotIncreasing { .. } => {
-            errors::value(e.to_string())
-        }
-        StepError::Singular { .. } => {
-            let err = errors::raise("SingularConfiguration", e.to_string());
-            // The damped least-squares command, to apply or not.
-            let _ = err.value(py).setattr("command", array1(py, u));
-            err
-        }
-        e => errors::raise("StepError", e.to_string()),
-    }
+/// The timed operational-space tracker of a scenario (`[controller] kind =
+/// "operational_space"`).
+fn tracker(s: &Scenario, on_path: f64) -> PyResult<Tracker> {
+    let sim = s.simulation().map_err(errors::spec)?;
+    let (ControllerChoice::OperationalSpace(settings), Robot::Urdf(arm), SimPath::Frame(loaded)) =
+        (&sim.controller, &sim.robot, &sim.path)
+    else {
+        return Err(errors::spec("the tracker runs a URDF arm on a framed path"));
+    };
+    let PathByDimension::P3(path) = &loaded.path else {
+        return Err(errors::path("a URDF arm's tool point follows a path in R^3"));
+    };
+    let inner =
+        OperationalSpaceTracker::new(arm.model.clone(), path.clone(), settings).map_err(errors::spec)?;
+    let (n, m) = (arm.model.dof(), arm.model.input_dim());
+    let width = inner.channels().len();
+    Ok(Tracker {
+        inner,
+        meas: Measurement::zeros(n),
+        n,
+        m,
+        on_path,
+        clock: None,
+        previous: None,
+        status: None,
+        error: 0.0,
+        s_ref: 0.0,
+        report: vec![0.0; width],
+    })
 }
 
 fn status_options(on_path: f64, finish: Option<(&str, f64)>) -> PyResult<StatusOptions> {
@@ -99,8 +100,8 @@ fn status_options(on_path: f64, finish: Option<(&str, f64)>) -> PyResult<StatusO
 }
 
 impl PyController {
-    fn wrap(inner: Inner, joint_names: Vec<String>) -> Self {
-        let (n, m, channel_names) = each!(&inner, f => (f.dof(), f.inputs(), f.controller().channels()));
+    fn wrap(inner: Box<dyn Follow>, joint_names: Vec<String>) -> Self {
+        let (n, m, channel_names) = (inner.dof(), inner.inputs(), inner.channels());
         PyController {
             inner,
             q: vec![0.0; n],
@@ -138,16 +139,13 @@ impl PyController {
         let sim = s.simulation().map_err(errors::spec)?;
         let joint_names = sim.robot.joint_names();
         let dimension = sim.path.loaded().map(|p| p.path.dimension());
-        let inner = match (&sim.controller, dimension) {
-            (ControllerChoice::VelocityFollowing(_), _) => Inner::Kinematic3(Box::new(
-                KinematicFollower::from_scenario(s, &status).map_err(build_error)?,
-            )),
-            (_, Some(2)) => Inner::Torque2(Box::new(
-                TorqueFollower::from_scenario(s, &status).map_err(build_error)?,
-            )),
-            (_, Some(3)) => Inner::Torque3(Box::new(
-                TorqueFollower::from_scenario(s, &status).map_err(build_error)?,
-            )),
+        let inner: Box<dyn Follow> = match (&sim.controller, dimension) {
+            (ControllerChoice::VelocityFollowing(_), _) => {
+                Box::new(KinematicFollower::<3>::from_scenario(s, &status).map_err(build_error)?)
+            }
+            (ControllerChoice::OperationalSpace(_), _) => Box::new(tracker(s, on_path)?),
+            (_, Some(2)) => Box::new(TorqueFollower::<2>::from_scenario(s, &status).map_err(build_error)?),
+            (_, Some(3)) => Box::new(TorqueFollower::<3>::from_scenario(s, &status).map_err(build_error)?),
             _ => {
                 return Err(errors::spec(format!(
                     "{}: a Controller runs a fixed-base arm on a path in R² or R³",
@@ -239,11 +237,9 @@ impl PyController {
         }
         let loaded: &LoadedPath = &path.loaded;
         let joint_names = arm.joints.iter().map(|j| j.name.clone()).collect();
-        let inner = match kind {
+        let inner: Box<dyn Follow> = match kind {
             "torque" => match loaded.path.dimension() {
-                3 => Inner::Torque3(Box::new(
-                    TorqueFollower::new(&arm, loaded, &o).map_err(build_error)?,
-                )),
+                3 => Box::new(TorqueFollower::<3>::new(&arm, loaded, &o).map_err(build_error)?),
                 d => {
                     return Err(errors::path(format!(
                         "the path is in R^{d}; a URDF arm's tool point follows a path in R^3"
@@ -260,9 +256,7 @@ impl PyController {
                         })?,
                     }
                 };
-                Inner::Kinematic3(Box::new(
-                    KinematicFollower::new(&arm, loaded, &o).map_err(build_error)?,
-                ))
+                Box::new(KinematicFollower::<3>::new(&arm, loaded, &o).map_err(build_error)?)
             }
             other => {
                 return Err(errors::value(format!(
@@ -282,8 +276,7 @@ impl PyController {
     ) -> PyResult<()> {
         read_vector("q", &q, self.q.len(), &mut self.q)?;
         read_vector("qd", &qd, self.qd.len(), &mut self.qd)?;
-        each!(&mut self.inner, f => f.initialize(&self.q, &self.qd))
-            .map_err(|e| Python::attach(|py| step_error(py, e, &self.u)))
+        self.inner.initialize(&self.q, &self.qd)
     }
 
     /// One control step at time `t` (s, increasing) with the measured joint positions
@@ -311,10 +304,7 @@ impl PyController {
         if let Some(out) = &out {
             check_out(out, self.u.len())?;
         }
-        let result = each!(&mut self.inner, f => f.step(t, &self.q, &self.qd, &mut self.u));
-        if let Err(e) = result {
-            return Err(step_error(py, e, &self.u));
-        }
+        self.inner.step(t, &self.q, &self.qd, &mut self.u)?;
         match out {
             Some(out) => {
                 // Checked contiguous and of the right length above.
@@ -333,32 +323,32 @@ impl PyController {
     /// "saturated" or "finished" (None before the first step).
     #[getter]
     fn status(&self) -> Option<&'static str> {
-        each!(&self.inner, f => f.status()).map(Status::name)
+        self.inner.status().map(Status::name)
     }
 
     /// Whether the tool has come to rest at the end of the run.
     #[getter]
     fn finished(&self) -> bool {
-        each!(&self.inner, f => f.is_finished())
+        self.inner.finished()
     }
 
     /// The last step's distance to the path (m), ‖ξ1‖ of (4.9).
     #[getter]
     fn cross_track(&self) -> f64 {
-        each!(&self.inner, f => f.cross_track())
+        self.inner.cross_track()
     }
 
     /// The arclength travelled since the first step (m).
     #[getter]
     fn travelled(&self) -> f64 {
-        each!(&self.inner, f => f.travelled())
+        self.inner.travelled()
     }
 
     /// The arclength still to go to the end of the run (m; inf on a closed path with no
     /// finish).
     #[getter]
     fn remaining(&self) -> f64 {
-        each!(&self.inner, f => f.remaining())
+        self.inner.remaining()
     }
 
     /// Scales the speed reference by `scale` ∈ [0, 1] (a feed-rate override).
@@ -366,8 +356,7 @@ impl PyController {
         if !(0.0..=1.0).contains(&scale) {
             return Err(errors::value(format!("scale = {scale}: must be in [0, 1]")));
         }
-        each!(&mut self.inner, f => f.set_speed_override(scale));
-        Ok(())
+        self.inner.set_speed_override(scale)
     }
 
     /// N, the joints.
@@ -388,13 +377,11 @@ impl PyController {
         self.joint_names.clone()
     }
 
-    /// "torque", or "kinematic" (velocity or position setpoints).
+    /// "torque", "kinematic" (velocity or position setpoints) or "tracker" (the timed
+    /// operational-space tracker of a scenario such as `Panda-osc`).
     #[getter]
     fn kind(&self) -> &'static str {
-        match self.inner {
-            Inner::Torque2(_) | Inner::Torque3(_) => "torque",
-            Inner::Kinematic3(_) => "kinematic",
-        }
+        self.inner.kind()
     }
 
     /// The names of the controller's channels (the columns `pathfollow run` writes after
@@ -421,7 +408,7 @@ impl PyController {
         {
             let mut w = out.readwrite();
             if let Ok(slice) = w.as_slice_mut() {
-                each!(&self.inner, f => f.controller().report(slice));
+                self.inner.report(slice);
             }
         }
         Ok(out)

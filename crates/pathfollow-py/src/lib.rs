@@ -17,6 +17,7 @@ mod arm;
 mod arrays;
 mod controller;
 mod errors;
+mod follow;
 mod json;
 mod path;
 mod run;

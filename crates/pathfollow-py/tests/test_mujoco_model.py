@@ -1,4 +1,11 @@
-"""Witness that the MuJoCo plant (pathfollow.mujoco.model) has the URDF's rigid-body dynamics.
+"""Witness that Pinocchio, MuJoCo and pathfollow agree on the URDF's rigid-body dynamics.
+
+Two legs: the MuJoCo plant (pathfollow.mujoco.model) against Pinocchio, and pathfollow's own
+model (``pathfollow.Arm``: ``mass_matrix``, ``bias``, ``gravity_torques``, ``tool_position``,
+``jacobian``, ``jdot_qdot``) against both, for the Panda (fingers locked at 0.02), the UR5
+(also with two hinges locked off zero) and the Kinova. In the three-way tests all three
+models come from the URDF text the library embeds (``pathfollow.robot_urdf``), checked equal
+to the file in robots/. The pathfollow leg is skipped if the native extension is not built.
 
 Pinocchio is the reference, built as scripts/pinocchio_reference.py builds it (locked joints
 removed with buildReducedModel, the tool point a frame on the tip link's parent joint). At
@@ -8,15 +15,17 @@ seed) MuJoCo and Pinocchio must agree to 1e-9 relative (max |mujoco − pinocchi
 
   M(q)                mj_fullM after mj_forward        crba (upper triangle symmetrized)
   C(q, v) v + G(q)    qfrc_bias                        rnea(q, v, 0)
+  G(q)                qfrc_bias at v = 0               computeGeneralizedGravity
   tool point          site_xpos                        oMf[frame].translation
   its Jacobian        mj_jacSite (translation rows)    getFrameJacobian(LOCAL_WORLD_ALIGNED)[:3]
   J̇ q̇                 mj_jacDot(site point) @ qvel     getFrameClassicalAcceleration(
                                                           LOCAL_WORLD_ALIGNED).linear at q̈ = 0
 
-and one step of the plant from rest must integrate Pinocchio's forward dynamics.
+and one step of the plant from rest must integrate Pinocchio's forward dynamics. pathfollow
+must match both to the same 1e-9, and bad input to ``Arm`` must raise clear Python exceptions.
 
-model.py is loaded by file path so that the test needs neither the native extension nor the
-package's __init__.
+model.py is loaded by file path so that the MuJoCo–Pinocchio leg needs neither the native
+extension nor the package's __init__.
 """
 
 import importlib.util
@@ -121,56 +130,95 @@ def position_error(q, q0, step):
     return error / np.max(np.abs(step))
 
 
-def compare(arm, pmodel, point, samples=SAMPLES):
-    """Max relative error per quantity over random states."""
-    model = arm.model
-    data = mujoco.MjData(model)
-    pdata = pmodel.createData()
+QUANTITIES = ("mass", "bias", "gravity", "point", "jacobian", "jdqd")
+
+
+def random_states(lower, upper, samples=SAMPLES):
+    """(angles, v) pairs: angles uniform inside the limits clipped to ±π, v ~ N(0, 1)."""
     rng = np.random.default_rng(SEED)
-    lo = np.maximum(arm.lower, -np.pi)
-    hi = np.minimum(arm.upper, np.pi)
-    zero = np.zeros(pmodel.nv)
-    worst = dict.fromkeys(("mass", "bias", "point", "jacobian", "jdqd"), 0.0)
+    lo = np.maximum(lower, -np.pi)
+    hi = np.minimum(upper, np.pi)
     for _ in range(samples):
-        angles = lo + (hi - lo) * rng.random(arm.nv)
-        v = rng.standard_normal(arm.nv)
-        q = pinocchio_q(pmodel, angles)
+        angles = lo + (hi - lo) * rng.random(len(lo))
+        v = rng.standard_normal(len(lo))
+        yield angles, v
 
-        data.qpos[arm.qpos_adr] = angles
-        data.qvel[arm.dof_adr] = v
-        mujoco.mj_forward(model, data)
-        mass = np.zeros((model.nv, model.nv))
-        mujoco.mj_fullM(model, data, mass)
-        jac = np.zeros((3, model.nv))
-        mujoco.mj_jacSite(model, data, jac, None, arm.tool_site_id)
-        jac_dot = np.zeros((3, model.nv))
-        tool = data.site_xpos[arm.tool_site_id].copy()
-        mujoco.mj_jacDot(model, data, jac_dot, None, tool, arm.tip_body_id)
 
-        ref_mass = pin.crba(pmodel, pdata, q)
-        ref_mass = np.triu(ref_mass) + np.triu(ref_mass, 1).T
-        ref_bias = pin.rnea(pmodel, pdata, q, v, zero).copy()
-        pin.computeJointJacobians(pmodel, pdata, q)
-        pin.updateFramePlacements(pmodel, pdata)
-        ref_jac = pin.getFrameJacobian(
-            pmodel, pdata, point, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        )[:3, :]
-        ref_point = pdata.oMf[point].translation.copy()
-        pin.forwardKinematics(pmodel, pdata, q, v, zero)
-        ref_jdqd = pin.getFrameClassicalAcceleration(
-            pmodel, pdata, point, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        ).linear
+def mujoco_quantities(arm, data, angles, v):
+    """MuJoCo's quantities at (angles, v), in the order of ``arm.joint_names``."""
+    model = arm.model
+    dofs = np.ix_(arm.dof_adr, arm.dof_adr)
+    data.qpos[arm.qpos_adr] = angles
+    data.qvel[:] = 0.0
+    mujoco.mj_forward(model, data)
+    gravity = data.qfrc_bias[arm.dof_adr].copy()
+    data.qvel[arm.dof_adr] = v
+    mujoco.mj_forward(model, data)
+    mass = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, mass)
+    jac = np.zeros((3, model.nv))
+    mujoco.mj_jacSite(model, data, jac, None, arm.tool_site_id)
+    jac_dot = np.zeros((3, model.nv))
+    tool = data.site_xpos[arm.tool_site_id].copy()
+    mujoco.mj_jacDot(model, data, jac_dot, None, tool, arm.tip_body_id)
+    return {
+        "mass": mass[dofs],
+        "bias": data.qfrc_bias[arm.dof_adr].copy(),
+        "gravity": gravity,
+        "point": tool,
+        "jacobian": jac[:, arm.dof_adr],
+        "jdqd": jac_dot @ data.qvel,
+    }
 
-        dofs = np.ix_(arm.dof_adr, arm.dof_adr)
-        errors = {
-            "mass": relative(mass[dofs], ref_mass),
-            "bias": relative(data.qfrc_bias[arm.dof_adr], ref_bias),
-            "point": relative(tool, ref_point),
-            "jacobian": relative(jac[:, arm.dof_adr], ref_jac),
-            "jdqd": relative(jac_dot @ data.qvel, ref_jdqd),
-        }
-        for key, error in errors.items():
-            worst[key] = max(worst[key], error)
+
+def pinocchio_quantities(pmodel, pdata, point, angles, v):
+    """Pinocchio's quantities at (angles, v)."""
+    q = pinocchio_q(pmodel, angles)
+    zero = np.zeros(pmodel.nv)
+    mass = pin.crba(pmodel, pdata, q)
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    bias = pin.rnea(pmodel, pdata, q, v, zero).copy()
+    gravity = pin.computeGeneralizedGravity(pmodel, pdata, q).copy()
+    pin.computeJointJacobians(pmodel, pdata, q)
+    pin.updateFramePlacements(pmodel, pdata)
+    jac = pin.getFrameJacobian(pmodel, pdata, point, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    tool = pdata.oMf[point].translation.copy()
+    pin.forwardKinematics(pmodel, pdata, q, v, zero)
+    jdqd = pin.getFrameClassicalAcceleration(
+        pmodel, pdata, point, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    ).linear.copy()
+    return {
+        "mass": mass,
+        "bias": bias,
+        "gravity": gravity,
+        "point": tool,
+        "jacobian": jac[:3, :].copy(),
+        "jdqd": jdqd,
+    }
+
+
+def pathfollow_quantities(pf_arm, angles, v):
+    """pathfollow's quantities at (angles, v)."""
+    return {
+        "mass": pf_arm.mass_matrix(angles),
+        "bias": pf_arm.bias(angles, v),
+        "gravity": pf_arm.gravity_torques(angles),
+        "point": pf_arm.tool_position(angles),
+        "jacobian": pf_arm.jacobian(angles),
+        "jdqd": pf_arm.jdot_qdot(angles, v),
+    }
+
+
+def compare(arm, pmodel, point, samples=SAMPLES):
+    """Max relative error of MuJoCo against Pinocchio, per quantity, over random states."""
+    data = mujoco.MjData(arm.model)
+    pdata = pmodel.createData()
+    worst = dict.fromkeys(QUANTITIES, 0.0)
+    for angles, v in random_states(arm.lower, arm.upper, samples):
+        mj = mujoco_quantities(arm, data, angles, v)
+        ref = pinocchio_quantities(pmodel, pdata, point, angles, v)
+        for key in QUANTITIES:
+            worst[key] = max(worst[key], relative(mj[key], ref[key]))
     return worst
 
 
@@ -360,3 +408,134 @@ def test_unknown_names_are_rejected():
         build_plant("panda", locked={"panda_finger_joint3": 0.0})
     with pytest.raises(ValueError, match="'panda_hand_joint'"):
         build_plant("panda", locked={"panda_hand_joint": 0.0})
+
+
+# --- The pathfollow leg: the library's own model against both references. ---------------
+
+#: The three-way cases: (robot, locked joints or None for the robot's own, tip offset).
+THREE_WAY = {
+    "panda": ("panda", None, OFFSETS[1]),
+    "panda-link-origin": ("panda", None, OFFSETS[0]),
+    "ur5": ("ur5", None, OFFSETS[1]),
+    "ur5-link-origin": ("ur5", None, OFFSETS[0]),
+    "ur5-locked-hinges": ("ur5", {"wrist_2_joint": 0.7, "elbow_joint": -1.1}, OFFSETS[1]),
+    "kinova": ("kinova", None, OFFSETS[1]),
+}
+
+
+def native():
+    """The pathfollow package, or a skip when its native extension is not built."""
+    pytest.importorskip("pathfollow._native")
+    import pathfollow
+
+    return pathfollow
+
+
+def build_three(robot, locked, tip_offset):
+    """pathfollow's Arm, the MuJoCo plant and the Pinocchio model of the same arm, all three
+    from the URDF text the library embeds (checked equal to the file in robots/)."""
+    pathfollow = native()
+    spec = ROBOTS[robot]
+    locked = spec["locked"] if locked is None else locked
+    text = pathfollow.robot_urdf(robot)
+    assert text == urdf_text(robot), f"the embedded {robot} URDF is not robots/{robot}.urdf"
+    pf_arm = pathfollow.Arm(
+        robot, tip_link=spec["tip_link"], tip_offset=list(tip_offset), locked=locked,
+        gravity=9.81,
+    )
+    mj_arm = plant.build_model(
+        text, tip_link=spec["tip_link"], locked=locked, tip_offset=tip_offset
+    )
+    pmodel, point = build_pinocchio(robot, tip_offset, locked=locked)
+    return pf_arm, mj_arm, pmodel, point
+
+
+@pytest.mark.parametrize("case", sorted(THREE_WAY))
+def test_pathfollow_agrees_with_pinocchio_and_mujoco(case):
+    robot, locked, tip_offset = THREE_WAY[case]
+    pf_arm, mj_arm, pmodel, point = build_three(robot, locked, tip_offset)
+
+    # Same joints in the same order, so no permutation is needed.
+    names = [pmodel.names[j] for j in range(1, pmodel.njoints)]
+    assert list(pf_arm.joint_names) == names == list(mj_arm.joint_names)
+    assert pf_arm.dof == mj_arm.nv == pmodel.nv
+    lower, upper = pf_arm.joint_limits
+    np.testing.assert_array_equal(lower, mj_arm.lower)
+    np.testing.assert_array_equal(upper, mj_arm.upper)
+
+    data = mujoco.MjData(mj_arm.model)
+    pdata = pmodel.createData()
+    worst = {pair: dict.fromkeys(QUANTITIES, 0.0) for pair in ("pin", "mujoco", "mj-pin")}
+    for angles, v in random_states(lower, upper):
+        pf = pathfollow_quantities(pf_arm, angles, v)
+        mj = mujoco_quantities(mj_arm, data, angles, v)
+        ref = pinocchio_quantities(pmodel, pdata, point, angles, v)
+        for key in QUANTITIES:
+            assert pf[key].shape == ref[key].shape, key
+            worst["pin"][key] = max(worst["pin"][key], relative(pf[key], ref[key]))
+            worst["mujoco"][key] = max(worst["mujoco"][key], relative(pf[key], mj[key]))
+            worst["mj-pin"][key] = max(worst["mj-pin"][key], relative(mj[key], ref[key]))
+    for pair, errors in worst.items():
+        print(f"{case} {pair}: " + ", ".join(f"{k} {e:.1e}" for k, e in errors.items()))
+    assert all(e <= TOLERANCE for errors in worst.values() for e in errors.values()), worst
+
+
+def test_arm_rejects_bad_input_with_python_exceptions():
+    """Bad input to Arm raises a clear exception (never a crash or a Rust panic)."""
+    pathfollow = native()
+    panda = ROBOTS["panda"]
+    arm = pathfollow.Arm(
+        "panda", tip_link=panda["tip_link"], locked=panda["locked"], gravity=9.81
+    )
+    n = arm.dof
+    good = np.zeros(n)
+    short, long_ = np.zeros(n - 1), np.zeros(n + 1)
+    with_nan = good.copy()
+    with_nan[3] = np.nan
+    with_inf = good.copy()
+    with_inf[0] = -np.inf
+
+    one_argument = (arm.mass_matrix, arm.gravity_torques, arm.tool_position, arm.jacobian)
+    two_arguments = (arm.bias, arm.jdot_qdot)
+    for method in one_argument:
+        for bad in (short, long_, np.zeros(0)):
+            with pytest.raises(ValueError, match=f"q has {len(bad)} entries, expected {n}"):
+                method(bad)
+        with pytest.raises(ValueError, match=r"q\[3\] = NaN is not finite"):
+            method(with_nan)
+        with pytest.raises(ValueError, match=r"q\[0\] = -inf is not finite"):
+            method(with_inf)
+    for method in two_arguments:
+        with pytest.raises(ValueError, match=f"q has {n - 1} entries"):
+            method(short, good)
+        with pytest.raises(ValueError, match=f"qd has {n + 1} entries"):
+            method(good, long_)
+        with pytest.raises(ValueError, match="not finite"):
+            method(with_nan, good)
+        with pytest.raises(ValueError, match=r"qd\[3\] = NaN is not finite"):
+            method(good, with_nan)
+    # The arm still works after all that.
+    assert np.all(np.isfinite(arm.bias(good, good)))
+
+    with pytest.raises(pathfollow.UrdfError, match="panda_hand_tpc") as raised:
+        pathfollow.Arm("panda", tip_link="panda_hand_tpc", locked=panda["locked"])
+    assert isinstance(raised.value, ValueError)
+    assert issubclass(pathfollow.UrdfError, ValueError)
+    assert pathfollow.UrdfError is pathfollow.errors.UrdfError
+    with pytest.raises(pathfollow.UrdfError, match="panda_finger_joint3"):
+        pathfollow.Arm("panda", tip_link=panda["tip_link"], locked={"panda_finger_joint3": 0.0})
+    # The fingers mimic each other: the Panda does not load unless they are locked.
+    with pytest.raises(pathfollow.UrdfError, match="mimic"):
+        pathfollow.Arm("panda", tip_link=panda["tip_link"])
+    with pytest.raises(pathfollow.UrdfError):
+        pathfollow.Arm('<robot name="broken"><link', tip_link="base")
+
+    missing = ROOT / "robots" / "no_such_robot.urdf"
+    assert not missing.exists()
+    with pytest.raises(FileNotFoundError, match="no_such_robot.urdf"):
+        pathfollow.Arm(str(missing), tip_link="ee_link")
+    # A URDF file path works like the embedded text.
+    from_file = pathfollow.Arm(str(ROOT / ROBOTS["ur5"]["urdf"]), tip_link="ee_link")
+    from_name = pathfollow.Arm("ur5", tip_link="ee_link")
+    q = np.linspace(-1.0, 1.0, from_file.dof)
+    np.testing.assert_array_equal(from_file.mass_matrix(q), from_name.mass_matrix(q))
