@@ -6,14 +6,14 @@
 use std::collections::BTreeMap;
 
 use nalgebra::DVector;
-use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
 use pathfollow::system::rigid::spatial::Vec3;
 use pathfollow::system::urdf::{ShippedUrdf, UrdfArm, UrdfOptions, load_urdf_file, load_urdf_str};
 use pathfollow::system::{ArmModel, DynamicsTerms, KinematicsTerms, MechanicalModel};
 
-use crate::arrays::{array1, matrix, vector};
+use crate::arrays::{arg1, array1, matrix, vector};
 use crate::errors;
 
 /// A URDF arm's model (ideal torque inputs at every joint).
@@ -23,6 +23,17 @@ pub struct PyArm {
     ws: <ArmModel as MechanicalModel>::Workspace,
     dynamics: DynamicsTerms,
     kinematics: KinematicsTerms,
+}
+
+/// A ModelError if a result overflowed (finite q, q̇ of absurd size).
+fn finite(what: &str, v: &[f64]) -> PyResult<()> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(errors::model(format!(
+            "{what}[{i}] = {} is not finite: q or q̇ too large for the model",
+            v[i]
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// The URDF text of a shipped robot ("panda", "ur5", "kinova").
@@ -43,8 +54,10 @@ impl PyArm {
         locked: BTreeMap<String, f64>,
         gravity: f64,
     ) -> PyResult<UrdfArm> {
-        if !gravity.is_finite() {
-            return Err(errors::value(format!("gravity = {gravity} is not finite")));
+        if !(gravity.is_finite() && gravity >= 0.0) {
+            return Err(errors::value(format!(
+                "gravity = {gravity}: give its magnitude g ≥ 0 (m/s², pointing along −z)"
+            )));
         }
         if let Some((i, x)) = tip_offset.iter().enumerate().find(|(_, x)| !x.is_finite()) {
             return Err(errors::value(format!("tip_offset[{i}] = {x} is not finite")));
@@ -62,7 +75,11 @@ impl PyArm {
             load_urdf_str(s.text(), &options)
         } else {
             let file = std::path::Path::new(urdf);
-            errors::check_exists(file)?;
+            if !file.exists() {
+                return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
+                    "{urdf}: no such URDF file, and not a shipped robot (panda, ur5, kinova)"
+                )));
+            }
             load_urdf_file(file, &options)
         };
         result.map_err(errors::urdf)
@@ -82,14 +99,10 @@ impl PyArm {
         self.arm.model.dof()
     }
 
-    fn state(
-        &self,
-        q: &PyArrayLike1<'_, f64, AllowTypeChange>,
-        qd: Option<&PyArrayLike1<'_, f64, AllowTypeChange>>,
-    ) -> PyResult<(Vec<f64>, Vec<f64>)> {
-        let q = vector("q", q, self.n())?;
+    fn state(&self, q: &Bound<'_, PyAny>, qd: Option<&Bound<'_, PyAny>>) -> PyResult<(Vec<f64>, Vec<f64>)> {
+        let q = vector("q", &arg1("q", q)?, self.n())?;
         let qd = match qd {
-            Some(v) => vector("qd", v, self.n())?,
+            Some(v) => vector("qd", &arg1("qd", v)?, self.n())?,
             None => vec![0.0; self.n()],
         };
         Ok((q, qd))
@@ -166,10 +179,11 @@ impl PyArm {
     fn mass_matrix<'py>(
         &mut self,
         py: Python<'py>,
-        q: PyArrayLike1<'_, f64, AllowTypeChange>,
+        q: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (q, qd) = self.state(&q, None)?;
+        let (q, qd) = self.state(q, None)?;
         self.dynamics_at(&q, &qd)?;
+        finite("M(q)", self.dynamics.mass.as_slice())?;
         matrix(py, &self.dynamics.mass)
     }
 
@@ -177,11 +191,12 @@ impl PyArm {
     fn bias<'py>(
         &mut self,
         py: Python<'py>,
-        q: PyArrayLike1<'_, f64, AllowTypeChange>,
-        qd: PyArrayLike1<'_, f64, AllowTypeChange>,
+        q: &Bound<'_, PyAny>,
+        qd: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, qd) = self.state(&q, Some(&qd))?;
+        let (q, qd) = self.state(q, Some(qd))?;
         self.dynamics_at(&q, &qd)?;
+        finite("the bias", self.dynamics.bias.as_slice())?;
         Ok(array1(py, self.dynamics.bias.as_slice()))
     }
 
@@ -189,9 +204,9 @@ impl PyArm {
     fn gravity_torques<'py>(
         &mut self,
         py: Python<'py>,
-        q: PyArrayLike1<'_, f64, AllowTypeChange>,
+        q: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, _) = self.state(&q, None)?;
+        let (q, _) = self.state(q, None)?;
         let mut g = DVector::zeros(self.n());
         self.arm
             .model
@@ -204,9 +219,9 @@ impl PyArm {
     fn tool_position<'py>(
         &mut self,
         py: Python<'py>,
-        q: PyArrayLike1<'_, f64, AllowTypeChange>,
+        q: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, qd) = self.state(&q, None)?;
+        let (q, qd) = self.state(q, None)?;
         self.kinematics_at(&q, &qd)?;
         Ok(array1(py, self.kinematics.y.as_slice()))
     }
@@ -215,9 +230,9 @@ impl PyArm {
     fn jacobian<'py>(
         &mut self,
         py: Python<'py>,
-        q: PyArrayLike1<'_, f64, AllowTypeChange>,
+        q: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (q, qd) = self.state(&q, None)?;
+        let (q, qd) = self.state(q, None)?;
         self.kinematics_at(&q, &qd)?;
         matrix(py, &self.kinematics.jacobian)
     }
@@ -226,11 +241,12 @@ impl PyArm {
     fn jdot_qdot<'py>(
         &mut self,
         py: Python<'py>,
-        q: PyArrayLike1<'_, f64, AllowTypeChange>,
-        qd: PyArrayLike1<'_, f64, AllowTypeChange>,
+        q: &Bound<'_, PyAny>,
+        qd: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, qd) = self.state(&q, Some(&qd))?;
+        let (q, qd) = self.state(q, Some(qd))?;
         self.kinematics_at(&q, &qd)?;
+        finite("J̇q̇", self.kinematics.jdot_qdot.as_slice())?;
         Ok(array1(py, self.kinematics.jdot_qdot.as_slice()))
     }
 

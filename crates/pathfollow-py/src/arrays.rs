@@ -9,6 +9,50 @@ use pyo3::prelude::*;
 
 use crate::errors;
 
+/// A 1-D array argument as a float64 array (no copy when it is one), or a ValueError
+/// that names the argument and says what was given.
+pub fn arg1<'py>(name: &str, x: &Bound<'py, PyAny>) -> PyResult<PyArrayLike1<'py, f64, AllowTypeChange>> {
+    x.extract().map_err(|_| {
+        errors::value(format!(
+            "{name}: expected a 1-D array of numbers, got {}",
+            describe(x)
+        ))
+    })
+}
+
+/// A 2-D array argument as a float64 array, or a ValueError naming it.
+pub fn arg2<'py>(name: &str, x: &Bound<'py, PyAny>) -> PyResult<PyArrayLike2<'py, f64, AllowTypeChange>> {
+    x.extract().map_err(|_| {
+        errors::value(format!(
+            "{name}: expected a 2-D array of numbers, got {}",
+            describe(x)
+        ))
+    })
+}
+
+/// What an argument is, for a message: its shape and dtype if numpy makes an array of
+/// it, else its type.
+fn describe(x: &Bound<'_, PyAny>) -> String {
+    let shape = x
+        .getattr("shape")
+        .ok()
+        .and_then(|s| s.str().ok().map(|s| s.to_string()));
+    let dtype = x
+        .getattr("dtype")
+        .ok()
+        .and_then(|s| s.str().ok().map(|s| s.to_string()));
+    match (shape, dtype) {
+        (Some(s), Some(d)) => format!("an array of shape {s} and dtype {d}"),
+        _ => format!(
+            "a {}",
+            x.get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_else(|_| "value".into())
+        ),
+    }
+}
+
 /// Copies a 1-D array argument of length `n` into `out` (any strides), refusing NaN and
 /// infinities.
 pub fn read_vector(

@@ -10,7 +10,7 @@
 
 use std::collections::BTreeMap;
 
-use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayMethods};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 
 use pathfollow::control::osc::OperationalSpaceTracker;
@@ -24,7 +24,7 @@ use pathfollow::sim::{Controller as SimController, Measurement};
 use pathfollow::system::MechanicalModel;
 
 use crate::arm::PyArm;
-use crate::arrays::{array1, check_out, read_vector};
+use crate::arrays::{arg1, array1, check_out, read_vector};
 use crate::errors;
 use crate::follow::{Follow, Tracker};
 use crate::path::PyPath;
@@ -269,11 +269,8 @@ impl PyController {
 
     /// Starts (or restarts) the run at the measured (q, q̇): the global search for the
     /// tool's place on the path, so that the first step is as fast as the others.
-    fn initialize(
-        &mut self,
-        q: PyArrayLike1<'_, f64, AllowTypeChange>,
-        qd: PyArrayLike1<'_, f64, AllowTypeChange>,
-    ) -> PyResult<()> {
+    fn initialize(&mut self, q: &Bound<'_, PyAny>, qd: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (q, qd) = (arg1("q", q)?, arg1("qd", qd)?);
         read_vector("q", &q, self.q.len(), &mut self.q)?;
         read_vector("qd", &qd, self.qd.len(), &mut self.qd)?;
         self.inner.initialize(&self.q, &self.qd)
@@ -292,10 +289,11 @@ impl PyController {
         &mut self,
         py: Python<'py>,
         t: f64,
-        q: PyArrayLike1<'py, f64, AllowTypeChange>,
-        qd: PyArrayLike1<'py, f64, AllowTypeChange>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
         out: Option<Bound<'py, PyArray1<f64>>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (q, qd) = (arg1("q", q)?, arg1("qd", qd)?);
         if !t.is_finite() {
             return Err(errors::value(format!("t = {t} is not finite")));
         }

@@ -2,7 +2,6 @@
 //! arguments, a path file or path-file text; sampled, projected and described with numpy
 //! arrays. The same geometry (`pathfollow::path`) the controllers follow.
 
-use numpy::{AllowTypeChange, PyArrayLike2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -12,7 +11,7 @@ use pathfollow::path::info::{path_info, projection_samples};
 use pathfollow::path::projection::try_global_search;
 use pathfollow::path::{Curve, MAX_DERIVATIVE, TubeMap, Vector};
 
-use crate::arrays::{array1, array2, rows};
+use crate::arrays::{arg2, array1, array2, rows};
 use crate::errors;
 use crate::json::to_python;
 
@@ -56,7 +55,7 @@ impl PyPath {
     #[pyo3(signature = (waypoints, *, closed=false, degree=None, ends=None, start_tangent=None, end_tangent=None, frame=None))]
     #[allow(clippy::too_many_arguments)]
     fn spline(
-        waypoints: PyArrayLike2<'_, f64, AllowTypeChange>,
+        waypoints: &Bound<'_, PyAny>,
         closed: bool,
         degree: Option<usize>,
         ends: Option<&str>,
@@ -72,7 +71,7 @@ impl PyPath {
             .transpose()?;
         build(&PathSpec {
             kind: Some(CurveKind::Spline),
-            waypoints: Some(rows("waypoints", &waypoints, None)?),
+            waypoints: Some(rows("waypoints", &arg2("waypoints", waypoints)?, None)?),
             closed: Some(closed),
             degree,
             ends,
@@ -219,12 +218,8 @@ impl PyPath {
     /// The nearest point of the path to each row of `points` (N × P) by the global
     /// search (Assumption 4.2.1, exact pruning): a dict of arrays `segment`, `lambda`,
     /// `s` (arclength), `distance` and `nearest` (N × P).
-    fn project<'py>(
-        &self,
-        py: Python<'py>,
-        points: PyArrayLike2<'_, f64, AllowTypeChange>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let pts = rows("points", &points, Some(self.dim()))?;
+    fn project<'py>(&self, py: Python<'py>, points: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        let pts = rows("points", &arg2("points", points)?, Some(self.dim()))?;
         let r = self.loaded.path.visit(Project(&pts))?;
         let d = PyDict::new(py);
         let n = r.lambda.len();

@@ -145,3 +145,22 @@ def test_measure_log_refuses_a_log_that_does_not_fit():
         pf.measure_log(s, **{**args, "q": np.zeros((n, 6)), "qd": np.zeros((n, 6))})
     with pytest.raises(pf.SpecError, match="does not increase"):
         pf.measure_log(s, **{**args, "t": np.zeros(n)})
+
+
+def test_arguments_of_the_wrong_kind_raise_value_errors_that_say_what_was_given():
+    arm = pf.Arm("ur5", tip_link="ee_link")
+    with pytest.raises(ValueError, match=r"q: expected a 1-D array of numbers, got an array of shape \(2, 3\)"):
+        arm.mass_matrix(np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="q: expected a 1-D array of numbers, got a NoneType"):
+        arm.jacobian(None)
+    with pytest.raises(ValueError, match="waypoints: expected a 2-D array"):
+        pf.Path.spline([0.0, 1.0, 2.0])
+    with pytest.raises(pf.ModelError, match="not finite"):
+        arm.bias(np.zeros(6), np.full(6, 1e300))
+    with pytest.raises(FileNotFoundError, match="not a shipped robot"):
+        pf.Arm("pandaa")
+    with pytest.raises(ValueError, match="magnitude"):
+        pf.Arm("ur5", gravity=-9.81)
+    c = pf.Controller("UR5")
+    with pytest.raises(ValueError, match="qd: expected a 1-D array"):
+        c.step(0.0, np.zeros(6), "fast")

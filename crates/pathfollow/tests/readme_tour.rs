@@ -1,6 +1,6 @@
 //! The README's tour of the code lists exactly the source files that exist: every file it
 //! names exists, and every source file of the library, the report and the command line is
-//! named in it.
+//! named in it (the Python package's Rust sources too).
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -32,7 +32,12 @@ fn the_readme_tour_names_exactly_the_source_files() {
         .map(str::to_string)
         .collect();
     let mut existing = BTreeSet::new();
-    for krate in ["pathfollow", "pathfollow-report", "pathfollow-cli"] {
+    for krate in [
+        "pathfollow",
+        "pathfollow-report",
+        "pathfollow-cli",
+        "pathfollow-py",
+    ] {
         sources(&root.join("crates").join(krate).join("src"), &mut existing);
     }
     // Module files that only declare their children are named by their folder.
