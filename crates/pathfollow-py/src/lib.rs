@@ -2,12 +2,12 @@
 //! rust-numpy). The Python package `pathfollow` (python/pathfollow) re-exports these and
 //! adds the MuJoCo plant (`pathfollow.mujoco`).
 //!
-//! * [`path::PyPath`] — paths through waypoints and analytic curves: sample, project, info;
-//! * [`scenario::PyScenario`] — built-ins and scenario files, loaded and checked;
-//! * [`controller::PyController`] — `step(t, q, qd) -> u` for the user's loop;
-//! * [`arm::PyArm`] — a URDF arm's M, bias, J, J̇q̇ as the controller sees them;
-//! * [`run::run`], [`run::measure_log`] — the library's simulation, and a run made
-//!   elsewhere measured and written in the same format.
+//! * `Path` (path.rs) — paths through waypoints and analytic curves: sample, project, info;
+//! * `Scenario` (scenario.rs) — built-ins and scenario files, loaded and checked;
+//! * `Controller` (controller.rs, follow.rs) — `step(t, q, qd) -> u` for the user's loop;
+//! * `Arm` (arm.rs) — a URDF arm's M, bias, J, J̇q̇ as the controller sees them;
+//! * `run`, `measure_log` (run.rs) — the library's simulation, and a run made elsewhere
+//!   measured and written in the same format.
 //!
 //! Errors are Python exceptions of `pathfollow.errors` carrying the library's message.
 
