@@ -24,11 +24,14 @@ use pathfollow::sim::{Controller as SimController, Measurement};
 use pathfollow::system::MechanicalModel;
 
 use crate::arm::PyArm;
-use crate::arrays::{arg1, array1, check_out, read_vector};
+use crate::arrays::{any_vector, arg1, arg2, array1, array2, check_out, read_vector, rows};
 use crate::errors;
 use crate::follow::{Follow, Tracker};
 use crate::path::PyPath;
 use crate::scenario::PyScenario;
+
+/// What `replay` returns: the commands (k × m) and the step times (k).
+type Replayed<'py> = (Bound<'py, numpy::PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// A path follower for the user's loop.
 #[pyclass(name = "Controller", module = "pathfollow._native")]
@@ -315,6 +318,42 @@ impl PyController {
             }
             None => Ok(array1(py, &self.u)),
         }
+    }
+
+    /// Steps the controller through recorded measurements in Rust — `t` (k), `q`, `qd`
+    /// (k × N) — as `step` would be called with them one by one: returns the commands
+    /// (k × m) and each step's compute time (s, by the monotonic clock around the Rust
+    /// step alone). For replaying a log offline, and for measuring what a call from
+    /// Python costs beyond the step itself (`benches/step_overhead.py`).
+    fn replay<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Replayed<'py>> {
+        let t = any_vector("t", &arg1("t", t)?)?;
+        let n = self.q.len();
+        let q = rows("q", &arg2("q", q)?, Some(n))?;
+        let qd = rows("qd", &arg2("qd", qd)?, Some(n))?;
+        if q.len() != t.len() || qd.len() != t.len() {
+            return Err(errors::value(format!(
+                "t has {} entries, q {} rows and qd {}: they must agree",
+                t.len(),
+                q.len(),
+                qd.len()
+            )));
+        }
+        let m = self.u.len();
+        let mut commands = Vec::with_capacity(t.len() * m);
+        let mut seconds = Vec::with_capacity(t.len());
+        for (k, &tk) in t.iter().enumerate() {
+            let start = std::time::Instant::now();
+            self.inner.step(tk, &q[k], &qd[k], &mut self.u)?;
+            seconds.push(start.elapsed().as_secs_f64());
+            commands.extend_from_slice(&self.u);
+        }
+        Ok((array2(py, commands, t.len(), m)?, array1(py, &seconds)))
     }
 
     /// The last step's status: "approaching", "on path", "slowed by a singularity",

@@ -164,3 +164,17 @@ def test_arguments_of_the_wrong_kind_raise_value_errors_that_say_what_was_given(
     c = pf.Controller("UR5")
     with pytest.raises(ValueError, match="qd: expected a 1-D array"):
         c.step(0.0, np.zeros(6), "fast")
+
+
+def test_replay_in_rust_gives_the_commands_of_step_one_by_one():
+    ts = pf.run(pf.Scenario("Panda").with_duration(3.2), dataframe=False).timeseries
+    q = np.column_stack([ts[f"q{i}"] for i in range(7)])[:500]
+    qd = np.column_stack([ts[f"qd{i}"] for i in range(7)])[:500]
+    t = ts["t"][:500]
+    u, seconds = pf.Controller("Panda").replay(t, q, qd)
+    c = pf.Controller("Panda")
+    one_by_one = np.array([c.step(t[k], q[k], qd[k]) for k in range(len(t))])
+    assert np.array_equal(u, one_by_one)
+    assert seconds.shape == (500,) and np.all(seconds > 0)
+    with pytest.raises(ValueError, match="must agree"):
+        pf.Controller("Panda").replay(t[:3], q[:4], qd[:4])
