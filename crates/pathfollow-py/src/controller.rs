@@ -14,19 +14,20 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 
 use pathfollow::control::osc::OperationalSpaceTracker;
+use pathfollow::control::{ControllerSettings, PathFollower};
 use pathfollow::embed::{
     BuildError, Finish, Interface, KinematicFollower, Options, Status, StatusOptions, TorqueFollower,
 };
-use pathfollow::path::file::{LoadedPath, PathByDimension};
+use pathfollow::path::file::{AnyPath, LoadedPath, PathByDimension, PathVisitor};
 use pathfollow::scenario::Scenario;
 use pathfollow::scenario::built::{ControllerChoice, Robot, SimPath};
-use pathfollow::sim::{Controller as SimController, Measurement};
-use pathfollow::system::MechanicalModel;
+use pathfollow::sim::Controller as SimController;
+use pathfollow::system::{CpmArm, EulerLagrange, MechanicalModel};
 
 use crate::arm::PyArm;
 use crate::arrays::{any_vector, arg1, arg2, array1, array2, check_out, read_vector, rows};
 use crate::errors;
-use crate::follow::{Follow, Tracker};
+use crate::follow::{Driven, Follow, Reading};
 use crate::path::PyPath;
 use crate::scenario::PyScenario;
 
@@ -55,7 +56,7 @@ fn build_error(e: BuildError) -> PyErr {
 
 /// The timed operational-space tracker of a scenario (`[controller] kind =
 /// "operational_space"`).
-fn tracker(s: &Scenario, on_path: f64) -> PyResult<Tracker> {
+fn tracker(s: &Scenario, on_path: f64) -> PyResult<Box<dyn Follow>> {
     let sim = s.simulation().map_err(errors::spec)?;
     let (ControllerChoice::OperationalSpace(settings), Robot::Urdf(arm), SimPath::Frame(loaded)) =
         (&sim.controller, &sim.robot, &sim.path)
@@ -68,19 +69,60 @@ fn tracker(s: &Scenario, on_path: f64) -> PyResult<Tracker> {
     let inner =
         OperationalSpaceTracker::new(arm.model.clone(), path.clone(), settings).map_err(errors::spec)?;
     let (n, m) = (arm.model.dof(), arm.model.input_dim());
-    let width = inner.channels().len();
-    Ok(Tracker {
+    Ok(Box::new(Driven::new(
         inner,
-        meas: Measurement::zeros(n),
+        "tracker",
+        Reading::Tracker,
         n,
         m,
         on_path,
-        clock: None,
-        previous: None,
-        status: None,
-        error: 0.0,
-        s_ref: 0.0,
-        report: vec![0.0; width],
+    )))
+}
+
+/// The path follower of the CPM-like arm of a scenario (S1–S3), on the path's frame.
+fn cpm_follower(s: &Scenario, on_path: f64) -> PyResult<Box<dyn Follow>> {
+    struct Build<'a> {
+        arm: &'a CpmArm,
+        settings: &'a ControllerSettings,
+        on_path: f64,
+    }
+    impl PathVisitor for Build<'_> {
+        type Output = PyResult<Box<dyn Follow>>;
+        fn visit<const P: usize>(self, path: &AnyPath<P>) -> Self::Output {
+            let (n, m) = (self.arm.dof(), self.arm.input_dim());
+            let inner = PathFollower::new(
+                EulerLagrange::new(self.arm.clone()),
+                path.clone(),
+                self.settings,
+                self.arm.limits(),
+                n,
+            )
+            .map_err(errors::spec)?;
+            let names = inner.channels();
+            let find = |name: &str| names.iter().position(|c| c == name);
+            let (Some(distance), Some(eta1)) = (find("distance"), find("eta1")) else {
+                return Err(errors::run("the path follower logs no distance or eta1 channel"));
+            };
+            Ok(Box::new(Driven::new(
+                inner,
+                "torque",
+                Reading::PathFollower { distance, eta1 },
+                n,
+                m,
+                self.on_path,
+            )))
+        }
+    }
+    let sim = s.simulation().map_err(errors::spec)?;
+    let (ControllerChoice::PathFollowing(settings), Robot::Cpm(arm), SimPath::Frame(loaded)) =
+        (&sim.controller, &sim.robot, &sim.path)
+    else {
+        return Err(errors::spec("the CPM's follower runs on a framed path"));
+    };
+    loaded.path.visit(Build {
+        arm,
+        settings,
+        on_path,
     })
 }
 
@@ -146,7 +188,10 @@ impl PyController {
             (ControllerChoice::VelocityFollowing(_), _) => {
                 Box::new(KinematicFollower::<3>::from_scenario(s, &status).map_err(build_error)?)
             }
-            (ControllerChoice::OperationalSpace(_), _) => Box::new(tracker(s, on_path)?),
+            (ControllerChoice::OperationalSpace(_), _) => tracker(s, on_path)?,
+            (ControllerChoice::PathFollowing(_), _) if matches!(sim.robot, Robot::Cpm(_)) => {
+                cpm_follower(s, on_path)?
+            }
             (_, Some(2)) => Box::new(TorqueFollower::<2>::from_scenario(s, &status).map_err(build_error)?),
             (_, Some(3)) => Box::new(TorqueFollower::<3>::from_scenario(s, &status).map_err(build_error)?),
             _ => {

@@ -1,15 +1,13 @@
 //! What `pathfollow.Controller` drives: one interface over the library's followers for
 //! the user's loop (`pathfollow::embed`'s torque and kinematic followers) and the timed
 //! operational-space tracker (`pathfollow::control::osc`, the comparison of the push
-//! tests), so that the Python class and the MuJoCo loop treat them alike.
+//! tests) and the path follower of the CPM-like arm (S1–S3), so that the Python class and
+//! the MuJoCo loop treat them alike.
 
 use pyo3::prelude::*;
 
-use pathfollow::control::osc::OperationalSpaceTracker;
 use pathfollow::embed::{KinematicFollower, Status, StepError, TorqueFollower};
-use pathfollow::path::any::AnyCurve;
 use pathfollow::sim::{Controller as SimController, Measurement};
-use pathfollow::system::ArmModel;
 
 use crate::arrays::array1;
 use crate::errors;
@@ -113,11 +111,24 @@ embedded!(TorqueFollower<2>, "torque");
 embedded!(TorqueFollower<3>, "torque");
 embedded!(KinematicFollower<3>, "kinematic");
 
-/// The operational-space tracker of a timed reference along the path (the built-in
-/// `Panda-osc`): torques from the tracking error e = y_ref(t) − y; its "cross track" is
-/// ‖e‖, its status "approaching" beyond `on_path` and "on path" within.
-pub struct Tracker {
-    pub inner: OperationalSpaceTracker<3, ArmModel, AnyCurve<3>>,
+/// How a [`Driven`] controller's distance to the path is read from its channels.
+#[derive(Debug, Clone, Copy)]
+pub enum Reading {
+    /// A path follower: its `distance` channel (‖ξ1‖) and its `eta1`.
+    PathFollower { distance: usize, eta1: usize },
+    /// The timed operational-space tracker: ‖e‖ of its channels e0..e2 and s_ref (at 9).
+    Tracker,
+}
+
+/// A library controller driven through its simulator interface (`pathfollow::sim::
+/// Controller`) for the models and controllers `pathfollow::embed` does not cover: the
+/// path follower of the CPM-like arm (S1–S3) and the timed operational-space tracker
+/// (`Panda-osc`). The time, q and q̇ are checked as the embedded followers check them;
+/// the status is "approaching" beyond `on_path` from the path, else "on path".
+pub struct Driven<C> {
+    pub inner: C,
+    pub kind: &'static str,
+    pub reading: Reading,
     pub meas: Measurement,
     pub n: usize,
     pub m: usize,
@@ -125,12 +136,36 @@ pub struct Tracker {
     pub clock: Option<f64>,
     pub previous: Option<f64>,
     pub status: Option<Status>,
-    pub error: f64,
-    pub s_ref: f64,
+    pub distance: f64,
+    pub start: Option<f64>,
+    pub along: f64,
     pub report: Vec<f64>,
 }
 
-impl Follow for Tracker {
+impl<C: SimController> Driven<C> {
+    /// `inner` with `n` joints and `m` inputs.
+    pub fn new(inner: C, kind: &'static str, reading: Reading, n: usize, m: usize, on_path: f64) -> Self {
+        let width = inner.channels().len();
+        Driven {
+            inner,
+            kind,
+            reading,
+            meas: Measurement::zeros(n),
+            n,
+            m,
+            on_path,
+            clock: None,
+            previous: None,
+            status: None,
+            distance: 0.0,
+            start: None,
+            along: 0.0,
+            report: vec![0.0; width],
+        }
+    }
+}
+
+impl<C: SimController + Send + Sync> Follow for Driven<C> {
     fn dof(&self) -> usize {
         self.n
     }
@@ -138,7 +173,7 @@ impl Follow for Tracker {
         self.m
     }
     fn kind(&self) -> &'static str {
-        "tracker"
+        self.kind
     }
     fn channels(&self) -> Vec<String> {
         self.inner.channels()
@@ -150,6 +185,7 @@ impl Follow for Tracker {
         self.clock = None;
         self.previous = None;
         self.status = None;
+        self.start = None;
         Ok(())
     }
     fn step(&mut self, t: f64, q: &[f64], qd: &[f64], u: &mut [f64]) -> PyResult<Status> {
@@ -169,9 +205,16 @@ impl Follow for Tracker {
             .step(t - t0, &self.meas, u)
             .map_err(|e| errors::raise("StepError", e.to_string()))?;
         self.inner.report(&mut self.report);
-        self.error = self.report[..3].iter().map(|e| e * e).sum::<f64>().sqrt();
-        self.s_ref = self.report[9];
-        let status = if self.error > self.on_path {
+        let (distance, position) = match self.reading {
+            Reading::PathFollower { distance, eta1 } => (self.report[distance], self.report[eta1]),
+            Reading::Tracker => (
+                self.report[..3].iter().map(|e| e * e).sum::<f64>().sqrt(),
+                self.report[9],
+            ),
+        };
+        self.distance = distance;
+        self.along = position - *self.start.get_or_insert(position);
+        let status = if distance > self.on_path {
             Status::Approaching
         } else {
             Status::OnPath
@@ -186,17 +229,18 @@ impl Follow for Tracker {
         false
     }
     fn cross_track(&self) -> f64 {
-        self.error
+        self.distance
     }
     fn travelled(&self) -> f64 {
-        self.s_ref
+        self.along
     }
     fn remaining(&self) -> f64 {
         f64::INFINITY
     }
     fn set_speed_override(&mut self, _scale: f64) -> PyResult<()> {
-        Err(errors::value(
-            "the timed tracker follows its schedule: no speed override",
-        ))
+        Err(errors::value(format!(
+            "a {} controller driven through the simulator interface takes no speed override",
+            self.kind
+        )))
     }
 }

@@ -178,3 +178,24 @@ def test_replay_in_rust_gives_the_commands_of_step_one_by_one():
     assert seconds.shape == (500,) and np.all(seconds > 0)
     with pytest.raises(ValueError, match="must agree"):
         pf.Controller("Panda").replay(t[:3], q[:4], qd[:4])
+
+
+def test_the_controller_from_python_computes_what_the_librarys_simulation_computed():
+    # Panda's sensors are exact: the controller saw the logged states, so the embedded
+    # controller replayed on them must give the logged commands, to the bit.
+    ts = pf.run(pf.Scenario("Panda").with_duration(3.5), dataframe=False).timeseries
+    q = np.column_stack([ts[f"q{i}"] for i in range(7)])
+    qd = np.column_stack([ts[f"qd{i}"] for i in range(7)])
+    u, _ = pf.Controller("Panda").replay(ts["t"], q, qd)
+    assert np.array_equal(u, np.column_stack([ts[f"u_cmd{i}"] for i in range(7)]))
+
+
+def test_the_cpm_scenarios_have_controllers_too():
+    c = pf.Controller("S3")
+    s = pf.Scenario("S3")
+    assert (c.kind, c.dof) == ("torque", len(s.joint_names))
+    u = c.step(0.0, s.initial_q, s.initial_qd)
+    assert np.all(np.isfinite(u)) and c.status in ("approaching", "on path")
+    assert c.cross_track > 0
+    with pytest.raises(ValueError, match="time does not increase"):
+        c.step(0.0, s.initial_q, s.initial_qd)
