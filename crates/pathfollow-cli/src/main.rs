@@ -25,7 +25,6 @@ mod output;
 mod path_cmd;
 mod resolve;
 mod run_cmd;
-mod sweep;
 mod sweep_cmd;
 
 /// Robust spline path following for redundant mechanical systems.

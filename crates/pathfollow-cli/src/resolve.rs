@@ -46,7 +46,7 @@ pub fn resolve(arg: Option<&str>) -> Result<Scenario> {
     )
 }
 
-/// `scenario` with `--duration d` (the spec edited and built again), or unchanged.
+/// `scenario` with `--duration d` ([`Scenario::with_duration`]), or unchanged.
 pub fn with_duration(scenario: Scenario, duration: Option<f64>) -> Result<Scenario> {
     let Some(d) = duration else {
         return Ok(scenario);
@@ -57,20 +57,8 @@ pub fn with_duration(scenario: Scenario, duration: Option<f64>) -> Result<Scenar
             scenario.name()
         );
     }
-    let settle = scenario.spec.outputs.as_ref().map_or(0.0, |o| o.settle_time);
-    if d.is_finite() && d <= settle {
-        bail!(
-            "--duration {d}: not after `{}`'s outputs.settle_time ({settle} s), so the measures after \
-             convergence would have no samples; give more than {settle} s",
-            scenario.name()
-        );
-    }
     scenario
-        .edited(|spec| {
-            if let Some(sim) = spec.simulation.as_mut() {
-                sim.duration = d;
-            }
-        })
+        .with_duration(d)
         .with_context(|| format!("--duration {d}"))
 }
 

@@ -7,7 +7,8 @@
 //! * `Controller` (controller.rs, follow.rs) — `step(t, q, qd) -> u` for the user's loop;
 //! * `Arm` (arm.rs) — a URDF arm's M, bias, J, J̇q̇ as the controller sees them;
 //! * `run`, `measure_log` (run.rs) — the library's simulation, and a run made elsewhere
-//!   measured and written in the same format.
+//!   measured and written in the same format;
+//! * `sweep` (sweep.rs) — the Monte Carlo sweep of `pathfollow sweep`, the same files.
 //!
 //! Errors are Python exceptions of `pathfollow.errors` carrying the library's message.
 
@@ -22,6 +23,7 @@ mod json;
 mod path;
 mod run;
 mod scenario;
+mod sweep;
 
 /// The built-in scenarios' names (`pathfollow list`).
 #[pyfunction]
@@ -43,5 +45,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(builtins, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::measure_log, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     Ok(())
 }

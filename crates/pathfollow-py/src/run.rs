@@ -55,7 +55,8 @@ fn summarize<'py>(
     to_python(py, &summary)
 }
 
-fn resolve(scenario: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+/// A `Scenario`, a built-in name or a scenario file, loaded.
+pub fn resolve(scenario: &Bound<'_, PyAny>) -> PyResult<Scenario> {
     if let Ok(s) = scenario.cast::<PyScenario>() {
         return Ok(s.get().scenario.clone());
     }

@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pathfollow::scenario::built::{Content, Simulation};
 use pathfollow::scenario::load::load_file;
 use pathfollow::scenario::spec::RobotSpec;
-use pathfollow::scenario::{Scenario, builtin};
+use pathfollow::scenario::{Scenario, ScenarioError, builtin};
 use pathfollow::system::push::PushSettings;
 
 use crate::errors;
@@ -225,21 +225,10 @@ impl PyScenario {
 
     /// A copy with `simulation.duration` = `duration` (s), checked again.
     fn with_duration(&self, duration: f64) -> PyResult<Self> {
-        let settle = self.settle_time()?;
-        if !(duration.is_finite() && duration > settle) {
-            return Err(errors::value(format!(
-                "duration = {duration}: must be after `{}`'s outputs.settle_time ({settle} s), so that the measures after convergence have samples",
-                self.scenario.name()
-            )));
-        }
-        let s = self
-            .scenario
-            .edited(|spec| {
-                if let Some(sim) = spec.simulation.as_mut() {
-                    sim.duration = duration;
-                }
-            })
-            .map_err(errors::spec)?;
+        let s = self.scenario.with_duration(duration).map_err(|e| match e {
+            ScenarioError::DurationBeforeSettle { .. } => errors::value(e.to_string()),
+            e => errors::spec(e),
+        })?;
         Ok(PyScenario { scenario: s })
     }
 

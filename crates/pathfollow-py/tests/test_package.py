@@ -199,3 +199,39 @@ def test_the_cpm_scenarios_have_controllers_too():
     assert c.cross_track > 0
     with pytest.raises(ValueError, match="time does not increase"):
         c.step(0.0, s.initial_q, s.initial_qd)
+
+
+def _cli():
+    """The `pathfollow` binary of this checkout, if built."""
+    import os
+    from pathlib import Path as P
+
+    root = P(__file__).resolve().parents[3]
+    for candidate in (os.environ.get("PATHFOLLOW_CLI"), root / "target/release/pathfollow", root / "target/debug/pathfollow"):
+        if candidate and P(candidate).is_file():
+            return str(candidate)
+    if os.environ.get("PATHFOLLOW_REQUIRE_CLI"):
+        pytest.fail("PATHFOLLOW_REQUIRE_CLI is set but no pathfollow binary is built")
+    pytest.skip("no pathfollow binary built (cargo build -p pathfollow-cli)")
+
+
+def test_a_sweep_from_python_writes_the_files_of_the_command_line_byte_for_byte(tmp_path):
+    import subprocess
+
+    args = ["S3", "--samples", "4", "--seed", "7", "--duration", "8.5", "--mass-range", "0.7,1.3", "--motor-range", "0.8,1.2"]
+    cli = subprocess.run([_cli(), "sweep", *args, "--out", str(tmp_path / "cli")], capture_output=True, text=True, timeout=900)
+    assert cli.returncode == 0, cli.stderr
+    seen = []
+    r = pf.sweep("S3", 4, seed=7, duration=8.5, mass_range=(0.7, 1.3), motor_range=(0.8, 1.2),
+                 out=tmp_path / "py", progress=lambda done, total: seen.append((done, total)), dataframe=False)
+    for f in ("table.csv", "sweep_summary.json"):
+        assert (tmp_path / "py" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes(), f
+    assert r.summary["sweep"]["samples"] == 4 and len(r.table["index"]) == 4
+    assert seen and seen[-1][1] == 4
+    # Without a folder: the same records, no file.
+    again = pf.sweep("S3", 4, seed=7, duration=8.5, mass_range=(0.7, 1.3), motor_range=(0.8, 1.2), dataframe=False)
+    assert again.summary == r.summary
+    with pytest.raises(ValueError, match="samples"):
+        pf.sweep("S3", 0)
+    with pytest.raises(pf.SpecError):
+        pf.sweep("S4", 2)

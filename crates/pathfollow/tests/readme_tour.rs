@@ -1,6 +1,6 @@
 //! The README's tour of the code lists exactly the source files that exist: every file it
-//! names exists, and every source file of the library, the report and the command line is
-//! named in it (the Python package's Rust sources too).
+//! names exists, and every source file of the library, the report, the sweep and the command
+//! line is named in it (the Python package's Rust sources too).
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -35,6 +35,7 @@ fn the_readme_tour_names_exactly_the_source_files() {
     for krate in [
         "pathfollow",
         "pathfollow-report",
+        "pathfollow-sweep",
         "pathfollow-cli",
         "pathfollow-py",
     ] {

@@ -150,3 +150,15 @@ def measure_log(
     plant: dict[str, Any] | None = None,
     out: str | PathLike[str] | None = None,
 ) -> dict[str, Any]: ...
+def sweep(
+    scenario: Scenario | str | PathLike[str],
+    samples: int,
+    *,
+    seed: int = 1,
+    mass_range: tuple[float, float] | None = None,
+    motor_range: tuple[float, float] | None = None,
+    duration: float | None = None,
+    criterion_rms: float = 0.002,
+    out: str | PathLike[str] | None = None,
+    progress: Any = None,
+) -> tuple[dict[str, Any], dict[str, Any]]: ...

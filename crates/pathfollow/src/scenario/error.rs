@@ -46,6 +46,20 @@ pub enum ScenarioError {
     /// The simulation failed.
     #[error("simulation: {0}")]
     Sim(crate::sim::SimError),
+    /// A duration override at or before the scenario's settle time: the measures after
+    /// convergence would have no samples ([`crate::scenario::Scenario::with_duration`]).
+    #[error(
+        "duration {duration} s is not after `{name}`'s outputs.settle_time ({settle} s), so the measures after \
+         convergence would have no samples; give more than {settle} s"
+    )]
+    DurationBeforeSettle {
+        /// The override (s).
+        duration: f64,
+        /// The scenario.
+        name: String,
+        /// Its `outputs.settle_time` (s).
+        settle: f64,
+    },
     /// A log recorded elsewhere (another simulator, a robot) does not fit the scenario
     /// it is measured against ([`crate::experiment::outcome_of_log`]).
     #[error("the log does not fit the scenario: {0}")]

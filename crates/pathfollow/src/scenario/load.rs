@@ -243,6 +243,31 @@ fn analysis(spec: &ScenarioSpec, a: &AnalysisSpec) -> Result<Analysis, Issue> {
 }
 
 impl Scenario {
+    /// The scenario with `simulation.duration = duration` (s), built again; refused at or
+    /// before `outputs.settle_time` (the measures after convergence would have no
+    /// samples) and for an analysis. What `--duration` of `run`, `compare`, `sweep` and
+    /// the Python package's `with_duration` do.
+    pub fn with_duration(&self, duration: f64) -> Result<Scenario, ScenarioError> {
+        if self.spec.simulation.is_none() {
+            return Err(ScenarioError::NotASimulation {
+                name: self.name().to_string(),
+            });
+        }
+        let settle = self.spec.outputs.as_ref().map_or(0.0, |o| o.settle_time);
+        if duration.is_finite() && duration <= settle {
+            return Err(ScenarioError::DurationBeforeSettle {
+                duration,
+                name: self.name().to_string(),
+                settle,
+            });
+        }
+        self.edited(|spec| {
+            if let Some(sim) = spec.simulation.as_mut() {
+                sim.duration = duration;
+            }
+        })
+    }
+
     /// The scenario with its spec changed by `edit` and built again (errors refer to the
     /// edited spec's TOML rendering).
     pub fn edited(&self, edit: impl FnOnce(&mut ScenarioSpec)) -> Result<Scenario, ScenarioError> {

@@ -1,38 +1,42 @@
-//! The Monte Carlo engine of `pathfollow sweep`: N samples of a scenario's uncertainty
-//! ranges, run on all cores, each result appended to `samples.jsonl` as it finishes, so
-//! that a rerun after an interruption runs only what is missing and ends with the same
-//! table as an uninterrupted sweep.
+//! The Monte Carlo engine: N samples run on all cores, each result appended to
+//! `samples.jsonl` as it finishes, so that a rerun after an interruption runs only what is
+//! missing and ends with the same table as an uninterrupted sweep.
 //!
 //! The engine knows nothing of scenarios: it calls a function `sample(index, seed)` that
-//! runs one sample and returns its measures. Sample `i` is drawn with the seed
-//! [`sample_seed`]`(seed, i)`, so a sample's plant depends on (seed, i) only — not on
-//! which thread ran it, nor on whether the sweep was interrupted.
+//! runs one sample and returns its measures ([`crate::Sweep`] is the scenario's). Sample
+//! `i` is drawn with the seed [`sample_seed`]`(seed, i)`, so a sample's plant depends on
+//! (seed, i) only — not on which thread or machine ran it, nor on whether the sweep was
+//! interrupted.
 //!
-//! Files in the output directory:
-//! * `sweep.json` — what the sweep is (scenario, samples, seed, criterion); written first.
-//!   A rerun with other settings into the same directory is refused.
-//! * `samples.jsonl` — one JSON object per finished sample, in completion order. A line
-//!   cut by an interruption is dropped on resume.
+//! Files in the output directory ([`SweepFiles`]):
+//! * `sweep.json` — what the sweep is ([`SweepHeader`]); written first. A rerun with other
+//!   settings into the same directory is refused.
+//! * `samples.jsonl` — one JSON object per finished sample ([`SampleRecord`]), in
+//!   completion order. A line cut by an interruption is dropped on resume.
 //! * `table.csv`, `sweep_summary.json` — written last, each atomically, in index order;
 //!   removed when a sweep (re)starts, so they exist only for a complete sweep.
+//!
+//! [`run_sweep`] does all of it. A driver of its own (a cluster running batches of
+//! samples) uses the parts: [`start_or_resume`] for the directory and what is done,
+//! [`append_records`] as batches finish, and [`write_results`] at the end, which writes
+//! the same bytes as [`run_sweep`] for the same records in any order.
 
 use std::collections::BTreeMap;
 use std::fs::OpenOptions;
 use std::io::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use anyhow::{Context, Result, bail};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::output::write_atomic;
+use crate::SweepError;
 
 /// What a sweep is; a resumed sweep must match it exactly.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepHeader {
-    /// Scenario name or file.
+    /// Scenario name or file, with the command line's range and duration flags.
     pub scenario: String,
     /// Number of samples N.
     pub samples: usize,
@@ -102,6 +106,7 @@ pub struct SweepSummary {
 }
 
 /// The files of a sweep in `dir`.
+#[derive(Debug, Clone, Copy)]
 pub struct SweepFiles<'a> {
     dir: &'a Path,
 }
@@ -111,30 +116,41 @@ impl<'a> SweepFiles<'a> {
     pub fn new(dir: &'a Path) -> Self {
         Self { dir }
     }
-    fn header(&self) -> std::path::PathBuf {
+    /// `sweep.json`.
+    pub fn header(&self) -> PathBuf {
         self.dir.join("sweep.json")
     }
-    fn samples(&self) -> std::path::PathBuf {
+    /// `samples.jsonl`.
+    pub fn samples(&self) -> PathBuf {
         self.dir.join("samples.jsonl")
     }
     /// `table.csv`.
-    pub fn table(&self) -> std::path::PathBuf {
+    pub fn table(&self) -> PathBuf {
         self.dir.join("table.csv")
     }
     /// `sweep_summary.json`.
-    pub fn summary(&self) -> std::path::PathBuf {
+    pub fn summary(&self) -> PathBuf {
         self.dir.join("sweep_summary.json")
     }
 }
 
+/// Writes `contents` to `path` atomically (the report crate's rule: temporary file, fsync,
+/// rename).
+fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), SweepError> {
+    pathfollow_report::atomic::write_atomic(path, contents).map_err(|cause| SweepError::Write {
+        path: path.to_path_buf(),
+        cause,
+    })
+}
+
 /// Reads the finished samples of an earlier (possibly interrupted) run of the same sweep;
 /// a trailing line cut by the interruption is truncated away so appends stay well formed.
-fn read_done(files: &SweepFiles, samples: usize) -> Result<BTreeMap<usize, SampleRecord>> {
+fn read_done(files: &SweepFiles, samples: usize) -> Result<BTreeMap<usize, SampleRecord>, SweepError> {
     let path = files.samples();
     let text = match std::fs::read_to_string(&path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(BTreeMap::new()),
-        Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
+        Err(e) => return Err(SweepError::io("reading", &path)(e)),
     };
     let mut done = BTreeMap::new();
     let mut good_len = 0usize;
@@ -146,16 +162,20 @@ fn read_done(files: &SweepFiles, samples: usize) -> Result<BTreeMap<usize, Sampl
             Ok(r) if r.index < samples => {
                 done.insert(r.index, r);
             }
-            Ok(r) => bail!(
-                "{}: sample {} is outside this sweep's 0..{samples}",
-                path.display(),
-                r.index
-            ),
-            Err(e) => bail!(
-                "{}: line {} is not a sample record ({e}); move the file away to restart the sweep",
-                path.display(),
-                done.len() + 1
-            ),
+            Ok(r) => {
+                return Err(SweepError::RecordOutOfRange {
+                    path,
+                    index: r.index,
+                    samples,
+                });
+            }
+            Err(cause) => {
+                return Err(SweepError::BadRecord {
+                    path,
+                    line: done.len() + 1,
+                    cause,
+                });
+            }
         }
         good_len += line.len();
     }
@@ -163,98 +183,138 @@ fn read_done(files: &SweepFiles, samples: usize) -> Result<BTreeMap<usize, Sampl
         let f = OpenOptions::new()
             .write(true)
             .open(&path)
-            .with_context(|| format!("opening {}", path.display()))?;
+            .map_err(SweepError::io("opening", &path))?;
         f.set_len(good_len as u64)
-            .with_context(|| format!("truncating the cut last line of {}", path.display()))?;
+            .map_err(SweepError::io("truncating the cut last line of", &path))?;
     }
     Ok(done)
+}
+
+/// Starts or resumes the sweep `header` in `dir`: creates `dir`, writes `sweep.json` (or
+/// refuses a directory holding another sweep), removes a stale `table.csv` and
+/// `sweep_summary.json`, and returns the samples `samples.jsonl` already holds, by index
+/// (a line cut by an interruption is truncated away).
+pub fn start_or_resume(
+    dir: &Path,
+    header: &SweepHeader,
+) -> Result<BTreeMap<usize, SampleRecord>, SweepError> {
+    let files = SweepFiles::new(dir);
+    std::fs::create_dir_all(dir).map_err(SweepError::io("creating", dir))?;
+    let header_path = files.header();
+    match std::fs::read_to_string(&header_path) {
+        Ok(text) => {
+            let old: SweepHeader = serde_json::from_str(&text).map_err(|cause| SweepError::BadHeader {
+                path: header_path.clone(),
+                cause,
+            })?;
+            if old.scenario != header.scenario
+                || old.samples != header.samples
+                || old.seed != header.seed
+                || old.criterion != header.criterion
+            {
+                return Err(SweepError::OtherSweep {
+                    dir: dir.to_path_buf(),
+                    scenario: old.scenario,
+                    samples: old.samples,
+                    seed: old.seed,
+                });
+            }
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            let text = serde_json::to_string_pretty(header).map_err(SweepError::Json)?;
+            write_atomic(&header_path, text.as_bytes())?;
+        }
+        Err(e) => return Err(SweepError::io("reading", &header_path)(e)),
+    }
+    for stale in [files.table(), files.summary()] {
+        match std::fs::remove_file(&stale) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(SweepError::io("removing the old", &stale)(e));
+            }
+            _ => {}
+        }
+    }
+    read_done(&files, header.samples)
+}
+
+/// A record as its line of `samples.jsonl` (compact JSON and a newline).
+pub fn record_line(record: &SampleRecord) -> Result<String, SweepError> {
+    serde_json::to_string(record)
+        .map(|l| l + "\n")
+        .map_err(SweepError::Json)
+}
+
+/// Appends `records` to `dir`'s `samples.jsonl`, one write per record so that an
+/// interruption cuts at most the line being written.
+pub fn append_records(dir: &Path, records: &[SampleRecord]) -> Result<(), SweepError> {
+    let path = SweepFiles::new(dir).samples();
+    let mut f = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .map_err(SweepError::io("opening", &path))?;
+    for r in records {
+        f.write_all(record_line(r)?.as_bytes())
+            .map_err(SweepError::Append)?;
+    }
+    f.flush().map_err(SweepError::Append)
 }
 
 /// Starts or resumes the sweep `header` in `dir`: runs every sample not yet in
 /// `samples.jsonl` with `sample(index, seed)` on rayon's pool, appending each result as it
 /// finishes, then writes `table.csv` and `sweep_summary.json`. `progress` is told of each
-/// finished sample (the CLI's progress bar). Stops early, without the final files, when
-/// `stop` becomes true (SIGINT); returns `Ok(None)` then.
+/// finished sample and how many are done (the CLI's progress bar). Stops early, without
+/// the final files, when `stop` becomes true (SIGINT); returns `Ok(None)` then.
 pub fn run_sweep<F, P>(
     dir: &Path,
     header: &SweepHeader,
     sample: F,
     progress: P,
     stop: &AtomicBool,
-) -> Result<Option<(Vec<SampleRecord>, SweepSummary)>>
+) -> Result<Option<(Vec<SampleRecord>, SweepSummary)>, SweepError>
 where
     F: Fn(usize, u64) -> SampleRecord + Sync,
     P: Fn(&SampleRecord, usize) + Sync,
 {
     let files = SweepFiles::new(dir);
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    match std::fs::read_to_string(files.header()) {
-        Ok(text) => {
-            let old: SweepHeader = serde_json::from_str(&text)
-                .with_context(|| format!("reading {}", files.header().display()))?;
-            if old.scenario != header.scenario
-                || old.samples != header.samples
-                || old.seed != header.seed
-                || old.criterion != header.criterion
-            {
-                bail!(
-                    "{} holds another sweep ({} with {} samples, seed {}); use another --out or remove it",
-                    dir.display(),
-                    old.scenario,
-                    old.samples,
-                    old.seed
-                );
-            }
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            write_atomic(&files.header(), serde_json::to_string_pretty(header)?.as_bytes())?;
-        }
-        Err(e) => return Err(e).with_context(|| format!("reading {}", files.header().display())),
-    }
-    for stale in [files.table(), files.summary()] {
-        match std::fs::remove_file(&stale) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(e).with_context(|| format!("removing the old {}", stale.display()));
-            }
-            _ => {}
-        }
-    }
-    let mut done = read_done(&files, header.samples)?;
+    let mut done = start_or_resume(dir, header)?;
     let todo: Vec<usize> = (0..header.samples).filter(|i| !done.contains_key(i)).collect();
+    let log_path = files.samples();
     let log = Mutex::new(
         OpenOptions::new()
             .create(true)
             .append(true)
-            .open(files.samples())
-            .with_context(|| format!("opening {}", files.samples().display()))?,
+            .open(&log_path)
+            .map_err(SweepError::io("opening", &log_path))?,
     );
     let finished = Mutex::new(Vec::with_capacity(todo.len()));
     let already = done.len();
-    let write_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
+    let write_error: Mutex<Option<SweepError>> = Mutex::new(None);
     todo.par_iter().for_each(|&i| {
         if stop.load(Ordering::Relaxed) {
             return;
         }
         let record = sample(i, sample_seed(header.seed, i));
         // One write per line, so an interruption cuts at most the line being written.
-        let line = match serde_json::to_string(&record) {
-            Ok(l) => l + "\n",
+        let line = match record_line(&record) {
+            Ok(l) => l,
             Err(e) => {
-                *write_error.lock().unwrap_or_else(|p| p.into_inner()) = Some(e.into());
+                *write_error.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
                 return;
             }
         };
         {
             let mut f = log.lock().unwrap_or_else(|p| p.into_inner());
             if let Err(e) = f.write_all(line.as_bytes()).and_then(|()| f.flush()) {
-                *write_error.lock().unwrap_or_else(|p| p.into_inner()) =
-                    Some(anyhow::Error::new(e).context("appending to samples.jsonl"));
+                *write_error.lock().unwrap_or_else(|p| p.into_inner()) = Some(SweepError::Append(e));
                 return;
             }
         }
         let mut fin = finished.lock().unwrap_or_else(|p| p.into_inner());
         fin.push(record);
-        progress(fin.last().expect("just pushed"), already + fin.len());
+        if let Some(last) = fin.last() {
+            progress(last, already + fin.len());
+        }
     });
     if let Some(e) = write_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
@@ -266,13 +326,85 @@ where
         return Ok(None);
     }
     let records: Vec<SampleRecord> = done.into_values().collect();
-    let summary = summarize(header, &records);
-    write_atomic(&files.table(), table_csv(&records).as_bytes())?;
-    write_atomic(
-        &files.summary(),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
-    )?;
+    let summary = write_files(&files, header, &records)?;
     Ok(Some((records, summary)))
+}
+
+/// `records` as the complete sweep `header`, in index order: each index of 0..N once. A
+/// sample recorded twice (a batch retried) counts once if both records are equal, as the
+/// same (seed, index) gives; different records of one index are refused.
+pub fn complete_records(
+    header: &SweepHeader,
+    mut records: Vec<SampleRecord>,
+) -> Result<Vec<SampleRecord>, SweepError> {
+    records.sort_by_key(|r| r.index);
+    let mut out: Vec<SampleRecord> = Vec::with_capacity(header.samples);
+    for r in records {
+        if r.index >= header.samples {
+            return Err(SweepError::IndexOutOfRange {
+                index: r.index,
+                samples: header.samples,
+            });
+        }
+        match out.last() {
+            Some(last) if last.index == r.index => {
+                if *last != r {
+                    return Err(SweepError::Incomplete(format!(
+                        "sample {} is recorded twice with different results",
+                        r.index
+                    )));
+                }
+            }
+            _ => out.push(r),
+        }
+    }
+    if out.len() < header.samples {
+        let mut missing = Vec::new();
+        let mut at = out.iter().map(|r| r.index).peekable();
+        for i in 0..header.samples {
+            if at.peek() == Some(&i) {
+                at.next();
+            } else {
+                missing.push(i);
+            }
+        }
+        let shown: Vec<String> = missing.iter().take(10).map(usize::to_string).collect();
+        return Err(SweepError::Incomplete(format!(
+            "{} of {} samples missing (sample {}{})",
+            missing.len(),
+            header.samples,
+            shown.join(", "),
+            if missing.len() > shown.len() { ", …" } else { "" }
+        )));
+    }
+    Ok(out)
+}
+
+/// Writes `table.csv` and `sweep_summary.json` of the complete sweep `header` into `dir`
+/// from its records in any order ([`complete_records`]): the same bytes as [`run_sweep`]
+/// writes, whichever driver ran the samples. Returns the records in index order and the
+/// summary.
+pub fn write_results(
+    dir: &Path,
+    header: &SweepHeader,
+    records: Vec<SampleRecord>,
+) -> Result<(Vec<SampleRecord>, SweepSummary), SweepError> {
+    let records = complete_records(header, records)?;
+    let summary = write_files(&SweepFiles::new(dir), header, &records)?;
+    Ok((records, summary))
+}
+
+/// The final files of complete records in index order.
+fn write_files(
+    files: &SweepFiles,
+    header: &SweepHeader,
+    records: &[SampleRecord],
+) -> Result<SweepSummary, SweepError> {
+    let summary = summarize(header, records);
+    write_atomic(&files.table(), table_csv(records).as_bytes())?;
+    let text = serde_json::to_string_pretty(&summary).map_err(SweepError::Json)?;
+    write_atomic(&files.summary(), text.as_bytes())?;
+    Ok(summary)
 }
 
 /// The column names of the table: every measure any sample has, sorted.
@@ -283,8 +415,9 @@ fn measure_names(records: &[SampleRecord]) -> Vec<String> {
     names
 }
 
-/// `table.csv`: index, seed, success, every measure, error — one row per sample in index
-/// order, numbers with 17 significant digits so a resumed sweep's table is byte-identical.
+/// `table.csv`: index, seed, success, every measure, error — one row per record, in the
+/// order given (index order for a sweep), numbers with 17 significant digits so a resumed
+/// sweep's table is byte-identical.
 pub fn table_csv(records: &[SampleRecord]) -> String {
     let names = measure_names(records);
     let mut out = String::from("index,seed,success");
@@ -461,5 +594,50 @@ mod tests {
         run_sweep(dir.path(), &header(4), fake, |_, _| {}, &never).expect("sweep");
         let err = run_sweep(dir.path(), &header(5), fake, |_, _| {}, &never).expect_err("refused");
         assert!(err.to_string().contains("holds another sweep"), "{err}");
+    }
+
+    #[test]
+    fn a_driver_of_its_own_writes_the_same_bytes() {
+        let never = AtomicBool::new(false);
+        let reference = tempfile::tempdir().expect("tempdir");
+        run_sweep(reference.path(), &header(12), fake, |_, _| {}, &never)
+            .expect("sweep")
+            .expect("complete");
+
+        // Batches out of order, one of them run twice (a retried task).
+        let dir = tempfile::tempdir().expect("tempdir");
+        let h = header(12);
+        assert!(start_or_resume(dir.path(), &h).expect("start").is_empty());
+        let mut collected = Vec::new();
+        for batch in [[8, 9, 10, 11], [0, 1, 2, 3], [4, 5, 6, 7], [0, 1, 2, 3]] {
+            let records: Vec<SampleRecord> = batch.iter().map(|&i| fake(i, sample_seed(h.seed, i))).collect();
+            append_records(dir.path(), &records).expect("append");
+            collected.extend(records);
+        }
+        assert_eq!(start_or_resume(dir.path(), &h).expect("resume").len(), 12);
+        write_results(dir.path(), &h, collected.clone()).expect("write");
+        for f in ["table.csv", "sweep_summary.json"] {
+            assert_eq!(
+                std::fs::read(dir.path().join(f)).expect(f),
+                std::fs::read(reference.path().join(f)).expect(f),
+                "{f}"
+            );
+        }
+
+        let mut missing = collected.clone();
+        missing.retain(|r| r.index != 5);
+        let err = write_results(dir.path(), &h, missing).expect_err("incomplete");
+        assert!(
+            err.to_string().contains("1 of 12 samples missing (sample 5)"),
+            "{err}"
+        );
+        let mut outside = collected.clone();
+        outside.push(fake(12, 0));
+        let err = write_results(dir.path(), &h, outside).expect_err("outside");
+        assert!(err.to_string().contains("outside this sweep's 0..12"), "{err}");
+        let mut differing = collected;
+        differing.push(fake(3, 1));
+        let err = write_results(dir.path(), &h, differing).expect_err("differing");
+        assert!(err.to_string().contains("twice with different results"), "{err}");
     }
 }

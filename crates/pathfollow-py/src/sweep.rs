@@ -1,0 +1,141 @@
+//! `sweep(...)`: the Monte Carlo sweep of `pathfollow sweep` (`pathfollow_sweep`), from
+//! Python: the same samples, seeds, criterion and files, so that `table.csv` and
+//! `sweep_summary.json` are byte-identical to the command line's for the same arguments.
+//! Ctrl-C stops it at the next finished sample (KeyboardInterrupt); a rerun into the same
+//! folder resumes.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use pathfollow_sweep::{SampleRecord, SweepError, SweepSettings, summarize};
+
+use crate::errors;
+use crate::json::to_python;
+use crate::run::resolve;
+
+fn sweep_error(e: SweepError) -> PyErr {
+    match e {
+        SweepError::NoSamples
+        | SweepError::TooManySamples { .. }
+        | SweepError::BadCriterion
+        | SweepError::BadRange { .. } => errors::value(e.to_string()),
+        SweepError::Io { .. } | SweepError::Append(_) | SweepError::Write { .. } => errors::run(e),
+        e => errors::spec(e),
+    }
+}
+
+/// The records as columns: index, seed, success, error (None or the message) and one
+/// array per measure (NaN where a sample has none).
+fn columns<'py>(py: Python<'py>, records: &[SampleRecord]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("index", records.iter().map(|r| r.index).collect::<Vec<_>>())?;
+    d.set_item("seed", records.iter().map(|r| r.seed).collect::<Vec<_>>())?;
+    d.set_item("success", records.iter().map(|r| r.success).collect::<Vec<_>>())?;
+    d.set_item(
+        "error",
+        records.iter().map(|r| r.error.clone()).collect::<Vec<_>>(),
+    )?;
+    let mut names: Vec<&String> = records.iter().flat_map(|r| r.values.keys()).collect();
+    names.sort();
+    names.dedup();
+    for name in names {
+        let v: Vec<f64> = records
+            .iter()
+            .map(|r| r.values.get(name).copied().flatten().unwrap_or(f64::NAN))
+            .collect();
+        d.set_item(name, numpy::PyArray1::from_vec(py, v))?;
+    }
+    Ok(d)
+}
+
+/// Runs the Monte Carlo sweep of `pathfollow sweep SCENARIO --samples N [--seed S]
+/// [--mass-range LO,HI] [--motor-range LO,HI] [--duration D] [--criterion-rms R]` on all
+/// cores. With `out`, writes (and resumes) the sweep's folder as the command line does —
+/// `sweep.json`, `samples.jsonl`, then `table.csv` and `sweep_summary.json`,
+/// byte-identical to its; without, touches no file. `progress(done, total)` is called as
+/// samples finish. Returns (records as columns, the summary as `sweep_summary.json`).
+#[pyfunction]
+#[pyo3(signature = (scenario, samples, *, seed=pathfollow_sweep::DEFAULT_SEED, mass_range=None, motor_range=None,
+    duration=None, criterion_rms=pathfollow_sweep::DEFAULT_CRITERION_RMS, out=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    samples: usize,
+    seed: u64,
+    mass_range: Option<[f64; 2]>,
+    motor_range: Option<[f64; 2]>,
+    duration: Option<f64>,
+    criterion_rms: f64,
+    out: Option<PathBuf>,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyAny>)> {
+    let arg = match scenario.extract::<PathBuf>() {
+        Ok(p) => p.to_string_lossy().into_owned(),
+        Err(_) => resolve(scenario)?.name().to_string(),
+    };
+    let loaded = resolve(scenario)?;
+    let mut settings = SweepSettings::new(loaded, arg, samples);
+    settings.seed = seed;
+    settings.mass_range = mass_range;
+    settings.motor_range = motor_range;
+    settings.duration = duration;
+    settings.criterion_rms = criterion_rms;
+    let sweep = settings.prepare().map_err(sweep_error)?;
+    let stop = AtomicBool::new(false);
+    let done = AtomicUsize::new(0);
+    let total = sweep.samples();
+    // The samples run on rayon's pool with the interpreter released; this thread waits,
+    // reports progress and checks for Ctrl-C every 100 ms.
+    let (result, interrupted) = std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            let tick = |_: &SampleRecord, _: usize| {
+                done.fetch_add(1, Ordering::Relaxed);
+            };
+            let r = match &out {
+                Some(dir) => sweep.run(dir, tick, &stop).map(|r| r.map(|(records, _)| records)),
+                None => sweep.run_batch(&(0..total).collect::<Vec<_>>()).map(Some),
+            };
+            stop.store(true, Ordering::Relaxed);
+            r
+        });
+        let mut interrupted = None;
+        let mut reported = usize::MAX;
+        while !worker.is_finished() {
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(100)));
+            if let Err(e) = py.check_signals() {
+                stop.store(true, Ordering::Relaxed);
+                interrupted = Some(e);
+            }
+            let now = done.load(Ordering::Relaxed);
+            if let Some(cb) = &progress
+                && now != reported
+            {
+                reported = now;
+                if let Err(e) = cb.call1((now, total)) {
+                    stop.store(true, Ordering::Relaxed);
+                    interrupted.get_or_insert(e);
+                }
+            }
+        }
+        (worker.join(), interrupted)
+    });
+    if let Some(e) = interrupted {
+        return Err(e);
+    }
+    let records = match result {
+        Ok(r) => r.map_err(sweep_error)?,
+        Err(_) => return Err(errors::run("the sweep's worker panicked")),
+    };
+    let Some(records) = records else {
+        return Err(errors::run(
+            "the sweep stopped before its end; run it again into the same folder to resume",
+        ));
+    };
+    let summary = summarize(sweep.header(), &records);
+    let value = serde_json::to_value(&summary).map_err(errors::run)?;
+    Ok((columns(py, &records)?, to_python(py, &value)?))
+}
