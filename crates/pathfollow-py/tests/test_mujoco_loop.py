@@ -41,6 +41,11 @@ def test_on_mujoco_the_tool_stays_on_the_path(name):
     for k in (0, 5000, 11999):
         np.testing.assert_allclose(nominal.arrays["y"][k], arm.tool_position(nominal.arrays["q"][k]), atol=1e-12)
 
+    # MuJoCo's RK4 instead of its default semi-implicit Euler: the same bound.
+    rk4 = steady(run_mujoco(name, integrator="RK4").summary)[0]
+    print(f"{name} on MuJoCo's RK4, nominal: steady RMS {rk4 * 1e3:.3g} mm")
+    assert rk4 <= 0.05e-3
+
     effects = run_mujoco(name, **EFFECTS)
     rms, peak = steady(effects.summary)
     print(f"{name} on MuJoCo with {EFFECTS}: steady RMS {rms * 1e3:.3g} mm (max {peak * 1e3:.3g} mm)")

@@ -28,7 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--damping", default="0", help="MuJoCo joint damping (N·m·s/rad)")
     parser.add_argument("--frictionloss", default="0", help="MuJoCo joint dry friction (N·m)")
     parser.add_argument("--push", help="FX,FY,FZ,T0,DURATION: a push on the tool (N; s)")
-    parser.add_argument("--integrator", default="RK4", help="RK4 (default), Euler, implicitfast, implicit")
+    parser.add_argument("--integrator", default="Euler", help="Euler (MuJoCo's default), RK4, implicitfast, implicit")
     parser.add_argument("--substeps", type=int, default=1, help="MuJoCo steps per control period")
     args = parser.parse_args(argv)
 

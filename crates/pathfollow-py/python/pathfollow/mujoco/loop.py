@@ -9,7 +9,8 @@ What is measured is what MuJoCo did: ``y`` is MuJoCo's tool site position after 
 step's state, its distance to the path is the library's global projection, and ``u`` is
 MuJoCo's actuator force; the controller's own ξ only appears as its channels.
 
-The plant is MuJoCo's: its rigid-body dynamics, its integrator (RK4 by default) and,
+The plant is MuJoCo's: its rigid-body dynamics, its integrator (MuJoCo's default,
+semi-implicit Euler, unless another is asked for: RK4 is 3× the cost per step) and,
 when asked, joint effects the controller's model lacks (``armature``, ``damping``,
 ``frictionloss``). A push on the tool (the scenario's ``[simulation.push]`` or ``push``)
 goes through ``data.xfrc_applied`` on the tool's body: the force, and the moment that
@@ -65,7 +66,7 @@ def run_mujoco(
     damping=0.0,
     frictionloss=0.0,
     push=None,
-    integrator: str = "RK4",
+    integrator: str = "Euler",
     substeps: int = 1,
 ) -> MujocoRun:
     """Runs ``scenario`` (a :class:`pathfollow.Scenario`, a built-in name or a file) with
@@ -79,7 +80,8 @@ def run_mujoco(
         push: ``(force, start, duration)`` on the tool (N, world frame; s), replacing the
             scenario's ``[simulation.push]``; it is measured as ``pathfollow compare
             --push`` measures it.
-        integrator: MuJoCo's integrator ("RK4", "Euler", "implicitfast", "implicit").
+        integrator: MuJoCo's integrator: "Euler" (MuJoCo's default, semi-implicit), "RK4",
+            "implicitfast", "implicit".
         substeps: MuJoCo steps per control period (the torque is held over them).
     """
     sc = _scenario(scenario)
@@ -114,7 +116,7 @@ def run_mujoco(
         )
     m = plant.model
     d = mujoco.MjData(m)
-    qa, va, act = plant.qpos_adr, plant.dof_adr, plant.actuator_ids
+    qa, va, act = _slice(plant.qpos_adr), _slice(plant.dof_adr), _slice(plant.actuator_ids)
     d.qpos[qa] = sc.initial_q
     d.qvel[va] = sc.initial_qd
     mujoco.mj_forward(m, d)
@@ -136,11 +138,21 @@ def run_mujoco(
         force = np.asarray(window[0], dtype=float)
         p_start, p_end = window[1], window[1] + window[2]
 
+    # What the controller measures and the log records must be the state at t_k with its
+    # kinematics: with MuJoCo's Euler-family integrators mj_step leaves the positions
+    # of the state before the step in site_xpos, so each step is split — mj_step1 (the
+    # position and velocity stages at t_k), the control, mj_step2 (the integration). RK4
+    # cannot be split; its step ends with the kinematics of the new state.
+    split = integrator != "RK4"
+    if split and substeps != 1:
+        raise ValueError("substeps > 1 needs integrator = \"RK4\" (the split step integrates once)")
     controller.initialize(d.qpos[qa], d.qvel[va])
     clock = time.perf_counter
     wall0 = clock()
     for k in range(steps):
         t = k * period
+        if split:
+            mujoco.mj_step1(m, d)
         q = d.qpos[qa]
         qd = d.qvel[va]
         t0 = clock()
@@ -164,8 +176,11 @@ def run_mujoco(
                 d.xfrc_applied[body, 3:] = np.cross(d.site_xpos[site] - d.xipos[body], force)
             else:
                 d.xfrc_applied[body] = 0.0
-        for _ in range(substeps):
-            mujoco.mj_step(m, d)
+        if split:
+            mujoco.mj_step2(m, d)
+        else:
+            for _ in range(substeps):
+                mujoco.mj_step(m, d)
         u_log[k] = d.actuator_force[act]
     wall = clock() - wall0
 
@@ -206,6 +221,14 @@ def run_mujoco(
         out=None if out is None else str(FilePath(out)),
     )
     return MujocoRun(summary=summary, arrays=arrays, plant=plant, wall_time=wall, sim_time=steps * period)
+
+
+def _slice(index: np.ndarray):
+    """A contiguous run of indices as a slice (numpy then gives views, not copies), else
+    the index array itself."""
+    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+        return slice(int(index[0]), int(index[0]) + len(index))
+    return index
 
 
 def _plain(v):
