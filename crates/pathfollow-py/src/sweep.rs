@@ -139,3 +139,102 @@ pub fn sweep<'py>(
     let value = serde_json::to_value(&summary).map_err(errors::run)?;
     Ok((columns(py, &records)?, to_python(py, &value)?))
 }
+
+/// A sweep prepared for a driver of its own (`pathfollow.sweep` on Ray): the same samples,
+/// seeds and files as `sweep`, run in batches the driver schedules. A batch's records
+/// depend only on the sweep and the indices, so a retried or duplicated batch cannot
+/// change the table.
+#[pyclass(name = "SweepPlan", module = "pathfollow._native", frozen)]
+pub struct PySweepPlan {
+    sweep: pathfollow_sweep::Sweep,
+}
+
+fn record_of(line: &str) -> PyResult<SampleRecord> {
+    serde_json::from_str(line).map_err(|e| errors::value(format!("not a sample record: {e}")))
+}
+
+#[pymethods]
+impl PySweepPlan {
+    /// The sweep of `pathfollow sweep SCENARIO --samples N …` (as for `sweep`), checked.
+    #[new]
+    #[pyo3(signature = (scenario, samples, *, seed=pathfollow_sweep::DEFAULT_SEED, mass_range=None, motor_range=None,
+        duration=None, criterion_rms=pathfollow_sweep::DEFAULT_CRITERION_RMS))]
+    fn new(
+        scenario: &Bound<'_, PyAny>,
+        samples: usize,
+        seed: u64,
+        mass_range: Option<[f64; 2]>,
+        motor_range: Option<[f64; 2]>,
+        duration: Option<f64>,
+        criterion_rms: f64,
+    ) -> PyResult<Self> {
+        let arg = match scenario.extract::<PathBuf>() {
+            Ok(p) => p.to_string_lossy().into_owned(),
+            Err(_) => resolve(scenario)?.name().to_string(),
+        };
+        let mut settings = SweepSettings::new(resolve(scenario)?, arg, samples);
+        settings.seed = seed;
+        settings.mass_range = mass_range;
+        settings.motor_range = motor_range;
+        settings.duration = duration;
+        settings.criterion_rms = criterion_rms;
+        Ok(PySweepPlan {
+            sweep: settings.prepare().map_err(sweep_error)?,
+        })
+    }
+
+    /// N.
+    #[getter]
+    fn samples(&self) -> usize {
+        self.sweep.samples()
+    }
+
+    /// What `sweep.json` holds (a dict).
+    #[getter]
+    fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = serde_json::to_value(self.sweep.header()).map_err(errors::run)?;
+        to_python(py, &v)
+    }
+
+    /// Starts or resumes the sweep in `dir` (refusing a folder of another sweep): the
+    /// indices `samples.jsonl` already holds.
+    fn start(&self, dir: PathBuf) -> PyResult<Vec<usize>> {
+        let done = pathfollow_sweep::start_or_resume(&dir, self.sweep.header()).map_err(sweep_error)?;
+        Ok(done.into_keys().collect())
+    }
+
+    /// Runs the samples `indices` (on all cores, the interpreter released): their records
+    /// as lines of `samples.jsonl`. Touches no file.
+    fn run_batch(&self, py: Python<'_>, indices: Vec<usize>) -> PyResult<Vec<String>> {
+        let records = py
+            .detach(|| self.sweep.run_batch(&indices))
+            .map_err(sweep_error)?;
+        records
+            .iter()
+            .map(|r| pathfollow_sweep::record_line(r).map_err(sweep_error))
+            .collect()
+    }
+
+    /// Appends records (lines from `run_batch`) to `dir`'s `samples.jsonl`.
+    fn append(&self, dir: PathBuf, lines: Vec<String>) -> PyResult<()> {
+        let records = lines.iter().map(|l| record_of(l)).collect::<PyResult<Vec<_>>>()?;
+        pathfollow_sweep::append_records(&dir, &records).map_err(sweep_error)
+    }
+
+    /// Writes `table.csv` and `sweep_summary.json` from every record in `dir`'s
+    /// `samples.jsonl` (refusing a sweep with samples missing): the bytes `pathfollow
+    /// sweep` writes. Returns (records as columns, the summary).
+    fn finish<'py>(
+        &self,
+        py: Python<'py>,
+        dir: PathBuf,
+    ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyAny>)> {
+        let done = pathfollow_sweep::start_or_resume(&dir, self.sweep.header()).map_err(sweep_error)?;
+        let (records, summary) = self
+            .sweep
+            .write_results(&dir, done.into_values().collect())
+            .map_err(sweep_error)?;
+        let value = serde_json::to_value(&summary).map_err(errors::run)?;
+        Ok((columns(py, &records)?, to_python(py, &value)?))
+    }
+}

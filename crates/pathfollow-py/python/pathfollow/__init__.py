@@ -11,7 +11,8 @@ numpy in and out:
   from a URDF, a path and options;
 * :class:`Arm` — a URDF arm's M, bias, J, J̇q̇;
 * :func:`run` — the library's simulation of a scenario: the time series and the summary;
-* :func:`sweep` — the Monte Carlo sweep of ``pathfollow sweep``, the same files;
+* :func:`sweep` — the Monte Carlo sweep of ``pathfollow sweep`` (the same files), on all
+  cores or on a Ray cluster (:mod:`pathfollow.sweep`);
 * :mod:`pathfollow.mujoco` — the same controllers closing the loop on MuJoCo.
 
 Errors are the exceptions of :mod:`pathfollow.errors`.
@@ -29,7 +30,6 @@ from ._native import (
     robot_urdf,
 )
 from ._native import run as _run_native
-from ._native import sweep as _sweep_native
 from .errors import (
     ModelError,
     PathError,
@@ -104,37 +104,6 @@ def run(scenario, *, out=None, dataframe=True):
     return RunResult(_frame(columns) if dataframe else columns, summary)
 
 
-class SweepResult:
-    """What :func:`sweep` returns.
-
-    Attributes:
-        table: one row per sample — index, seed, success, error and the measures: a pandas
-            DataFrame when pandas is installed, else a dict of lists and arrays.
-        summary: the summary as ``sweep_summary.json`` holds it (success rate, per-measure
-            statistics, the sweep's header).
-    """
-
-    def __init__(self, table, summary):
-        self.table = table
-        self.summary = summary
-
-    def __repr__(self):
-        s = self.summary
-        return f"SweepResult({s['successes']}/{s['sweep']['samples']} successes)"
-
-
-def sweep(scenario, samples, *, seed=1, mass_range=None, motor_range=None, duration=None,
-          criterion_rms=0.002, out=None, progress=None, dataframe=True):
-    """The Monte Carlo sweep of ``pathfollow sweep SCENARIO --samples N`` with the same
-    options (``--seed``, ``--mass-range LO,HI``, ``--motor-range LO,HI``, ``--duration``,
-    ``--criterion-rms``), on all cores. With ``out``, writes and resumes the folder as the
-    command line does: ``table.csv`` and ``sweep_summary.json`` are byte-identical to its.
-    ``progress(done, total)`` is called as samples finish; Ctrl-C raises KeyboardInterrupt
-    (the finished samples stay in ``out`` for a resume).
-    """
-    table, summary = _sweep_native(
-        scenario, samples, seed=seed, mass_range=mass_range, motor_range=motor_range,
-        duration=duration, criterion_rms=criterion_rms,
-        out=None if out is None else str(out), progress=progress,
-    )
-    return SweepResult(_frame(table) if dataframe else table, summary)
+# Last: pathfollow.sweep is a module that is also called as a function.
+from . import sweep  # noqa: E402
+from .sweep import SweepResult  # noqa: E402

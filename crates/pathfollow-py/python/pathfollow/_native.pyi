@@ -162,3 +162,22 @@ def sweep(
     out: str | PathLike[str] | None = None,
     progress: Any = None,
 ) -> tuple[dict[str, Any], dict[str, Any]]: ...
+
+class SweepPlan:
+    def __init__(
+        self,
+        scenario: Scenario | str | PathLike[str],
+        samples: int,
+        *,
+        seed: int = 1,
+        mass_range: tuple[float, float] | None = None,
+        motor_range: tuple[float, float] | None = None,
+        duration: float | None = None,
+        criterion_rms: float = 0.002,
+    ) -> None: ...
+    samples: int
+    header: dict[str, Any]
+    def start(self, dir: str | PathLike[str]) -> list[int]: ...
+    def run_batch(self, indices: Sequence[int]) -> list[str]: ...
+    def append(self, dir: str | PathLike[str], lines: Sequence[str]) -> None: ...
+    def finish(self, dir: str | PathLike[str]) -> tuple[dict[str, Any], dict[str, Any]]: ...
