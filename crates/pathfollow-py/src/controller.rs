@@ -168,18 +168,8 @@ impl PyController {
     #[new]
     #[pyo3(signature = (scenario, *, on_path=1e-3, finish=None))]
     fn new(scenario: &Bound<'_, PyAny>, on_path: f64, finish: Option<(String, f64)>) -> PyResult<Self> {
-        let owned;
-        let s = if let Ok(s) = scenario.cast::<PyScenario>() {
-            owned = s.get().scenario.clone();
-            &owned
-        } else if let Ok(name) = scenario.extract::<std::path::PathBuf>() {
-            owned = PyScenario::resolve(&name.to_string_lossy())?;
-            &owned
-        } else {
-            return Err(errors::type_error(
-                "scenario: give a Scenario, a built-in name or a scenario file",
-            ));
-        };
+        let (owned, _) = PyScenario::of(scenario)?;
+        let s = &owned;
         let status = status_options(on_path, finish.as_ref().map(|(k, v)| (k.as_str(), *v)))?;
         let sim = s.simulation().map_err(errors::spec)?;
         let joint_names = sim.robot.joint_names();

@@ -55,17 +55,9 @@ fn summarize<'py>(
     to_python(py, &summary)
 }
 
-/// A `Scenario`, a built-in name or a scenario file, loaded.
-pub fn resolve(scenario: &Bound<'_, PyAny>) -> PyResult<Scenario> {
-    if let Ok(s) = scenario.cast::<PyScenario>() {
-        return Ok(s.get().scenario.clone());
-    }
-    if let Ok(name) = scenario.extract::<PathBuf>() {
-        return PyScenario::resolve(&name.to_string_lossy());
-    }
-    Err(errors::type_error(
-        "scenario: give a Scenario, a built-in name or a scenario file",
-    ))
+/// A `Scenario`, a built-in name or a scenario file, loaded ([`PyScenario::of`]).
+fn resolve(scenario: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+    PyScenario::of(scenario).map(|(s, _)| s)
 }
 
 /// Runs a scenario (a `Scenario`, a built-in name or a file) in the library's simulator,

@@ -43,6 +43,23 @@ impl PyScenario {
         builtin::load(name_or_file).map_err(errors::spec)
     }
 
+    /// A scenario argument — a `Scenario`, a built-in name or a scenario file — loaded,
+    /// with the text it was named by (the name or file as given; a `Scenario`'s name).
+    pub fn of(scenario: &Bound<'_, PyAny>) -> PyResult<(Scenario, String)> {
+        if let Ok(s) = scenario.cast::<PyScenario>() {
+            let s = s.get().scenario.clone();
+            let name = s.name().to_string();
+            return Ok((s, name));
+        }
+        if let Ok(name) = scenario.extract::<PathBuf>() {
+            let text = name.to_string_lossy().into_owned();
+            return Ok((Self::resolve(&text)?, text));
+        }
+        Err(errors::type_error(
+            "scenario: give a Scenario, a built-in name or a scenario file",
+        ))
+    }
+
     fn urdf_spec(&self) -> PyResult<UrdfRobot<'_>> {
         match &self.scenario.spec.robot {
             Some(RobotSpec::Urdf {

@@ -14,7 +14,7 @@ use pathfollow_sweep::{SampleRecord, SweepError, SweepSettings, summarize};
 
 use crate::errors;
 use crate::json::to_python;
-use crate::run::resolve;
+use crate::scenario::PyScenario;
 
 fn sweep_error(e: SweepError) -> PyErr {
     match e {
@@ -51,6 +51,27 @@ fn columns<'py>(py: Python<'py>, records: &[SampleRecord]) -> PyResult<Bound<'py
     Ok(d)
 }
 
+/// The sweep of `pathfollow sweep SCENARIO --samples N …`, checked: what `sweep` runs
+/// and a `SweepPlan` holds. The header names the scenario as the caller did.
+fn prepare(
+    scenario: &Bound<'_, PyAny>,
+    samples: usize,
+    seed: u64,
+    mass_range: Option<[f64; 2]>,
+    motor_range: Option<[f64; 2]>,
+    duration: Option<f64>,
+    criterion_rms: f64,
+) -> PyResult<pathfollow_sweep::Sweep> {
+    let (loaded, arg) = PyScenario::of(scenario)?;
+    let mut settings = SweepSettings::new(loaded, arg, samples);
+    settings.seed = seed;
+    settings.mass_range = mass_range;
+    settings.motor_range = motor_range;
+    settings.duration = duration;
+    settings.criterion_rms = criterion_rms;
+    settings.prepare().map_err(sweep_error)
+}
+
 /// Runs the Monte Carlo sweep of `pathfollow sweep SCENARIO --samples N [--seed S]
 /// [--mass-range LO,HI] [--motor-range LO,HI] [--duration D] [--criterion-rms R]` on all
 /// cores. With `out`, writes (and resumes) the sweep's folder as the command line does —
@@ -73,18 +94,15 @@ pub fn sweep<'py>(
     out: Option<PathBuf>,
     progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyAny>)> {
-    let arg = match scenario.extract::<PathBuf>() {
-        Ok(p) => p.to_string_lossy().into_owned(),
-        Err(_) => resolve(scenario)?.name().to_string(),
-    };
-    let loaded = resolve(scenario)?;
-    let mut settings = SweepSettings::new(loaded, arg, samples);
-    settings.seed = seed;
-    settings.mass_range = mass_range;
-    settings.motor_range = motor_range;
-    settings.duration = duration;
-    settings.criterion_rms = criterion_rms;
-    let sweep = settings.prepare().map_err(sweep_error)?;
+    let sweep = prepare(
+        scenario,
+        samples,
+        seed,
+        mass_range,
+        motor_range,
+        duration,
+        criterion_rms,
+    )?;
     let stop = AtomicBool::new(false);
     let done = AtomicUsize::new(0);
     let total = sweep.samples();
@@ -168,18 +186,16 @@ impl PySweepPlan {
         duration: Option<f64>,
         criterion_rms: f64,
     ) -> PyResult<Self> {
-        let arg = match scenario.extract::<PathBuf>() {
-            Ok(p) => p.to_string_lossy().into_owned(),
-            Err(_) => resolve(scenario)?.name().to_string(),
-        };
-        let mut settings = SweepSettings::new(resolve(scenario)?, arg, samples);
-        settings.seed = seed;
-        settings.mass_range = mass_range;
-        settings.motor_range = motor_range;
-        settings.duration = duration;
-        settings.criterion_rms = criterion_rms;
         Ok(PySweepPlan {
-            sweep: settings.prepare().map_err(sweep_error)?,
+            sweep: prepare(
+                scenario,
+                samples,
+                seed,
+                mass_range,
+                motor_range,
+                duration,
+                criterion_rms,
+            )?,
         })
     }
 
