@@ -105,6 +105,10 @@ enum Command {
         /// Motor-constant factor range LO,HI (e.g. 0.8,1.2 for ±20 %).
         #[arg(long, value_parser = sweep_cmd::parse_range, allow_hyphen_values = true)]
         motor_range: Option<[f64; 2]>,
+        /// Place every root of the transversal law at −A (1/s) instead of the scenario's
+        /// gains: (s + A)³ with integral action, (s + A)² without.
+        #[arg(long, value_name = "A", allow_hyphen_values = true)]
+        transversal_pole: Option<f64>,
     },
 }
 
@@ -218,6 +222,7 @@ fn dispatch(command: Command) -> ExitCode {
             criterion_rms,
             mass_range,
             motor_range,
+            transversal_pole,
         } => sweep_cmd::sweep(&sweep_cmd::SweepArgs {
             scenario,
             samples,
@@ -227,6 +232,7 @@ fn dispatch(command: Command) -> ExitCode {
             criterion_rms,
             mass_range,
             motor_range,
+            transversal_pole,
         }),
     };
     match result {

@@ -38,6 +38,8 @@ pub struct SweepArgs {
     pub mass_range: Option<[f64; 2]>,
     /// Motor-constant factor range.
     pub motor_range: Option<[f64; 2]>,
+    /// The transversal law's roots placed at −a (1/s).
+    pub transversal_pole: Option<f64>,
 }
 
 /// Parses `LO,HI` (two numbers, LO ≤ HI) for `--mass-range` and `--motor-range`.
@@ -123,6 +125,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         mass_range: args.mass_range,
         motor_range: args.motor_range,
         duration: args.duration,
+        transversal_pole: args.transversal_pole,
         criterion_rms: args.criterion_rms,
     };
     let sweep = settings.prepare()?;

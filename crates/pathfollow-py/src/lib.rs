@@ -8,7 +8,8 @@
 //! * `Arm` (arm.rs) — a URDF arm's M, bias, J, J̇q̇ as the controller sees them;
 //! * `run`, `measure_log` (run.rs) — the library's simulation, and a run made elsewhere
 //!   measured and written in the same format;
-//! * `sweep` (sweep.rs) — the Monte Carlo sweep of `pathfollow sweep`, the same files.
+//! * `sweep` (sweep.rs) — the Monte Carlo sweep of `pathfollow sweep`, the same files;
+//!   `GridPlan` (grid.rs) — grid studies, each point such a sweep.
 //!
 //! Errors are Python exceptions of `pathfollow.errors` carrying the library's message.
 
@@ -19,6 +20,7 @@ mod arrays;
 mod controller;
 mod errors;
 mod follow;
+mod grid;
 mod json;
 mod path;
 mod run;
@@ -47,5 +49,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::measure_log, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_class::<sweep::PySweepPlan>()?;
+    m.add_class::<grid::PyGridPlan>()?;
     Ok(())
 }

@@ -16,12 +16,14 @@ use crate::errors;
 use crate::json::to_python;
 use crate::scenario::PyScenario;
 
-fn sweep_error(e: SweepError) -> PyErr {
+pub(crate) fn sweep_error(e: SweepError) -> PyErr {
     match e {
         SweepError::NoSamples
         | SweepError::TooManySamples { .. }
         | SweepError::BadCriterion
-        | SweepError::BadRange { .. } => errors::value(e.to_string()),
+        | SweepError::BadRange { .. }
+        | SweepError::BadPole { .. }
+        | SweepError::BadGrid(_) => errors::value(e.to_string()),
         SweepError::Io { .. } | SweepError::Append(_) | SweepError::Write { .. } => errors::run(e),
         e => errors::spec(e),
     }
@@ -53,6 +55,7 @@ fn columns<'py>(py: Python<'py>, records: &[SampleRecord]) -> PyResult<Bound<'py
 
 /// The sweep of `pathfollow sweep SCENARIO --samples N …`, checked: what `sweep` runs
 /// and a `SweepPlan` holds. The header names the scenario as the caller did.
+#[allow(clippy::too_many_arguments)]
 fn prepare(
     scenario: &Bound<'_, PyAny>,
     samples: usize,
@@ -60,6 +63,7 @@ fn prepare(
     mass_range: Option<[f64; 2]>,
     motor_range: Option<[f64; 2]>,
     duration: Option<f64>,
+    transversal_pole: Option<f64>,
     criterion_rms: f64,
 ) -> PyResult<pathfollow_sweep::Sweep> {
     let (loaded, arg) = PyScenario::of(scenario)?;
@@ -68,19 +72,21 @@ fn prepare(
     settings.mass_range = mass_range;
     settings.motor_range = motor_range;
     settings.duration = duration;
+    settings.transversal_pole = transversal_pole;
     settings.criterion_rms = criterion_rms;
     settings.prepare().map_err(sweep_error)
 }
 
 /// Runs the Monte Carlo sweep of `pathfollow sweep SCENARIO --samples N [--seed S]
-/// [--mass-range LO,HI] [--motor-range LO,HI] [--duration D] [--criterion-rms R]` on all
+/// [--mass-range LO,HI] [--motor-range LO,HI] [--duration D] [--criterion-rms R]
+/// [--transversal-pole A]` on all
 /// cores. With `out`, writes (and resumes) the sweep's folder as the command line does —
 /// `sweep.json`, `samples.jsonl`, then `table.csv` and `sweep_summary.json`,
 /// byte-identical to its; without, touches no file. `progress(done, total)` is called as
 /// samples finish. Returns (records as columns, the summary as `sweep_summary.json`).
 #[pyfunction]
 #[pyo3(signature = (scenario, samples, *, seed=pathfollow_sweep::DEFAULT_SEED, mass_range=None, motor_range=None,
-    duration=None, criterion_rms=pathfollow_sweep::DEFAULT_CRITERION_RMS, out=None, progress=None))]
+    duration=None, criterion_rms=pathfollow_sweep::DEFAULT_CRITERION_RMS, out=None, progress=None, transversal_pole=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep<'py>(
     py: Python<'py>,
@@ -93,6 +99,7 @@ pub fn sweep<'py>(
     criterion_rms: f64,
     out: Option<PathBuf>,
     progress: Option<Bound<'py, PyAny>>,
+    transversal_pole: Option<f64>,
 ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyAny>)> {
     let sweep = prepare(
         scenario,
@@ -101,6 +108,7 @@ pub fn sweep<'py>(
         mass_range,
         motor_range,
         duration,
+        transversal_pole,
         criterion_rms,
     )?;
     let stop = AtomicBool::new(false);
@@ -176,7 +184,8 @@ impl PySweepPlan {
     /// The sweep of `pathfollow sweep SCENARIO --samples N …` (as for `sweep`), checked.
     #[new]
     #[pyo3(signature = (scenario, samples, *, seed=pathfollow_sweep::DEFAULT_SEED, mass_range=None, motor_range=None,
-        duration=None, criterion_rms=pathfollow_sweep::DEFAULT_CRITERION_RMS))]
+        duration=None, criterion_rms=pathfollow_sweep::DEFAULT_CRITERION_RMS, transversal_pole=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         scenario: &Bound<'_, PyAny>,
         samples: usize,
@@ -185,6 +194,7 @@ impl PySweepPlan {
         motor_range: Option<[f64; 2]>,
         duration: Option<f64>,
         criterion_rms: f64,
+        transversal_pole: Option<f64>,
     ) -> PyResult<Self> {
         Ok(PySweepPlan {
             sweep: prepare(
@@ -194,6 +204,7 @@ impl PySweepPlan {
                 mass_range,
                 motor_range,
                 duration,
+                transversal_pole,
                 criterion_rms,
             )?,
         })

@@ -99,3 +99,34 @@ def test_ray_sweep_bad_input_is_clear_and_overwrites_nothing(tmp_path):
     r = subprocess.run([sys.executable, "-m", "pathfollow.sweep", str(tmp_path / "none.toml"), "--samples", "2",
                         "--engine", "ray", "--out", str(tmp_path / "b")], capture_output=True, text=True, timeout=120)
     assert r.returncode == 1 and "no such file" in r.stderr, r.stderr
+
+
+GRID = ["grid", "S3", "--samples", "4", "--seed", "3", "--duration", "8.5", "--transversal-pole", "8,20",
+        "--mass-range", "0.7,1.3", "--mass-range", "0.5,1.5"]
+
+
+def test_a_grid_on_ray_writes_the_local_engines_files(tmp_path):
+    _require()
+    local = subprocess.run([sys.executable, "-m", "pathfollow.sweep", *GRID, "--out", str(tmp_path / "local")],
+                           capture_output=True, text=True, timeout=900)
+    assert local.returncode == 0, local.stderr
+    out = tmp_path / "ray"
+    r = _in_namespace(f"""
+        set -u
+        ip link set lo up
+        export RAY_TMPDIR=$(mktemp -d /tmp/pfray.XXXXXX)
+        trap 'ray stop --force >/dev/null 2>&1; sleep 1; rm -rf "$RAY_TMPDIR"' EXIT
+        ray get-auth-token --generate >/dev/null 2>&1 || true
+        ray start --head --node-ip-address 127.0.0.1 --port 6399 --num-cpus 2 --include-dashboard false \\
+            --disable-usage-stats --temp-dir $RAY_TMPDIR >/dev/null 2>&1 || {{ echo "ray start failed"; exit 3; }}
+        python -m pathfollow.sweep {' '.join(GRID)} --engine ray --address 127.0.0.1:6399 --batch 3 --out {out}
+    """)
+    assert r.returncode == 0, f"exit {r.returncode}: {r.stdout}{r.stderr[-3000:]}"
+    assert "000-S3-a8-m0.7_1.3: " in r.stdout, r.stdout
+    files = sorted(p.relative_to(tmp_path / "local") for p in (tmp_path / "local").rglob("*") if p.is_file())
+    assert len(files) >= 3 + 4 * 4, files
+    for f in files:
+        mine, theirs = (out / f).read_bytes(), (tmp_path / "local" / f).read_bytes()
+        if f.name == "samples.jsonl":  # in the order the samples finished
+            mine, theirs = sorted(mine.splitlines()), sorted(theirs.splitlines())
+        assert mine == theirs, f

@@ -27,6 +27,7 @@ pub mod font;
 pub mod from_log;
 pub mod from_scenario;
 pub mod headline;
+pub mod heatmap;
 pub mod histogram;
 mod html;
 pub mod overlay;

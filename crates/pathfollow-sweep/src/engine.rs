@@ -74,7 +74,7 @@ pub fn sample_seed(seed: u64, index: usize) -> u64 {
 }
 
 /// Summary statistics of one measure over the samples that have it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MeasureSummary {
     /// Samples with a finite value.
     pub count: usize,
@@ -91,7 +91,7 @@ pub struct MeasureSummary {
 }
 
 /// What `sweep_summary.json` holds.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SweepSummary {
     /// The sweep.
     pub sweep: SweepHeader,

@@ -40,6 +40,20 @@ pub enum SweepError {
         /// The upper factor.
         hi: f64,
     },
+    /// A transversal pole that is not a positive rate.
+    #[error("--transversal-pole {pole}: need a positive rate a (1/s), the roots placed at −a")]
+    BadPole {
+        /// The value given.
+        pole: f64,
+    },
+    /// The scenario's controller has no transversal law whose roots a pole could place.
+    #[error(
+        "scenario `{name}` has no transversal law ([controller.transversal] or [controller.velocity]) for          --transversal-pole to place: it is a trajectory tracker"
+    )]
+    NoTransversalLaw {
+        /// The scenario.
+        name: String,
+    },
     /// The scenario cannot be swept or run (an analysis, an unsupported combination).
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
@@ -75,7 +89,8 @@ pub enum SweepError {
     /// An explicit plant's alternating inertial error has no ranges form.
     #[error(
         "scenario `{name}` has an alternating inertial error (plant.scaling.alternating_error), \
-         which ranges cannot express: write a scenario file with [plant] kind = \"ranges\""
+         which ranges cannot express: give --mass-range LO,HI to draw the masses and inertias instead, or \
+         write a scenario file with [plant] kind = \"ranges\""
     )]
     AlternatingError {
         /// The scenario.
@@ -106,6 +121,22 @@ pub enum SweepError {
         samples: usize,
         /// Its seed.
         seed: u64,
+    },
+    /// A grid study's lists or counts cannot make a grid.
+    #[error("grid study: {0}")]
+    BadGrid(String),
+    /// The output directory holds another grid study.
+    #[error(
+        "{} holds another grid study ({points} points of {samples} samples); use another --out or remove it",
+        dir.display()
+    )]
+    OtherGrid {
+        /// The directory.
+        dir: PathBuf,
+        /// The other grid's number of points.
+        points: usize,
+        /// Its samples per point.
+        samples: usize,
     },
     /// A line of `samples.jsonl` is not a sample record.
     #[error(

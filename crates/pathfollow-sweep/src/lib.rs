@@ -13,6 +13,9 @@
 //! * [`engine`] — the scenario-blind part: the seeds, the files of a sweep's directory
 //!   (`sweep.json`, `samples.jsonl`, `table.csv`, `sweep_summary.json`), the resume, the
 //!   table and the summary ([`write_results`] from any driver's records);
+//! * [`grid`] — grid studies: the Cartesian product of scenarios, transversal poles, mass
+//!   and motor ranges, each point a sweep in its own folder, with `grid.csv`, a summary
+//!   and a success-rate heat map;
 //! * [`SweepError`] — every refusal and failure, with the command line's messages.
 //!
 //! ```no_run
@@ -38,6 +41,7 @@
 
 pub mod engine;
 mod error;
+pub mod grid;
 mod settings;
 
 pub use engine::{
@@ -45,4 +49,5 @@ pub use engine::{
     record_line, run_sweep, sample_seed, start_or_resume, summarize, table_csv, write_results,
 };
 pub use error::SweepError;
+pub use grid::{GridPoint, GridSettings, GridSummary, start_grid, write_grid};
 pub use settings::{DEFAULT_CRITERION_RMS, DEFAULT_SEED, MAX_SAMPLES, Sweep, SweepSettings, check_counts};

@@ -53,6 +53,9 @@ pub struct SweepSettings {
     pub motor_range: Option<[f64; 2]>,
     /// Override of `simulation.duration` (s).
     pub duration: Option<f64>,
+    /// The transversal law's roots all placed at −a (1/s): `TransversalLaw::with_pole`
+    /// (or the velocity law's) instead of the scenario's gains.
+    pub transversal_pole: Option<f64>,
     /// Success threshold on the cross-track RMS after convergence (m).
     pub criterion_rms: f64,
 }
@@ -69,6 +72,7 @@ impl SweepSettings {
             mass_range: None,
             motor_range: None,
             duration: None,
+            transversal_pole: None,
             criterion_rms: DEFAULT_CRITERION_RMS,
         }
     }
@@ -84,6 +88,11 @@ impl SweepSettings {
                 return Err(SweepError::BadRange { flag, lo, hi });
             }
         }
+        if let Some(a) = self.transversal_pole
+            && !(a.is_finite() && a > 0.0)
+        {
+            return Err(SweepError::BadPole { pole: a });
+        }
         Ok(())
     }
 
@@ -96,6 +105,9 @@ impl SweepSettings {
         let scenario = with_duration(self.scenario.clone(), self.duration)?;
         let mut spec = scenario.spec.clone();
         let ranges = apply_ranges(&mut spec, self.mass_range, self.motor_range)?;
+        if let Some(a) = self.transversal_pole {
+            place_transversal_pole(&mut spec, a)?;
+        }
         let scenario = scenario.edited(|s| *s = spec).map_err(SweepError::Ranges)?;
         let settle = scenario.simulation()?.measures.settle_time;
         let mut what = self.scenario_arg.clone();
@@ -107,6 +119,9 @@ impl SweepSettings {
         }
         if let Some(d) = self.duration {
             what.push_str(&format!(" --duration {d}"));
+        }
+        if let Some(a) = self.transversal_pole {
+            what.push_str(&format!(" --transversal-pole {a}"));
         }
         let criterion = format!(
             "success = the run finished, the cross-track RMS after convergence (t ≥ settle_time = {settle} s) \
@@ -301,6 +316,27 @@ fn with_duration(scenario: Scenario, duration: Option<f64>) -> Result<Scenario, 
     }
 }
 
+/// Places every root of the scenario's transversal law (path following, or the velocity
+/// follower's) at −a; a controller without one (a trajectory tracker) is refused.
+fn place_transversal_pole(spec: &mut ScenarioSpec, a: f64) -> Result<(), SweepError> {
+    let name = spec.scenario.name.clone();
+    let controller = spec.controller.as_mut();
+    if let Some(law) = controller.as_ref().and_then(|c| c.transversal.as_ref()) {
+        let placed = law.with_pole(a);
+        if let Some(c) = controller {
+            c.transversal = Some(placed);
+        }
+        return Ok(());
+    }
+    match controller.and_then(|c| c.velocity.as_mut()) {
+        Some(v) => {
+            v.transversal = v.transversal.with_pole(a);
+            Ok(())
+        }
+        None => Err(SweepError::NoTransversalLaw { name }),
+    }
+}
+
 /// [min, max] of per-joint values; none: [0, 0] (no effect).
 fn span(v: &[f64]) -> [f64; 2] {
     if v.is_empty() {
@@ -349,9 +385,12 @@ fn apply_ranges(
             effects,
             base,
         }) => {
-            if scaling.alternating_error.is_some() {
-                return Err(SweepError::AlternatingError { name });
-            }
+            // An alternating ±e on the bodies has no ranges form; a mass range replaces it.
+            let replaced = match scaling.alternating_error {
+                Some(_) if mass.is_none() => return Err(SweepError::AlternatingError { name }),
+                Some(e) => format!("; the mass range replaces its alternating ±{e} inertial error"),
+                None => String::new(),
+            };
             let f = |x: f64| [x, x];
             (
                 ScalingRangesSpec {
@@ -370,9 +409,9 @@ fn apply_ranges(
                 },
                 0,
                 base,
-                String::from(
+                format!(
                     " (the explicit plant's other factors fixed; its per-joint effects drawn per joint \
-                     from [min, max] over the joints)",
+                     from [min, max] over the joints{replaced})"
                 ),
             )
         }
@@ -493,6 +532,65 @@ mod tests {
     }
 
     #[test]
+    fn a_transversal_pole_places_the_gains_and_names_the_sweep() {
+        use pathfollow::control::outer::TransversalLaw;
+        let mut settings = SweepSettings::new(s3(), "S3", 4);
+        settings.mass_range = Some([0.7, 1.3]);
+        settings.transversal_pole = Some(8.0);
+        let sweep = settings.prepare().expect("prepares");
+        assert_eq!(
+            sweep.header().scenario,
+            "S3 --mass-range 0.7,1.3 --transversal-pole 8"
+        );
+        let law = sweep
+            .scenario()
+            .spec
+            .controller
+            .as_ref()
+            .and_then(|c| c.transversal.clone());
+        let Some(TransversalLaw::Robust { kp, kd, ki, rho, .. }) = law else {
+            panic!("S3's robust law expected: {law:?}");
+        };
+        assert_eq!(
+            (kp, kd, ki, rho),
+            (vec![192.0; 2], vec![24.0; 2], vec![512.0; 2], 1.0)
+        );
+        let osc = pathfollow::scenario::builtin::find("Panda-osc")
+            .expect("Panda-osc")
+            .load()
+            .expect("loads");
+        let mut settings = SweepSettings::new(osc, "Panda-osc", 2);
+        settings.mass_range = Some([0.8, 1.2]);
+        settings.transversal_pole = Some(8.0);
+        let err = settings.prepare().expect_err("a tracker");
+        assert!(err.to_string().contains("no transversal law"), "{err}");
+    }
+
+    #[test]
+    fn a_mass_range_replaces_an_alternating_inertial_error() {
+        let panda = pathfollow::scenario::builtin::find("Panda")
+            .expect("Panda")
+            .load()
+            .expect("loads");
+        let mut settings = SweepSettings::new(panda, "Panda", 2);
+        settings.motor_range = Some([0.9, 1.1]);
+        let err = settings.prepare().expect_err("no mass range");
+        assert!(err.to_string().contains("give --mass-range LO,HI"), "{err}");
+        settings.mass_range = Some([0.8, 1.2]);
+        let sweep = settings.prepare().expect("prepares");
+        assert!(
+            sweep
+                .ranges()
+                .starts_with("plant ranges: mass [0.8, 1.2], inertia [0.8, 1.2]")
+                && sweep
+                    .ranges()
+                    .contains("replaces its alternating ±0.2 inertial error"),
+            "{}",
+            sweep.ranges()
+        );
+    }
+
+    #[test]
     fn bad_settings_are_explained() {
         let base = SweepSettings::new(s3(), "S3", 2);
         let cases: Vec<(SweepSettings, &str)> = vec![
@@ -539,6 +637,14 @@ mod tests {
                     ..base.clone()
                 },
                 "not after `S3`'s outputs.settle_time",
+            ),
+            (
+                SweepSettings {
+                    mass_range: Some([0.7, 1.3]),
+                    transversal_pole: Some(0.0),
+                    ..base.clone()
+                },
+                "--transversal-pole 0: need a positive rate",
             ),
         ];
         for (settings, message) in cases {

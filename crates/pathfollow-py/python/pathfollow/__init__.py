@@ -12,7 +12,8 @@ numpy in and out:
 * :class:`Arm` — a URDF arm's M, bias, J, J̇q̇;
 * :func:`run` — the library's simulation of a scenario: the time series and the summary;
 * :func:`sweep` — the Monte Carlo sweep of ``pathfollow sweep`` (the same files), on all
-  cores or on a Ray cluster (:mod:`pathfollow.sweep`);
+  cores or on a Ray cluster (:mod:`pathfollow.sweep`); ``sweep.grid`` — grid studies,
+  each point such a sweep;
 * :mod:`pathfollow.mujoco` — the same controllers closing the loop on MuJoCo.
 
 Errors are the exceptions of :mod:`pathfollow.errors`.

@@ -161,6 +161,7 @@ def sweep(
     criterion_rms: float = 0.002,
     out: str | PathLike[str] | None = None,
     progress: Any = None,
+    transversal_pole: float | None = None,
 ) -> tuple[dict[str, Any], dict[str, Any]]: ...
 
 class SweepPlan:
@@ -174,6 +175,7 @@ class SweepPlan:
         motor_range: tuple[float, float] | None = None,
         duration: float | None = None,
         criterion_rms: float = 0.002,
+        transversal_pole: float | None = None,
     ) -> None: ...
     samples: int
     header: dict[str, Any]
@@ -181,3 +183,21 @@ class SweepPlan:
     def run_batch(self, indices: Sequence[int]) -> list[str]: ...
     def append(self, dir: str | PathLike[str], lines: Sequence[str]) -> None: ...
     def finish(self, dir: str | PathLike[str]) -> tuple[dict[str, Any], dict[str, Any]]: ...
+
+class GridPlan:
+    def __init__(
+        self,
+        scenarios: Sequence[str],
+        samples: int,
+        *,
+        transversal_poles: Sequence[float] = (),
+        mass_ranges: Sequence[tuple[float, float]] = (),
+        motor_ranges: Sequence[tuple[float, float]] = (),
+        seed: int = 1,
+        duration: float | None = None,
+        criterion_rms: float = 0.002,
+    ) -> None: ...
+    samples: int
+    points: list[dict[str, Any]]
+    def start(self, dir: str | PathLike[str]) -> None: ...
+    def finish(self, dir: str | PathLike[str]) -> dict[str, Any]: ...

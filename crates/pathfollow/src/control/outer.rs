@@ -249,6 +249,34 @@ pub struct TransversalGains {
 }
 
 impl TransversalLaw {
+    /// The same law with every root of each axis's linear part placed at −a (a > 0, 1/s):
+    /// k_p = a², k_d = 2a for the PD law and for the robust law (3.20) without integral
+    /// action, (s + a)²; with integral action k_p = 3a², k_d = 3a, k_i = a³, (s + a)³ — the
+    /// form S3's gains (a = 20) and the Panda's (a = 60) are written in. The robust term
+    /// (ρ, μ, K0, Q, K1) and the integral window are kept. A grid study's axis
+    /// (`pathfollow sweep --transversal-pole`).
+    pub fn with_pole(&self, a: f64) -> Self {
+        let mut law = self.clone();
+        match &mut law {
+            TransversalLaw::Pd { kp, kd } => {
+                kp.iter_mut().for_each(|k| *k = a * a);
+                kd.iter_mut().for_each(|k| *k = 2.0 * a);
+            }
+            TransversalLaw::Robust { kp, kd, ki, .. } => {
+                let integral = !ki.is_empty();
+                let (p, d) = if integral {
+                    (3.0 * a * a, 3.0 * a)
+                } else {
+                    (a * a, 2.0 * a)
+                };
+                kp.iter_mut().for_each(|k| *k = p);
+                kd.iter_mut().for_each(|k| *k = d);
+                ki.iter_mut().for_each(|k| *k = a * a * a);
+            }
+        }
+        law
+    }
+
     /// The robust law (3.20) with integral action and the same gains on each of `axes`
     /// transversal axes: v = −k_p ξ1 − k_d ξ2 − k_i ∫ξ1 + the robust term (ρ, μ), with
     /// the plain direction (no k0, Q or K1 shaping) and no integral window.
@@ -269,7 +297,7 @@ impl TransversalLaw {
     /// [`Self::robust_with_integral`] with the closed loop (s + a)³ on each axis:
     /// k_p = 3a², k_d = 3a, k_i = a³.
     pub fn robust_triple_pole(axes: usize, a: f64, rho: f64, mu: f64) -> Self {
-        Self::robust_with_integral(axes, 3.0 * a * a, 3.0 * a, a * a * a, rho, mu)
+        Self::robust_with_integral(axes, 1.0, 1.0, 1.0, rho, mu).with_pole(a)
     }
 
     /// Checks the gains for `axes` = P − 1 transversal axes and precomputes the law.
@@ -580,6 +608,35 @@ impl TangentialLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn with_pole_places_a_double_root_without_integral_and_keeps_the_robust_term() {
+        let a = 12.0;
+        let pd = TransversalLaw::Pd {
+            kp: vec![1.0, 2.0],
+            kd: vec![3.0, 4.0],
+        }
+        .with_pole(a);
+        let TransversalLaw::Pd { kp, kd } = pd else {
+            panic!("PD law expected");
+        };
+        for j in 0..2 {
+            // p(s) = s² + k_d s + k_p and p' vanish at s = −a.
+            let s = -a;
+            assert!((s * s + kd[j] * s + kp[j]).abs() < 1e-12 && (2.0 * s + kd[j]).abs() < 1e-12);
+        }
+        let robust = TransversalLaw::robust_triple_pole(2, 20.0, 1.0, 0.01).with_pole(a);
+        let TransversalLaw::Robust {
+            kp, kd, ki, rho, mu, ..
+        } = robust
+        else {
+            panic!("robust law expected");
+        };
+        assert_eq!(
+            (kp[1], kd[1], ki[1], rho, mu),
+            (3.0 * a * a, 3.0 * a, a * a * a, 1.0, 0.01)
+        );
+    }
 
     #[test]
     fn the_triple_pole_gains_place_every_root_at_minus_a() {

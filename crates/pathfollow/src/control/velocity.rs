@@ -89,6 +89,22 @@ pub struct VelocityTransversal {
 }
 
 impl VelocityTransversal {
+    /// The same law with every root of each axis at −a (a > 0, 1/s): k = a without
+    /// integral action (ξ1 = ξ1(0) e^{−at}), k = 2a and k_i = a² with it, (s + a)². The
+    /// integral window is kept. A grid study's axis (`pathfollow sweep --transversal-pole`).
+    pub fn with_pole(&self, a: f64) -> Self {
+        let integral = !self.ki.is_empty();
+        VelocityTransversal {
+            k: vec![if integral { 2.0 * a } else { a }; self.k.len()],
+            ki: if integral {
+                vec![a * a; self.ki.len()]
+            } else {
+                Vec::new()
+            },
+            integral_window: self.integral_window,
+        }
+    }
+
     /// The same k (and k_i, 0 for none) on each of `axes` axes.
     pub fn uniform(axes: usize, k: f64, ki: f64) -> Self {
         VelocityTransversal {
@@ -100,7 +116,7 @@ impl VelocityTransversal {
 
     /// The integral law with both roots of s² + k s + k_i at −a: k = 2a, k_i = a².
     pub fn double_pole(axes: usize, a: f64) -> Self {
-        Self::uniform(axes, 2.0 * a, a * a)
+        Self::uniform(axes, 1.0, 1.0).with_pole(a)
     }
 }
 

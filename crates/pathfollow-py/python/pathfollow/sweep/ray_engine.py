@@ -45,60 +45,93 @@ def _batch_task(plan_args, indices, threads):
     return native.SweepPlan(plan_args.pop("scenario"), plan_args.pop("samples"), **plan_args).run_batch(indices)
 
 
-def run_on_ray(plan_args: dict, *, out, address=None, batch=None, progress=None, cpus_per_task=1):
+def _connect(address):
+    """Connects to the cluster at ``address`` (or starts one here); True if started here."""
     import ray
 
-    if out is None:
-        raise ValueError("the Ray engine needs out=: the folder the samples are appended to")
-    out = str(Path(out))
-    args = dict(plan_args)
-    plan = _native.SweepPlan(args.pop("scenario"), args.pop("samples"), **args)
-    done = set(plan.start(out))  # refuses a folder of another sweep before any work
-    total = plan.samples
-    todo = [i for i in range(total) if i not in done]
-    started_here = False
-    if todo:
-        if not ray.is_initialized():
-            if address is not None:
-                _check_reachable(address)
-                ray.init(address=address, include_dashboard=False, log_to_driver=False)
-            else:
-                ray.init(include_dashboard=False, log_to_driver=False, _node_ip_address="127.0.0.1")
-                started_here = True
+    if ray.is_initialized():
+        return False
+    if address is not None:
+        _check_reachable(address)
+        ray.init(address=address, include_dashboard=False, log_to_driver=False)
+        return False
+    ray.init(include_dashboard=False, log_to_driver=False, _node_ip_address="127.0.0.1")
+    return True
+
+
+def run_sweeps_on_ray(sweeps, *, address=None, batch=None, progress=None, cpus_per_task=1):
+    """Runs several sweeps, each ``(plan_args, out)``, as one stream of Ray tasks (so a grid
+    study keeps the cluster full to its end); returns each sweep's (columns, summary).
+
+    Every sweep's folder is started (or resumed, or refused) before any work; the driver
+    appends each finished batch to its sweep's ``samples.jsonl`` and keeps one record per
+    index, then writes each table from the records."""
+    import ray
+
+    plans, todo = [], []
+    for k, (args, out) in enumerate(sweeps):
+        if out is None:
+            raise ValueError("the Ray engine needs out=: the folder the samples are appended to")
+        a = dict(args)
+        plan = _native.SweepPlan(a.pop("scenario"), a.pop("samples"), **a)
+        done = set(plan.start(str(out)))  # refuses a folder of another sweep before any work
+        plans.append((plan, str(out), done))
+        todo.append([i for i in range(plan.samples) if i not in done])
+    total = sum(p.samples for p, _, _ in plans)
+    if any(todo):
+        started_here = _connect(address)
         try:
             cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
-            size = batch or max(1, min(64, len(todo) // (20 * cpus) or 1))
+            left = sum(len(t) for t in todo)
+            size = batch or max(1, min(64, left // (20 * cpus) or 1))
             task = ray.remote(num_cpus=cpus_per_task, max_retries=5)(_batch_task)
-            pending = {
-                task.remote(dict(plan_args), todo[k : k + size], cpus_per_task): todo[k : k + size]
-                for k in range(0, len(todo), size)
-            }
-            t0 = time.monotonic()
-            finished = 0
-            while pending:
-                ready, _ = ray.wait(list(pending), num_returns=1)
-                ref = ready[0]
-                indices = pending.pop(ref)
-                try:
-                    lines = ray.get(ref)
-                except ray.exceptions.RayTaskError as e:
-                    raise RayEngineError(
-                        f"a worker could not run samples {indices[0]}…{indices[-1]}: {e.cause if hasattr(e, 'cause') else e}"
-                    ) from None
-                fresh = [line for i, line in zip(indices, lines) if i not in done]
-                plan.append(out, fresh)
-                done.update(indices)
-                finished += len(indices)
-                rate = finished / max(time.monotonic() - t0, 1e-9)
-                eta = (total - len(done)) / rate if rate > 0 else float("inf")
-                if progress is not None:
-                    progress(len(done), total)
-                else:
-                    print(f"\rsweep: {len(done)}/{total} samples, {rate:.1f}/s, ETA {eta:.0f} s",
-                          end="", file=sys.stderr, flush=True)
-            if progress is None:
-                print(file=sys.stderr)
+            pending = {}
+            for k, indices in enumerate(todo):
+                for j in range(0, len(indices), size):
+                    chunk = indices[j : j + size]
+                    pending[task.remote(dict(sweeps[k][0]), chunk, cpus_per_task)] = (k, chunk)
+            _drive(pending, plans, total, progress)
         finally:
             if started_here:
                 ray.shutdown()
-    return plan.finish(out)
+    return [plan.finish(out) for plan, out, _ in plans]
+
+
+def _drive(pending, plans, total, progress):
+    """The driver's loop: waits for batches as they finish, appends their records to their
+    sweep's folder (one per index) and reports progress (samples done, rate, ETA)."""
+    import ray
+
+    t0 = time.monotonic()
+    done_here = 0
+    done_total = sum(len(done) for _, _, done in plans)
+    while pending:
+        ready, _ = ray.wait(list(pending), num_returns=1)
+        ref = ready[0]
+        k, indices = pending.pop(ref)
+        try:
+            lines = ray.get(ref)
+        except ray.exceptions.RayTaskError as e:
+            cause = e.cause if hasattr(e, "cause") else e
+            raise RayEngineError(f"a worker could not run samples {indices[0]}…{indices[-1]}: {cause}") from None
+        plan, out, done = plans[k]
+        fresh = [line for i, line in zip(indices, lines) if i not in done]
+        plan.append(out, fresh)
+        done.update(indices)
+        done_here += len(fresh)
+        done_total += len(fresh)
+        if progress is not None:
+            progress(done_total, total)
+        else:
+            rate = done_here / max(time.monotonic() - t0, 1e-9)
+            eta = (total - done_total) / rate if rate > 0 else float("inf")
+            print(f"\rsweep: {done_total}/{total} samples, {rate:.1f}/s, ETA {eta:.0f} s",
+                  end="", file=sys.stderr, flush=True)
+    if progress is None:
+        print(file=sys.stderr)
+
+
+def run_on_ray(plan_args: dict, *, out, address=None, batch=None, progress=None, cpus_per_task=1):
+    """One sweep on Ray (:func:`run_sweeps_on_ray` of one): (columns, summary)."""
+    return run_sweeps_on_ray([(plan_args, out)], address=address, batch=batch, progress=progress,
+                             cpus_per_task=cpus_per_task)[0]
