@@ -248,6 +248,13 @@ impl PySweepPlan {
         pathfollow_sweep::append_records(&dir, &records).map_err(sweep_error)
     }
 
+    /// Appends a batch's records as one text (its `run_batch` lines joined) to `dir`'s
+    /// `samples.jsonl`, unparsed: the Ray driver's path, a copy per record.
+    fn append_text(&self, py: Python<'_>, dir: PathBuf, text: &str) -> PyResult<()> {
+        py.detach(|| pathfollow_sweep::append_text(&dir, text))
+            .map_err(sweep_error)
+    }
+
     /// Writes `table.csv` and `sweep_summary.json` from every record in `dir`'s
     /// `samples.jsonl` (refusing a sweep with samples missing): the bytes `pathfollow
     /// sweep` writes. Returns (records as columns, the summary).

@@ -260,6 +260,28 @@ pub fn append_records(dir: &Path, records: &[SampleRecord]) -> Result<(), SweepE
     f.flush().map_err(SweepError::Append)
 }
 
+/// Appends lines of `samples.jsonl` as one text (a batch's [`record_line`]s joined, as a
+/// driver received them) in one write, unparsed: the driver's cost per record is then a
+/// copy, not a JSON parse (a cut last line is truncated away by the resume, as ever).
+pub fn append_text(dir: &Path, text: &str) -> Result<(), SweepError> {
+    if text.is_empty() {
+        return Ok(());
+    }
+    if !text.ends_with('\n') {
+        return Err(SweepError::Incomplete(
+            "a batch's records must end with a newline (lines of samples.jsonl)".into(),
+        ));
+    }
+    let path = SweepFiles::new(dir).samples();
+    let mut f = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .map_err(SweepError::io("opening", &path))?;
+    f.write_all(text.as_bytes()).map_err(SweepError::Append)?;
+    f.flush().map_err(SweepError::Append)
+}
+
 /// Starts or resumes the sweep `header` in `dir`: runs every sample not yet in
 /// `samples.jsonl` with `sample(index, seed)` on rayon's pool, appending each result as it
 /// finishes, then writes `table.csv` and `sweep_summary.json`. `progress` is told of each

@@ -45,8 +45,9 @@ pub mod grid;
 mod settings;
 
 pub use engine::{
-    MeasureSummary, SampleRecord, SweepFiles, SweepHeader, SweepSummary, append_records, complete_records,
-    record_line, run_sweep, sample_seed, start_or_resume, summarize, table_csv, write_results,
+    MeasureSummary, SampleRecord, SweepFiles, SweepHeader, SweepSummary, append_records, append_text,
+    complete_records, record_line, run_sweep, sample_seed, start_or_resume, summarize, table_csv,
+    write_results,
 };
 pub use error::SweepError;
 pub use grid::{GridPoint, GridSettings, GridSummary, start_grid, write_grid};

@@ -16,6 +16,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy
+
 from .. import _native
 
 
@@ -42,7 +44,9 @@ def _batch_task(plan_args, indices, threads):
     os.environ.setdefault("RAYON_NUM_THREADS", str(threads))
     from pathfollow import _native as native
 
-    return native.SweepPlan(plan_args.pop("scenario"), plan_args.pop("samples"), **plan_args).run_batch(indices)
+    plan = native.SweepPlan(plan_args.pop("scenario"), plan_args.pop("samples"), **plan_args)
+    # One text per batch: the driver appends it as it comes, without a parse per record.
+    return "".join(plan.run_batch(indices))
 
 
 def _connect(address):
@@ -74,11 +78,12 @@ def run_sweeps_on_ray(sweeps, *, address=None, batch=None, progress=None, cpus_p
             raise ValueError("the Ray engine needs out=: the folder the samples are appended to")
         a = dict(args)
         plan = _native.SweepPlan(a.pop("scenario"), a.pop("samples"), **a)
-        done = set(plan.start(str(out)))  # refuses a folder of another sweep before any work
+        done = numpy.zeros(plan.samples, dtype=bool)
+        done[plan.start(str(out))] = True  # refuses a folder of another sweep before any work
         plans.append((plan, str(out), done))
-        todo.append([i for i in range(plan.samples) if i not in done])
+        todo.append(numpy.flatnonzero(~done))
     total = sum(p.samples for p, _, _ in plans)
-    if any(todo):
+    if any(len(t) for t in todo):
         started_here = _connect(address)
         try:
             cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
@@ -89,7 +94,7 @@ def run_sweeps_on_ray(sweeps, *, address=None, batch=None, progress=None, cpus_p
             for k, indices in enumerate(todo):
                 for j in range(0, len(indices), size):
                     chunk = indices[j : j + size]
-                    pending[task.remote(dict(sweeps[k][0]), chunk, cpus_per_task)] = (k, chunk)
+                    pending[task.remote(dict(sweeps[k][0]), chunk.tolist(), cpus_per_task)] = (k, chunk)
             _drive(pending, plans, total, progress)
         finally:
             if started_here:
@@ -99,27 +104,43 @@ def run_sweeps_on_ray(sweeps, *, address=None, batch=None, progress=None, cpus_p
 
 def _drive(pending, plans, total, progress):
     """The driver's loop: waits for batches as they finish, appends their records to their
-    sweep's folder (one per index) and reports progress (samples done, rate, ETA)."""
+    sweep's folder (one per index) and reports progress (samples done, rate, ETA).
+
+    ``pending`` maps each task to (sweep number, its indices as an array); ``plans`` holds
+    (plan, folder, mask of the indices done) per sweep."""
     import ray
 
     t0 = time.monotonic()
     done_here = 0
-    done_total = sum(len(done) for _, _, done in plans)
-    while pending:
-        ready, _ = ray.wait(list(pending), num_returns=1)
-        ref = ready[0]
-        k, indices = pending.pop(ref)
-        try:
-            lines = ray.get(ref)
-        except ray.exceptions.RayTaskError as e:
-            cause = e.cause if hasattr(e, "cause") else e
-            raise RayEngineError(f"a worker could not run samples {indices[0]}…{indices[-1]}: {cause}") from None
-        plan, out, done = plans[k]
-        fresh = [line for i, line in zip(indices, lines) if i not in done]
-        plan.append(out, fresh)
-        done.update(indices)
-        done_here += len(fresh)
-        done_total += len(fresh)
+    done_total = sum(int(done.sum()) for _, _, done in plans)
+    refs = list(pending)
+    while refs:
+        # Whatever has finished (up to 256 at once, or what is ready within 0.5 s): one
+        # wait per round instead of one per task, so the loop stays linear in the tasks
+        # when thousands are pending.
+        ready, refs = ray.wait(refs, num_returns=min(len(refs), 256), timeout=0.5)
+        for ref in ready:
+            k, indices = pending.pop(ref)
+            try:
+                lines = ray.get(ref)
+            except ray.exceptions.RayTaskError as e:
+                cause = e.cause if hasattr(e, "cause") else e
+                raise RayEngineError(f"a worker could not run samples {indices[0]}…{indices[-1]}: {cause}") from None
+            plan, out, done = plans[k]
+            # `done` is a mask over the sweep's indices and `indices` an index array: the
+            # bookkeeping is a few numpy calls per batch, not Python work per sample.
+            if not done[indices].any():
+                plan.append_text(out, lines)
+                fresh = len(indices)
+            else:  # a batch that ran twice: keep one record per index
+                kept = [line for i, line in zip(indices, lines.splitlines(keepends=True)) if not done[i]]
+                plan.append(out, kept)
+                fresh = len(kept)
+            done[indices] = True
+            done_here += fresh
+            done_total += fresh
+        if not ready:
+            continue
         if progress is not None:
             progress(done_total, total)
         else:
