@@ -130,3 +130,37 @@ def test_a_grid_on_ray_writes_the_local_engines_files(tmp_path):
         if f.name == "samples.jsonl":  # in the order the samples finished
             mine, theirs = sorted(mine.splitlines()), sorted(theirs.splitlines())
         assert mine == theirs, f
+
+
+def test_a_ray_sweep_resumes_after_its_driver_is_killed(tmp_path):
+    _require()
+    cli = subprocess.run([_cli(), "sweep", *ARGS, "--out", str(tmp_path / "cli")], capture_output=True, text=True, timeout=900)
+    assert cli.returncode == 0, cli.stderr
+    out = tmp_path / "ray"
+    r = _in_namespace(f"""
+        set -u
+        ip link set lo up
+        export RAY_TMPDIR=$(mktemp -d /tmp/pfray.XXXXXX)
+        trap 'ray stop --force >/dev/null 2>&1; sleep 1; rm -rf "$RAY_TMPDIR"' EXIT
+        ray get-auth-token --generate >/dev/null 2>&1 || true
+        ray start --head --node-ip-address 127.0.0.1 --port 6399 --num-cpus 2 --include-dashboard false \\
+            --disable-usage-stats --temp-dir $RAY_TMPDIR >/dev/null 2>&1 || {{ echo "ray start failed"; exit 3; }}
+        python -m pathfollow.sweep {' '.join(ARGS)} --engine ray --address 127.0.0.1:6399 --batch 4 --out {out} &
+        driver=$!
+        for i in $(seq 1 600); do
+            [ -f {out}/samples.jsonl ] && [ $(wc -l < {out}/samples.jsonl) -ge 8 ] && break
+            sleep 0.1
+        done
+        kill -9 $driver; wait $driver 2>/dev/null
+        echo "driver killed after $(wc -l < {out}/samples.jsonl) samples"
+        [ -f {out}/table.csv ] && echo "a table after the kill"
+        python -m pathfollow.sweep {' '.join(ARGS)} --engine ray --address 127.0.0.1:6399 --batch 4 --out {out}
+    """)
+    assert r.returncode == 0, f"exit {r.returncode}: {r.stdout}{r.stderr[-3000:]}"
+    assert "driver killed after " in r.stdout and "a table after the kill" not in r.stdout, r.stdout
+    killed_after = int(r.stdout.split("driver killed after ")[1].split()[0])
+    assert 8 <= killed_after < 64, r.stdout
+    for f in ("table.csv", "sweep_summary.json"):
+        assert (out / f).read_bytes() == (tmp_path / "cli" / f).read_bytes(), f
+    indices = [line.split(",")[0] for line in (out / "samples.jsonl").read_text().splitlines()]
+    assert len(indices) == len(set(indices)) == 64, "each sample once: the rerun ran only the missing ones"
