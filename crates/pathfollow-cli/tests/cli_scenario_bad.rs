@@ -835,12 +835,13 @@ fn the_singularity_slow_down_is_checked() {
     let t = edit_of(
         "UR5-velocity",
         "kind = \"velocity_following\"",
-        "kind = \"velocity_following\"\n[controller.singularity]\nslow_below = 0.1\nfloor = 0.1",
+        "kind = \"velocity_following\"\n[controller.singularity]\nslow_below = 0.1\nfloor = 0.0",
     );
+    // The velocity follower slows too (tests/velocity_slowdown.rs): its table is checked alike.
     refuses(
         &t,
-        None,
+        Some("[controller.singularity]"),
         "controller.singularity",
-        &["does not apply to kind = \"velocity_following\""],
+        &["singularity.floor", "(0, 1]"],
     );
 }

@@ -1,13 +1,57 @@
 //! The smallest eigenvalue of a small symmetric matrix, on the stack.
 //!
 //! nalgebra's `SymmetricEigen` needs `DimSub<U1>` bounds that a const-generic `P` cannot
-//! satisfy without leaking type-level bounds into every controller type, so the cyclic
-//! Jacobi method (exact to rounding, no allocation) is used for the P × P matrices here.
+//! satisfy without leaking type-level bounds into every controller type, so the P × P
+//! matrices here get closed forms for P = 2 and P = 3 (the control step's β and J Jᵀ:
+//! one `acos` and one `cos` instead of Jacobi sweeps, which were 11 % of the torque
+//! Panda's step) and the cyclic Jacobi method (exact to rounding, no allocation) above.
 
 use nalgebra::SMatrix;
 
+/// Smallest eigenvalue of the symmetric `a`: closed form for P ≤ 3, else cyclic Jacobi.
+pub fn min_eigenvalue<const P: usize>(a: SMatrix<f64, P, P>) -> f64 {
+    match P {
+        1 => a[(0, 0)],
+        2 => min_eigenvalue_2(a[(0, 0)], a[(0, 1)], a[(1, 1)]),
+        3 => min_eigenvalue_3(&a),
+        _ => min_eigenvalue_jacobi(a),
+    }
+}
+
+/// The smaller root of λ² − (a + c)λ + ac − b² for [[a, b], [b, c]], written so that it
+/// does not cancel: (a + c)/2 − hypot((a − c)/2, b).
+fn min_eigenvalue_2(a: f64, b: f64, c: f64) -> f64 {
+    0.5 * (a + c) - (0.5 * (a - c)).hypot(b)
+}
+
+/// The smallest eigenvalue of a symmetric 3 × 3 matrix by the trigonometric solution of
+/// its characteristic cubic (Smith, CACM 4(4), 1961): with q = tr A / 3 and
+/// p = ‖A − qI‖_F / √6, B = (A − qI)/p has eigenvalues 2 cos(φ + 2πk/3), φ = acos(det B / 2)/3;
+/// the smallest is k = 1. Absolute error a few ε ‖A‖, what the threshold tests need.
+fn min_eigenvalue_3<const P: usize>(a: &SMatrix<f64, P, P>) -> f64 {
+    let (a00, a11, a22) = (a[(0, 0)], a[(1, 1)], a[(2, 2)]);
+    let (a01, a02, a12) = (
+        0.5 * (a[(0, 1)] + a[(1, 0)]),
+        0.5 * (a[(0, 2)] + a[(2, 0)]),
+        0.5 * (a[(1, 2)] + a[(2, 1)]),
+    );
+    let off = a01 * a01 + a02 * a02 + a12 * a12;
+    let q = (a00 + a11 + a22) / 3.0;
+    let (d0, d1, d2) = (a00 - q, a11 - q, a22 - q);
+    let p2 = d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * off;
+    if p2 == 0.0 || !p2.is_finite() {
+        // A multiple of I (or not finite: let Jacobi's answer, NaN, say so).
+        return if p2 == 0.0 { q } else { min_eigenvalue_jacobi(*a) };
+    }
+    let p = (p2 / 6.0).sqrt();
+    let (b00, b11, b22, b01, b02, b12) = (d0 / p, d1 / p, d2 / p, a01 / p, a02 / p, a12 / p);
+    let det = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02);
+    let phi = (0.5 * det).clamp(-1.0, 1.0).acos() / 3.0;
+    q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos()
+}
+
 /// Smallest eigenvalue of the symmetric `a` by cyclic Jacobi rotations.
-pub fn min_eigenvalue<const P: usize>(mut a: SMatrix<f64, P, P>) -> f64 {
+fn min_eigenvalue_jacobi<const P: usize>(mut a: SMatrix<f64, P, P>) -> f64 {
     for _sweep in 0..50 {
         let off: f64 = (0..P)
             .flat_map(|i| (0..P).filter(move |&j| j != i).map(move |j| (i, j)))
@@ -67,6 +111,34 @@ mod tests {
                 .min();
             let got = min_eigenvalue(a);
             assert!((got - reference).abs() < 1e-13 * a.norm(), "{got} vs {reference}");
+            assert!((min_eigenvalue_jacobi(a) - reference).abs() < 1e-13 * a.norm());
         }
+    }
+
+    #[test]
+    fn the_closed_forms_hold_near_singular_and_repeated_and_for_other_sizes() {
+        // Rank one plus 1e-12: the smallest is 1e-12 to a few ε‖A‖.
+        let v = nalgebra::Vector3::new(0.3, -1.2, 0.7);
+        let a = v * v.transpose() + Matrix3::identity() * 1e-12;
+        assert!((min_eigenvalue(a) - 1e-12).abs() < 1e-15, "{}", min_eigenvalue(a));
+        // Two equal eigenvalues, and a multiple of I.
+        let r = nalgebra::Rotation3::from_euler_angles(0.3, -0.5, 1.1).into_inner();
+        let a = r * Matrix3::from_diagonal(&nalgebra::Vector3::new(2.0, 2.0, 5.0)) * r.transpose();
+        assert!((min_eigenvalue(a) - 2.0).abs() < 1e-13);
+        assert_eq!(min_eigenvalue(Matrix3::identity() * 4.0), 4.0);
+        let a = r * Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.0, 5.0, 5.0)) * r.transpose();
+        assert!((min_eigenvalue(a) + 1.0).abs() < 1e-13);
+        // P = 2 and P = 4 (Jacobi) against nalgebra.
+        let a2 = nalgebra::Matrix2::new(2.0, 0.7, 0.7, 1e-3);
+        let e2 = DMatrix::from_column_slice(2, 2, a2.as_slice())
+            .symmetric_eigenvalues()
+            .min();
+        assert!((min_eigenvalue(a2) - e2).abs() < 1e-15);
+        let b = nalgebra::Matrix4::from_fn(|i, j| ((i * 7 + j * 3) as f64).sin());
+        let a4 = b * b.transpose();
+        let e4 = DMatrix::from_column_slice(4, 4, a4.as_slice())
+            .symmetric_eigenvalues()
+            .min();
+        assert!((min_eigenvalue(a4) - e4).abs() < 1e-13 * a4.norm());
     }
 }

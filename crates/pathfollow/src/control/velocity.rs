@@ -64,6 +64,7 @@ use super::controller::{step_channel_names, write_step_channels};
 use super::error::ControlError;
 use super::outer::SpeedProfile;
 use super::redundancy::damped_solve;
+use super::slowdown::{SingularitySlowdown, sigma_min as sigma_min_of};
 use super::spectrum::min_eigenvalue;
 use crate::path::projection::WarmStart;
 use crate::path::{TubeCoordinates, TubeMap, Vector};
@@ -183,6 +184,11 @@ pub struct VelocitySettings {
     /// τ̂ (s) of the optional lead u + τ̂ u̇ (module docs); None: off.
     #[serde(default)]
     pub lag_compensation: Option<f64>,
+    /// The speed reference scaled down near a singular configuration,
+    /// s = clamp(σ_min(J)/slow_below, floor, 1) on η2_ref (`pathfollow::control::slowdown`);
+    /// set from the scenario's `[controller.singularity]`, None: off.
+    #[serde(skip)]
+    pub singularity: Option<SingularitySlowdown>,
 }
 
 impl VelocitySettings {
@@ -196,6 +202,7 @@ impl VelocitySettings {
             singular_threshold: default_threshold(),
             saturate: true,
             lag_compensation: None,
+            singularity: None,
         }
     }
 }
@@ -218,6 +225,8 @@ pub struct VelocityReport<const P: usize> {
     pub damped: bool,
     /// Joints whose command exceeded its bound before scaling.
     pub saturated: usize,
+    /// The singularity slow-down's factor on η2_ref at this step (1: not slowed).
+    pub speed_scale: f64,
     /// The saturation scale s ∈ (0, 1] (1: none).
     pub scale: f64,
 }
@@ -253,6 +262,8 @@ pub struct VelocityFollower<const P: usize, M: MechanicalModel, T: TubeMap<P>> {
     lag: f64,
     /// The user's factor on η2_ref ([`VelocityFollower::set_speed_scale`]).
     speed_scale: f64,
+    /// The singularity slow-down on η2_ref (None: off).
+    singularity: Option<SingularitySlowdown>,
     // Workspace, allocated once.
     ws: M::Workspace,
     kin: KinematicsTerms,
@@ -386,6 +397,9 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
                 format!("W must be positive definite: weight {i} is {w}"),
             ));
         }
+        if let Some(slow) = &settings.singularity {
+            slow.validate()?;
+        }
         let t = settings.singular_threshold;
         if !(t.is_finite() && t >= 0.0) {
             return Err(setting(
@@ -420,6 +434,7 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
             v_max: velocity_limits.to_vec(),
             lag,
             speed_scale: 1.0,
+            singularity: settings.singularity,
             ws,
             warm: None,
             xi_integral: [0.0; MAX_OUTPUTS],
@@ -593,8 +608,14 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
                 }
             }
         }
+        // Near a singular configuration the speed reference slows (see `slowdown`): the
+        // joint speed the tangential motion needs stays that at σ_min(J) = slow_below.
+        let singular_scale = self
+            .singularity
+            .as_ref()
+            .map_or(1.0, |slow| slow.scale(sigma_min_of::<P>(j)));
         let mut w = Vector::<P>::zeros();
-        w[0] = self.speed_scale * self.speed.at(t).0;
+        w[0] = self.speed_scale * singular_scale * self.speed.at(t).0;
         for jx in 0..axes {
             w[jx + 1] = -self.k[jx] * tube.yhat[jx + 1] - self.ki[jx] * self.xi_integral[jx];
         }
@@ -678,6 +699,7 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
             sigma_min,
             damped,
             saturated,
+            speed_scale: singular_scale,
             scale,
         });
         Ok(self.last.as_ref().expect("just set"))
@@ -693,6 +715,7 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
         c.push("scale".to_string());
         c.push("eta2_cmd".to_string());
         c.extend((1..P).map(|j| format!("xi2_cmd_{j}")));
+        c.push("speed_scale".to_string());
         c
     }
 }
@@ -821,5 +844,7 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> Controller for VelocityF
         out[i] = r.scale;
         i += 1;
         out[i..i + P].copy_from_slice(r.commanded.as_slice());
+        i += P;
+        out[i] = r.speed_scale;
     }
 }

@@ -57,7 +57,7 @@ pub struct ControllerSpec {
     /// (`pathfollow::control::osc`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub osc: Option<OscSettings>,
-    /// Path following: scale the speed reference down near a singular configuration,
+    /// Path following and velocity following: scale the speed reference down near a singular configuration,
     /// s = clamp(σ_min(J)/slow_below, floor, 1) (`pathfollow::control::slowdown`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub singularity: Option<SingularitySlowdown>,
@@ -134,7 +134,7 @@ pub(super) fn build(
     let own: &[&str] = match c.kind {
         ControllerKind::PathFollowing => &["tangential", "transversal", "redundancy", "singularity"],
         ControllerKind::TrajectoryPid => &["pid", "lambda_rate", "lambda0"],
-        ControllerKind::VelocityFollowing => &["velocity"],
+        ControllerKind::VelocityFollowing => &["velocity", "singularity"],
         ControllerKind::OperationalSpace => &["osc"],
     };
     for (k, set) in [
@@ -178,7 +178,13 @@ pub(super) fn build(
                         "missing: velocity following needs its [controller.velocity] table",
                     ));
                 };
-                return Ok(ControllerChoice::VelocityFollowing(v.clone()));
+                let mut v = v.clone();
+                if let Some(slow) = &c.singularity {
+                    slow.validate()
+                        .map_err(|e| issue("controller.singularity", e.to_string()))?;
+                    v.singularity = Some(*slow);
+                }
+                return Ok(ControllerChoice::VelocityFollowing(v));
             }
             let Some(o) = &c.osc else {
                 return Err(issue(
