@@ -145,7 +145,11 @@ impl<'a> Source<'a> {
     /// Deserializes the whole document; an unknown key or variant names the nearest
     /// valid one, a missing key names its table.
     pub fn deserialize<T: DeserializeOwned>(&self) -> Result<T, SpecError> {
-        toml::from_str(self.text).map_err(|e| {
+        // From the document `parse` built (a copy: deserializing consumes it) rather than
+        // by parsing the text a second time, which on a file of 10⁵ waypoints took as
+        // long as the parse itself. The result and the error's message and span are the
+        // same: `toml::from_str` is this on `DeTable::parse` of the text.
+        T::deserialize(toml::de::Deserializer::from(self.doc.clone())).map_err(|e| {
             let (key, message, span) = explain(&self.doc, e.span(), e.message().trim());
             self.error_at(&key, message, span)
         })

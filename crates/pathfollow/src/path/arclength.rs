@@ -5,6 +5,8 @@
 //! A table of s at the ends of equal panels per segment is built once; an evaluation
 //! then integrates over one partial panel only (8 evaluations of σ').
 
+use rayon::prelude::*;
+
 use super::curve::{Curve, Vector};
 use super::quadrature::GaussLegendre;
 
@@ -18,6 +20,8 @@ const PANELS: usize = 32;
 /// (10⁵ segments × 32 panels × 16 points would be 5·10⁷ evaluations).
 const SHARED_SEGMENTS: usize = 64;
 const LONG_PANELS: usize = 4;
+/// Paths of fewer segments build their table on the calling thread.
+const PARALLEL_SEGMENTS: usize = 64;
 
 /// Arclength tables for a curve (build once with [`ArcLength::new`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -48,25 +52,37 @@ impl ArcLength {
         let coarse = GaussLegendre::<8>::new();
         let n = curve.segment_count();
         let panel_count = (PANELS * SHARED_SEGMENTS / n.max(1)).clamp(LONG_PANELS, PANELS);
-        let mut offsets = Vec::with_capacity(n + 1);
-        let mut table = Vec::with_capacity(n * (panel_count + 1));
-        let mut panels = Vec::with_capacity(n);
-        let mut total = 0.0;
-        for k in 0..n {
-            offsets.push(total);
-            let (a, b) = curve.domain(k);
-            let h = (b - a) / panel_count as f64;
+        let panels: Vec<(f64, f64)> = (0..n)
+            .map(|k| {
+                let (a, b) = curve.domain(k);
+                (a, (b - a) / panel_count as f64)
+            })
+            .collect();
+        // Each segment's row depends on that segment alone: long paths fill the rows on
+        // rayon's pool (the same numbers whatever the number of threads).
+        let mut table = vec![0.0; n * (panel_count + 1)];
+        let fill = |(k, row): (usize, &mut [f64])| {
+            let (a, h) = panels[k];
             let mut s = 0.0;
-            table.push(s);
+            row[0] = s;
             for j in 0..panel_count {
                 let lo = a + h * j as f64;
                 s += fine.integrate(lo, lo + h, |l| speed(curve, k, l));
-                table.push(s);
+                row[j + 1] = s;
             }
-            total += s;
-            panels.push((a, h));
+        };
+        if n >= PARALLEL_SEGMENTS {
+            table.par_chunks_mut(panel_count + 1).enumerate().for_each(fill);
+        } else {
+            table.chunks_mut(panel_count + 1).enumerate().for_each(fill);
         }
+        let mut offsets = Vec::with_capacity(n + 1);
+        let mut total = 0.0;
         offsets.push(total);
+        for row in table.chunks(panel_count + 1) {
+            total += row[panel_count];
+            offsets.push(total);
+        }
         Self {
             offsets,
             panel_count,

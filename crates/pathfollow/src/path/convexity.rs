@@ -30,8 +30,13 @@
 //! already fails at the smallest offset probed (δ₀ = 10⁻³ of the probing grid), and is
 //! otherwise found by walking outward from each sampled λ* as before.
 
+use rayon::prelude::*;
+
 use super::bounds::{Aabb, SegmentTree};
 use super::curve::{Curve, Vector};
+
+/// Paths of fewer segments are sampled on the calling thread.
+const PARALLEL_SEGMENTS: usize = 64;
 
 /// Which convexity condition a window uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -284,16 +289,28 @@ pub fn path_window<const P: usize, C: Curve<P> + ?Sized>(
 ) -> PathWindow {
     let samples = samples.max(1);
     let g = Global::new(curve);
-    let mut min_speed = f64::INFINITY;
-    for k in 0..curve.segment_count() {
+    // A minimum is exact, so the segments may be sampled in any order (in parallel on
+    // long paths).
+    let segment_min_speed = |k: usize| {
         let (lo, hi) = curve.domain(k);
+        let mut min_speed = f64::INFINITY;
         for j in 0..samples {
             let lambda = lo + (hi - lo) * j as f64 / samples as f64;
             let mut d = [Vector::<P>::zeros(); 2];
             curve.eval(k, lambda, &mut d);
             min_speed = min_speed.min(d[1].norm());
         }
-    }
+        min_speed
+    };
+    let n = curve.segment_count();
+    let min_speed = if n >= PARALLEL_SEGMENTS {
+        (0..n)
+            .into_par_iter()
+            .map(segment_min_speed)
+            .reduce(|| f64::INFINITY, f64::min)
+    } else {
+        (0..n).map(segment_min_speed).fold(f64::INFINITY, f64::min)
+    };
     let (delta_lambda, segment, lambda) = match test {
         ConvexityTest::Distance => distance_window(&g, samples),
         ConvexityTest::SquaredDistance => squared_window(&g, samples),
@@ -630,30 +647,34 @@ fn squared_window<const P: usize, C: Curve<P> + ?Sized>(
     };
     // Lower bounds ρ(u)/v_max of D(u) at every grid point (∞ where σ'' = 0, 0 without a
     // speed bound), and the few smallest, which are searched first to get a small cap.
-    let mut bounds = Vec::with_capacity(n * samples);
-    let mut first: Vec<(f64, usize)> = Vec::with_capacity(2 * REFINED + 1);
-    for k in 0..n {
-        for j in 0..samples {
-            let v = Violator::at(curve, k, lambda_of(k, j));
-            let b = match max_speed {
-                Some(vmax) => {
-                    let curvature = v.normal.norm();
-                    if curvature > 0.0 {
-                        // A shade low, so that rounding cannot skip a u that matters.
-                        v.speed2 / (curvature * vmax) * (1.0 - 1e-9)
-                    } else {
-                        f64::INFINITY
-                    }
+    let bound_at = |index: usize| {
+        let (k, j) = (index / samples, index % samples);
+        let v = Violator::at(curve, k, lambda_of(k, j));
+        match max_speed {
+            Some(vmax) => {
+                let curvature = v.normal.norm();
+                if curvature > 0.0 {
+                    // A shade low, so that rounding cannot skip a u that matters.
+                    v.speed2 / (curvature * vmax) * (1.0 - 1e-9)
+                } else {
+                    f64::INFINITY
                 }
-                None => 0.0,
-            };
-            let index = bounds.len();
-            bounds.push(b);
-            if first.len() < 2 * REFINED || b < first[first.len() - 1].0 {
-                let at = first.partition_point(|x| x.0 <= b);
-                first.insert(at, (b, index));
-                first.truncate(2 * REFINED);
             }
+            None => 0.0,
+        }
+    };
+    // Each bound depends on its grid point alone: on rayon's pool for long paths.
+    let bounds: Vec<f64> = if n >= PARALLEL_SEGMENTS {
+        (0..n * samples).into_par_iter().map(bound_at).collect()
+    } else {
+        (0..n * samples).map(bound_at).collect()
+    };
+    let mut first: Vec<(f64, usize)> = Vec::with_capacity(2 * REFINED + 1);
+    for (index, &b) in bounds.iter().enumerate() {
+        if first.len() < 2 * REFINED || b < first[first.len() - 1].0 {
+            let at = first.partition_point(|x| x.0 <= b);
+            first.insert(at, (b, index));
+            first.truncate(2 * REFINED);
         }
     }
     // (D, sample index, segment of u*, λ*), best first.

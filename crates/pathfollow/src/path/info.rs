@@ -3,6 +3,7 @@
 //! period (E4) — what `pathfollow path info` prints and the Python `Path.info()` returns.
 //! Also the sample counts of a global search that keep both linear in the segments.
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::any::AnyCurve;
@@ -19,6 +20,8 @@ const INFO_SAMPLES: usize = 64;
 /// `pathfollow::path::convexity`); the curvature range is a sampled range either way.
 const SHARED_SEGMENTS: usize = 64;
 const LONG_INFO_SAMPLES: usize = 8;
+/// Paths of fewer segments are sampled on the calling thread.
+const PARALLEL_SEGMENTS: usize = 64;
 
 /// Samples per segment for a path of `segments` segments.
 pub fn info_samples(segments: usize) -> usize {
@@ -79,11 +82,15 @@ pub struct PathInfo {
 /// The figures of `path` at control period `period` (s).
 pub fn path_info<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, period: f64) -> PathInfo {
     let curve = path.curve();
-    let samples = info_samples(curve.segment_count());
-    let mut kmin = (f64::INFINITY, (0, 0.0));
-    let mut kmax = 0.0f64;
-    for k in 0..curve.segment_count() {
+    let n = curve.segment_count();
+    let samples = info_samples(n);
+    // Each segment's smallest (first of equal ones) and largest sampled curvature, on
+    // rayon's pool for long paths, then combined in segment order: the same figures as a
+    // single pass, whatever the number of threads.
+    let segment_range = |k: usize| {
         let (lo, hi) = curve.domain(k);
+        let mut kmin = (f64::INFINITY, (k, 0.0));
+        let mut kmax = 0.0f64;
         for j in 0..=samples {
             let lambda = lo + (hi - lo) * j as f64 / samples as f64;
             let mut d = [Vector::<P>::zeros(); 3];
@@ -97,6 +104,20 @@ pub fn path_info<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, period: f64)
             }
             kmax = kmax.max(kappa);
         }
+        (kmin, kmax)
+    };
+    let ranges: Vec<_> = if n >= PARALLEL_SEGMENTS {
+        (0..n).into_par_iter().map(segment_range).collect()
+    } else {
+        (0..n).map(segment_range).collect()
+    };
+    let mut kmin = (f64::INFINITY, (0, 0.0));
+    let mut kmax = 0.0f64;
+    for (low, high) in ranges {
+        if low.0 < kmin.0 {
+            kmin = low;
+        }
+        kmax = kmax.max(high);
     }
     let window_thesis = path_window(curve, ConvexityTest::Distance, samples);
     let window_squared = path_window(curve, ConvexityTest::SquaredDistance, samples);

@@ -1,8 +1,10 @@
 //! Build-time analysis of a curve: dense sampling, regularity, planarity (with the plane
 //! and its axis-aligned complement), and where the Frenet curvatures χ_1 … χ_{P−2} are
-//! smallest. Allocates freely: it runs once, before the control loop.
+//! smallest. Allocates freely: it runs once, before the control loop (on rayon's pool
+//! for long paths, with the same result as on one thread).
 
 use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
 
 use super::frenet;
 use super::jet::determinant;
@@ -28,7 +30,7 @@ const COARSE_SAMPLES: usize = 64;
 const SHARED_SEGMENTS: usize = 64;
 /// Per-segment floors of long paths: a segment of an odd-degree spline has at most a few
 /// local extrema of speed or curvature, and every sampled local minimum is refined by
-/// golden section, so 16 samples per segment still find them.
+/// [`brent_min`], so 16 samples per segment still find them.
 const LONG_MIN_SAMPLES: usize = 16;
 const LONG_COARSE_SAMPLES: usize = 8;
 
@@ -36,9 +38,23 @@ const LONG_COARSE_SAMPLES: usize = 8;
 fn shared_floor(floor: usize, long_floor: usize, segments: usize) -> usize {
     (floor * SHARED_SEGMENTS / segments.max(1)).clamp(long_floor, floor)
 }
-/// Golden-section iterations when a sampled minimum is refined: the bracket shrinks
-/// by 0.618^80 ≈ 2e-17, below the resolution of λ.
-const GOLDEN_ITERATIONS: usize = 80;
+
+/// Paths of fewer segments are analysed on the calling thread: there the fork-join of
+/// rayon's pool would cost about what it saves (and sweeps already build many such
+/// paths at once, one per thread).
+const PARALLEL_SEGMENTS: usize = 64;
+
+/// `f(k)` for every segment k = 0 … n−1, in order; on rayon's pool from
+/// [`PARALLEL_SEGMENTS`] segments on. Each result depends on its segment alone and the
+/// results are combined afterwards in segment order, so the analysis is the same, bit
+/// for bit, whatever the number of threads.
+fn per_segment<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
+    if n < PARALLEL_SEGMENTS {
+        (0..n).map(f).collect()
+    } else {
+        (0..n).into_par_iter().map(f).collect()
+    }
+}
 
 /// ‖σ'‖ below this fraction of the segment's mean speed counts as "not regular".
 pub(crate) const REGULARITY_TOLERANCE: f64 = 1e-9;
@@ -46,17 +62,19 @@ pub(crate) const REGULARITY_TOLERANCE: f64 = 1e-9;
 /// One sample of the curve.
 #[derive(Debug, Clone)]
 pub(crate) struct Sample<const P: usize> {
-    pub segment: usize,
     pub lambda: f64,
     pub point: Vector<P>,
     pub tangent: Vector<P>,
     pub speed: f64,
+    /// The smallest of χ_1 … χ_{P−2} here (∞ for P = 2), from the same derivatives.
+    pub curvature: f64,
 }
 
 /// The dense sampling and what it says about the curve.
 #[derive(Debug, Clone)]
 pub(crate) struct Analysis<const P: usize> {
-    pub samples: Vec<Sample<P>>,
+    /// Each segment's samples, in increasing λ (at least two per segment).
+    pub segments: Vec<Vec<Sample<P>>>,
     /// Approximate turning angle ∫‖e_1'‖dλ of each segment.
     pub turning: Vec<f64>,
     /// ℓ: the diagonal of the samples' bounding box (the path's size).
@@ -77,74 +95,302 @@ fn eval_into<const P: usize, C: Curve<P> + ?Sized>(
     out
 }
 
-/// Minimizes `f` on [a, b] by golden section; returns (argmin, min) and never leaves
-/// the bracket. Unimodality is only needed locally: the bracket comes from a sampled
-/// local minimum, so its neighbours bound it.
-pub(crate) fn golden_min(mut f: impl FnMut(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
-    const INV_PHI: f64 = 0.618_033_988_749_894_8;
-    let (mut a, mut b) = (a, b);
-    let mut c = b - INV_PHI * (b - a);
-    let mut d = a + INV_PHI * (b - a);
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..GOLDEN_ITERATIONS {
-        if fc < fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - INV_PHI * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + INV_PHI * (b - a);
-            fd = f(d);
-        }
-        if b - a <= f64::EPSILON * (a.abs() + b.abs()) {
-            break;
+/// The smallest of χ_1 … χ_{P−2} from σ … σ^(P−1) (the first one on ties), with its
+/// 0-based index; (0, ∞) for P = 2.
+fn smallest_curvature<const P: usize>(sigma: &[Vector<P>]) -> (usize, f64) {
+    let mut best = (0, f64::INFINITY);
+    if P < 3 {
+        return best;
+    }
+    let chi = frenet::curvatures(sigma);
+    for (i, &c) in chi[..P - 2].iter().enumerate() {
+        if c < best.1 {
+            best = (i, c);
         }
     }
-    let (fa, fb) = (f(a), f(b));
-    [(c, fc), (d, fd), (a, fa), (b, fb)]
-        .into_iter()
-        .fold((c, fc), |best, x| if x.1 < best.1 { x } else { best })
+    best
 }
 
-/// For each local minimum of the sampled `values` inside one segment (indices `range`
-/// of `samples`), refines it with `f` on the bracket between its neighbours; calls
-/// `visit(segment, λ, value)` with each refined minimum.
-fn refine_minima<const P: usize>(
-    samples: &[Sample<P>],
-    values: &[f64],
-    range: std::ops::Range<usize>,
-    mut f: impl FnMut(usize, f64) -> f64,
-    mut visit: impl FnMut(usize, f64, f64),
-) {
-    let (lo, hi) = (range.start, range.end);
-    for i in lo..hi {
-        let left = if i > lo { values[i - 1] } else { f64::INFINITY };
-        let right = if i + 1 < hi { values[i + 1] } else { f64::INFINITY };
-        if values[i] <= left && values[i] <= right {
-            let k = samples[i].segment;
-            let a = samples[if i > lo { i - 1 } else { i }].lambda;
-            let b = samples[if i + 1 < hi { i + 1 } else { i }].lambda;
-            let (x, fx) = if b > a {
-                golden_min(|l| f(k, l), a, b)
+/// Minimizes `f` on [a, b] by Brent's method (R. P. Brent, *Algorithms for Minimization
+/// without Derivatives*, 1973, ch. 5: parabolic interpolation through the three best
+/// points so far, and a golden-section step whenever the parabola's step is not a safe
+/// reduction). Returns the best point evaluated, (argmin, min); it never leaves the
+/// bracket. Unimodality is only needed locally: the bracket comes from a sampled local
+/// minimum, so its neighbours bound it.
+///
+/// Why Brent's method rather than plain golden section: golden section spends ~80
+/// evaluations on every bracket to shrink it to f64 resolution, and the analysis refines
+/// one or two minima of speed and of curvature per segment, so on paths of 10⁵ segments
+/// that was most of the loading time. Brent's method converges superlinearly on a
+/// smooth minimum and is never much slower than golden section on a kink (χ_1 = |κ| at
+/// a planar inflection) or when the minimum is at an end of the bracket.
+///
+/// It stops when either
+/// * the bracket around x is within `tol` = 2ε|x| + ε(b − a)/10 of it (b − a the initial
+///   bracket): f64 resolution of λ (golden section's 80 iterations ended at 2·10⁻¹⁷ of
+///   the bracket), not Brent's customary √ε, because on a kink the value found is only
+///   as small as the bracket is narrow; or
+/// * the (convex) parabola through the three best points predicts less than
+///   [`FLAT_DECREASE`]·ε|f(x)| of further decrease: f is flat to rounding around x, so
+///   no λ can be told from x by its value any more. This is where the smooth minima end
+///   (after a handful of evaluations instead of ~60 spent wandering in rounding noise);
+///   the value is then found to rounding, and the location as well as rounding in f
+///   allows, which is all golden section achieved too. The test is relative to |f(x)|,
+///   so a minimum near 0 (a speed near a cusp, χ at an inflection) is pursued to λ
+///   resolution.
+pub(crate) fn brent_min(mut f: impl FnMut(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
+    /// (3 − √5)/2: the golden-section fraction.
+    const GOLDEN: f64 = 0.381_966_011_250_105_1;
+    /// Far more than any bracket needs (each step shrinks it or moves x by ≥ tol).
+    const MAX_ITERATIONS: usize = 200;
+    let t = 0.1 * f64::EPSILON * (b - a);
+    let (mut a, mut b) = (a, b);
+    let mut x = a + GOLDEN * (b - a);
+    let mut fx = f(x);
+    let (mut w, mut fw, mut v, mut fv) = (x, fx, x, fx);
+    // d: the last step; e: the step before it.
+    let (mut d, mut e) = (0.0f64, 0.0f64);
+    for _ in 0..MAX_ITERATIONS {
+        let m = 0.5 * (a + b);
+        let tol = 2.0 * f64::EPSILON * x.abs() + t;
+        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) {
+            break;
+        }
+        let mut parabolic = false;
+        if e.abs() > tol {
+            // The parabola through (x, fx), (w, fw), (v, fv): its vertex is x + p/q.
+            let r = (x - w) * (fx - fv);
+            let mut q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
             } else {
-                (samples[i].lambda, values[i])
-            };
-            let (x, fx) = if values[i] < fx {
-                (samples[i].lambda, values[i])
+                q = -q;
+            }
+            let before_last = e;
+            e = d;
+            // Accept it if it is inside the bracket and less than half the step before
+            // last (else the interpolation is not converging: golden section).
+            if p.abs() < (0.5 * q * before_last).abs() && p > q * (a - x) && p < q * (b - x) {
+                d = p / q;
+                if x != w && x != v && w != v {
+                    let curvature = ((fw - fx) / (w - x) - (fv - fx) / (v - x)) / (w - v);
+                    if curvature > 0.0 && curvature * d * d <= FLAT_DECREASE * f64::EPSILON * fx.abs() {
+                        break;
+                    }
+                }
+                let u = x + d;
+                if u - a < 2.0 * tol || b - u < 2.0 * tol {
+                    d = if x < m { tol } else { -tol };
+                }
+                parabolic = true;
+            }
+        }
+        if !parabolic {
+            e = if x < m { b - x } else { a - x };
+            d = GOLDEN * e;
+        }
+        // Never a step below tol: it could not tell the points apart.
+        let u = if d.abs() >= tol {
+            x + d
+        } else {
+            x + tol.copysign(d)
+        };
+        let fu = f(u);
+        if fu <= fx {
+            if u < x {
+                b = x;
             } else {
-                (x, fx)
-            };
-            visit(k, x, fx);
+                a = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
         }
     }
+    (x, fx)
+}
+
+/// The parabola's predicted decrease, in units of ε|f(x)|, below which [`brent_min`]
+/// takes f as flat to rounding.
+const FLAT_DECREASE: f64 = 4.0;
+
+/// The sampled function one sample interval past each end of a segment, along the path
+/// (see [`refine_minima`]).
+#[derive(Debug, Clone, Copy)]
+struct Beyond {
+    /// At the previous segment's second-to-last sample.
+    before: Option<f64>,
+    /// At the next segment's second sample.
+    after: Option<f64>,
+}
+
+impl Beyond {
+    /// For segment `k` of `curve`: `None` past an end of an open path, and everywhere
+    /// unless the stitches carry the function on continuously (`smooth`).
+    fn of<const P: usize, C: Curve<P> + ?Sized>(
+        curve: &C,
+        segments: &[Vec<Sample<P>>],
+        k: usize,
+        smooth: bool,
+        value: impl Fn(&Sample<P>) -> f64,
+    ) -> Self {
+        if !smooth {
+            return Self {
+                before: None,
+                after: None,
+            };
+        }
+        Self {
+            before: curve.previous_segment(k).map(|p| {
+                let s = &segments[p];
+                value(&s[s.len() - 2])
+            }),
+            after: curve.next_segment(k).map(|q| value(&segments[q][1])),
+        }
+    }
+}
+
+/// For each local minimum of `value` over one segment's `samples` (in increasing λ),
+/// refines it with `f` (the function at λ in that segment) on the bracket between its
+/// neighbours; calls `visit(λ, value)` with each refined minimum, in increasing λ.
+///
+/// A sampled minimum at an end of the segment whose bracket is cut by the stitch is
+/// settled without search when the path goes on downhill past it (`beyond`: the value
+/// one sample interval further along the path, across a stitch the function is
+/// continuous at, is smaller). Then it is no local minimum of the path: under the same
+/// local unimodality the refinement assumes everywhere, now on the two sample intervals
+/// either side of the stitch, the segment's smallest value near that end is the end
+/// sample itself; the path's minimum lies further on and is refined in the next
+/// segment. On long paths most segments' sampled minima are of this kind, and a search
+/// would need ~60 evaluations to close in on the end.
+fn refine_minima<const P: usize>(
+    samples: &[Sample<P>],
+    value: impl Fn(&Sample<P>) -> f64,
+    beyond: Beyond,
+    mut f: impl FnMut(f64) -> f64,
+    mut visit: impl FnMut(f64, f64),
+) {
+    let n = samples.len();
+    for i in 0..n {
+        let here = value(&samples[i]);
+        let left = if i > 0 {
+            value(&samples[i - 1])
+        } else {
+            f64::INFINITY
+        };
+        let right = if i + 1 < n {
+            value(&samples[i + 1])
+        } else {
+            f64::INFINITY
+        };
+        if !(here <= left && here <= right) {
+            continue;
+        }
+        let downhill = (i == 0 && beyond.before.is_some_and(|v| v < here))
+            || (i + 1 == n && beyond.after.is_some_and(|v| v < here));
+        let a = samples[i.saturating_sub(1)].lambda;
+        let b = samples[(i + 1).min(n - 1)].lambda;
+        let (x, fx) = if b > a && !downhill {
+            brent_min(&mut f, a, b)
+        } else {
+            (samples[i].lambda, here)
+        };
+        let (x, fx) = if here < fx {
+            (samples[i].lambda, here)
+        } else {
+            (x, fx)
+        };
+        visit(x, fx);
+    }
+}
+
+/// Samples segment `k` of `curve`: a coarse pass for its turning angle, then the dense
+/// pass (at least `min_samples` + 1 samples). Errs where σ is not finite or σ' vanishes
+/// at a sample, or on an empty or non-finite parameter interval.
+fn sample_segment<const P: usize, C: Curve<P> + ?Sized>(
+    curve: &C,
+    k: usize,
+    coarse_samples: usize,
+    min_samples: usize,
+) -> Result<(Vec<Sample<P>>, f64), PathError> {
+    let order = (P - 1).max(1);
+    let (a, b) = curve.domain(k);
+    if !(a.is_finite() && b.is_finite() && b > a) {
+        return Err(PathError::InvalidParameter {
+            name: "domain",
+            reason: format!("segment {k} has parameter interval [{a}, {b}], which is empty or not finite"),
+        });
+    }
+    // Coarse pass: the turning angle sets the density of the dense pass.
+    let mut theta = 0.0;
+    let mut prev: Option<Vector<P>> = None;
+    for i in 0..=coarse_samples {
+        let lambda = a + (b - a) * i as f64 / coarse_samples as f64;
+        let s = eval_into(curve, k, lambda, 1)[1];
+        let t = s / s.norm();
+        // A zero or non-finite σ' here is diagnosed by the dense pass below;
+        // it must not poison the estimate.
+        if t.iter().all(|x| x.is_finite()) {
+            if let Some(p) = prev {
+                theta += p.dot(&t).clamp(-1.0, 1.0).acos();
+            }
+            prev = Some(t);
+        }
+    }
+    let count = ((theta / SAMPLE_TURNING).ceil() as usize).clamp(min_samples, MAX_SAMPLES);
+    let mut samples = Vec::with_capacity(count + 1);
+    for i in 0..=count {
+        let lambda = if i == count {
+            b
+        } else {
+            a + (b - a) * i as f64 / count as f64
+        };
+        let s = eval_into(curve, k, lambda, order);
+        let finite = s[..=order].iter().all(|v| v.iter().all(|x| x.is_finite()));
+        let speed = s[1].norm();
+        if !finite {
+            return Err(PathError::NotRegular {
+                segment: k,
+                lambda,
+                speed: f64::NAN,
+            });
+        }
+        if speed.is_nan() || speed <= 0.0 {
+            return Err(PathError::NotRegular {
+                segment: k,
+                lambda,
+                speed,
+            });
+        }
+        samples.push(Sample {
+            lambda,
+            point: s[0],
+            tangent: s[1] / speed,
+            speed,
+            curvature: smallest_curvature::<P>(&s[..=order]).1,
+        });
+    }
+    Ok((samples, theta))
 }
 
 impl<const P: usize> Analysis<P> {
     /// Samples every segment densely (adapted to its turning) and checks regularity.
+    ///
+    /// The segments are sampled, and then their minima refined, independently (in
+    /// parallel on long paths, see [`per_segment`]); errors are those of a pass in
+    /// segment order: the first segment whose sampling fails, else the first one that
+    /// is not regular.
     pub fn new<C: Curve<P> + ?Sized>(curve: &C) -> Result<Self, PathError> {
         let n = curve.segment_count();
         if n == 0 {
@@ -153,105 +399,50 @@ impl<const P: usize> Analysis<P> {
                 reason: "the curve has no segments".into(),
             });
         }
-        let order = (P - 1).max(1);
         let min_samples = shared_floor(MIN_SAMPLES, LONG_MIN_SAMPLES, n);
         let coarse_samples = shared_floor(COARSE_SAMPLES, LONG_COARSE_SAMPLES, n);
-        let mut samples = Vec::new();
-        let mut turning = Vec::with_capacity(n);
-        let mut ranges = Vec::with_capacity(n);
-        for k in 0..n {
-            let (a, b) = curve.domain(k);
-            if !(a.is_finite() && b.is_finite() && b > a) {
-                return Err(PathError::InvalidParameter {
-                    name: "domain",
-                    reason: format!(
-                        "segment {k} has parameter interval [{a}, {b}], which is empty or not finite"
-                    ),
-                });
-            }
-            // Coarse pass: the turning angle sets the density of the dense pass.
-            let mut theta = 0.0;
-            let mut prev: Option<Vector<P>> = None;
-            for i in 0..=coarse_samples {
-                let lambda = a + (b - a) * i as f64 / coarse_samples as f64;
-                let s = eval_into(curve, k, lambda, 1)[1];
-                let t = s / s.norm();
-                // A zero or non-finite σ' here is diagnosed by the dense pass below;
-                // it must not poison the estimate.
-                if t.iter().all(|x| x.is_finite()) {
-                    if let Some(p) = prev {
-                        theta += p.dot(&t).clamp(-1.0, 1.0).acos();
-                    }
-                    prev = Some(t);
-                }
-            }
-            turning.push(theta);
-            let count = ((theta / SAMPLE_TURNING).ceil() as usize).clamp(min_samples, MAX_SAMPLES);
-            let start = samples.len();
-            for i in 0..=count {
-                let lambda = if i == count {
-                    b
-                } else {
-                    a + (b - a) * i as f64 / count as f64
-                };
-                let s = eval_into(curve, k, lambda, order);
-                let finite = s[..=order].iter().all(|v| v.iter().all(|x| x.is_finite()));
-                let speed = s[1].norm();
-                if !finite {
-                    return Err(PathError::NotRegular {
-                        segment: k,
-                        lambda,
-                        speed: f64::NAN,
-                    });
-                }
-                if speed.is_nan() || speed <= 0.0 {
-                    return Err(PathError::NotRegular {
-                        segment: k,
-                        lambda,
-                        speed,
-                    });
-                }
-                samples.push(Sample {
-                    segment: k,
-                    lambda,
-                    point: s[0],
-                    tangent: s[1] / speed,
-                    speed,
-                });
-            }
-            ranges.push(start..samples.len());
-        }
+        let (segments, turning): (Vec<_>, Vec<_>) =
+            per_segment(n, |k| sample_segment(curve, k, coarse_samples, min_samples))
+                .into_iter()
+                .collect::<Result<Vec<_>, _>>()?
+                .into_iter()
+                .unzip();
 
-        // Regularity: refine every local minimum of the speed, compare with the
+        // Regularity: every refined local minimum of the speed, compared with the
         // segment's mean speed (the ratio is independent of the parametrization's scale).
-        let speeds: Vec<f64> = samples.iter().map(|s| s.speed).collect();
+        let smooth = curve.continuity() >= 1;
+        let speed_minima = per_segment(n, |k| {
+            let mut found = Vec::new();
+            refine_minima(
+                &segments[k],
+                |s| s.speed,
+                Beyond::of(curve, &segments, k, smooth, |s| s.speed),
+                |l| eval_into(curve, k, l, 1)[1].norm(),
+                |l, v| found.push((l, v)),
+            );
+            found
+        });
         let mut min_speed = Located {
             value: f64::INFINITY,
             segment: 0,
             lambda: 0.0,
         };
-        for range in &ranges {
-            let mean = speeds[range.clone()].iter().sum::<f64>() / range.len() as f64;
-            let mut worst: Option<(usize, f64, f64)> = None;
-            refine_minima(
-                &samples,
-                &speeds,
-                range.clone(),
-                |k, l| eval_into(curve, k, l, 1)[1].norm(),
-                |k, l, v| {
-                    if v < min_speed.value {
-                        min_speed = Located {
-                            value: v,
-                            segment: k,
-                            lambda: l,
-                        };
-                    }
-                    if worst.is_none_or(|w| v < w.2) {
-                        worst = Some((k, l, v));
-                    }
-                },
-            );
-            if let Some((k, l, v)) = worst.filter(|w| w.2.is_nan() || w.2 <= REGULARITY_TOLERANCE * mean) {
+        for (k, found) in speed_minima.iter().enumerate() {
+            let mut worst: Option<(f64, f64)> = None;
+            for &(l, v) in found {
+                if v < min_speed.value {
+                    min_speed = Located {
+                        value: v,
+                        segment: k,
+                        lambda: l,
+                    };
+                }
+                if worst.is_none_or(|w| v < w.1) {
+                    worst = Some((l, v));
+                }
+            }
+            let mean = segments[k].iter().map(|s| s.speed).sum::<f64>() / segments[k].len() as f64;
+            if let Some((l, v)) = worst.filter(|w| w.1.is_nan() || w.1 <= REGULARITY_TOLERANCE * mean) {
                 return Err(PathError::NotRegular {
                     segment: k,
                     lambda: l,
@@ -262,7 +453,7 @@ impl<const P: usize> Analysis<P> {
 
         let mut lo = Vector::<P>::repeat(f64::INFINITY);
         let mut hi = Vector::<P>::repeat(f64::NEG_INFINITY);
-        for s in &samples {
+        for s in segments.iter().flatten() {
             lo = lo.inf(&s.point);
             hi = hi.sup(&s.point);
         }
@@ -275,67 +466,51 @@ impl<const P: usize> Analysis<P> {
             });
         }
         Ok(Self {
-            samples,
+            segments,
             turning,
             reference_length,
             min_speed,
         })
     }
 
-    fn segment_ranges(&self) -> Vec<std::ops::Range<usize>> {
-        let mut out: Vec<std::ops::Range<usize>> = Vec::new();
-        for (i, s) in self.samples.iter().enumerate() {
-            match out.last_mut() {
-                Some(r) if self.samples[r.start].segment == s.segment => r.end = i + 1,
-                _ => out.push(i..i + 1),
-            }
-        }
-        out
-    }
-
     /// The smallest of χ_1 … χ_{P−2} over the curve (refined local minima of the
     /// sampled min_i χ_i), or `None` when P = 2 (E3 then needs no curvature).
+    ///
+    /// Each segment's minima are refined on their own (in parallel on long paths) and
+    /// then compared in segment order, the first of equal values kept.
     pub fn min_curvature<C: Curve<P> + ?Sized>(&self, curve: &C) -> Option<CurvatureMin> {
         if P < 3 {
             return None;
         }
         let order = P - 1;
         let ell = self.reference_length;
-        let smallest = |k: usize, l: f64| -> (usize, f64) {
-            let chi = frenet::curvatures(&eval_into(curve, k, l, order)[..=order]);
-            let mut best = (0, f64::INFINITY);
-            for (i, &c) in chi[..P - 2].iter().enumerate() {
-                if c < best.1 {
-                    best = (i, c);
+        // χ_1 … χ_{P−2} need σ' … σ^(P−1), continuous across the stitches.
+        let smooth = curve.continuity() >= order;
+        let smallest = |k: usize, l: f64| smallest_curvature::<P>(&eval_into(curve, k, l, order)[..=order]);
+        let minima = per_segment(self.segments.len(), |k| {
+            let mut found = Vec::new();
+            refine_minima(
+                &self.segments[k],
+                |s| s.curvature,
+                Beyond::of(curve, &self.segments, k, smooth, |s| s.curvature),
+                |l| smallest(k, l).1,
+                |l, _| found.push((l, smallest(k, l))),
+            );
+            found
+        });
+        let mut best: Option<CurvatureMin> = None;
+        for (k, found) in minima.iter().enumerate() {
+            for &(l, (i, c)) in found {
+                if best.as_ref().is_none_or(|b| c < b.value) {
+                    best = Some(CurvatureMin {
+                        index: i + 1,
+                        value: c,
+                        relative: c * ell,
+                        segment: k,
+                        lambda: l,
+                    });
                 }
             }
-            best
-        };
-        let values: Vec<f64> = self
-            .samples
-            .iter()
-            .map(|s| smallest(s.segment, s.lambda).1)
-            .collect();
-        let mut best: Option<CurvatureMin> = None;
-        for range in self.segment_ranges() {
-            refine_minima(
-                &self.samples,
-                &values,
-                range,
-                |k, l| smallest(k, l).1,
-                |k, l, _| {
-                    let (i, c) = smallest(k, l);
-                    if best.as_ref().is_none_or(|b| c < b.value) {
-                        best = Some(CurvatureMin {
-                            index: i + 1,
-                            value: c,
-                            relative: c * ell,
-                            segment: k,
-                            lambda: l,
-                        });
-                    }
-                },
-            );
         }
         best
     }
@@ -349,14 +524,15 @@ impl<const P: usize> Analysis<P> {
         // The running mean: a plain sum of points at 1e308 overflows to inf (and the
         // scatter below to NaN), the mean of them does not.
         let center = self
-            .samples
+            .segments
             .iter()
+            .flatten()
             .enumerate()
             .fold(Vector::<P>::zeros(), |mean, (k, s)| {
                 mean + (s.point - mean) / (k + 1) as f64
             });
         let mut scatter = DMatrix::<f64>::zeros(P, P);
-        for s in &self.samples {
+        for s in self.segments.iter().flatten() {
             let d = (s.point - center) / ell;
             for i in 0..P {
                 for j in 0..P {
@@ -375,9 +551,14 @@ impl<const P: usize> Analysis<P> {
             let mut worst = Located {
                 value: 0.0,
                 segment: 0,
-                lambda: self.samples[0].lambda,
+                lambda: self.segments[0][0].lambda,
             };
-            for s in &self.samples {
+            for (k, s) in self
+                .segments
+                .iter()
+                .enumerate()
+                .flat_map(|(k, seg)| seg.iter().map(move |s| (k, s)))
+            {
                 for w in [s.tangent, (s.point - center) / ell] {
                     let mut r = w;
                     for b in basis {
@@ -387,7 +568,7 @@ impl<const P: usize> Analysis<P> {
                     if x > worst.value {
                         worst = Located {
                             value: x,
-                            segment: s.segment,
+                            segment: k,
                             lambda: s.lambda,
                         };
                     }
@@ -533,4 +714,159 @@ pub(crate) fn axis_complement<const P: usize>(span: &[Vector<P>], count: usize) 
         out[j] = x / x.norm();
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path::spline::{Spline, SplineOptions};
+
+    /// Runs `f` on a pool of `threads` threads.
+    fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool")
+            .install(f)
+    }
+
+    #[test]
+    fn brent_min_finds_smooth_kinked_and_end_minima_to_lambda_resolution() {
+        let counted = |f: &dyn Fn(f64) -> f64, a: f64, b: f64| {
+            let mut n = 0;
+            let (x, fx) = brent_min(
+                |l| {
+                    n += 1;
+                    assert!((a..=b).contains(&l), "left the bracket at {l}");
+                    f(l)
+                },
+                a,
+                b,
+            );
+            (x, fx, n)
+        };
+        // A smooth minimum of value 0: the location to λ resolution, fast.
+        let x0 = 0.123_456_789_012_345;
+        let (x, _, n) = counted(&|l| (l - x0).powi(2) * (1.0 + l), 0.1, 0.2);
+        assert!((x - x0).abs() < 1e-15, "{x} vs {x0}");
+        assert!(n < 30, "{n} evaluations");
+        // A smooth minimum of value 2: flat to rounding within ~√ε of x0; the value to
+        // rounding, in a handful of evaluations.
+        let (x, fx, n) = counted(&|l| 2.0 + 3.0 * (l - x0).powi(2), 0.1, 0.2);
+        assert!(fx - 2.0 <= 8.0 * f64::EPSILON, "{fx}");
+        assert!((x - x0).abs() < 1e-7, "{x} vs {x0}");
+        assert!(n < 15, "{n} evaluations");
+        // A kink (χ = |κ| at a planar inflection): to λ resolution.
+        let (x, fx, _) = counted(&|l| (l - x0).abs(), 0.1, 0.2);
+        assert!((x - x0).abs() < 1e-16 && fx < 1e-16, "{x}, {fx}");
+        // At an end of the bracket.
+        let (x, _, _) = counted(&|l| l, 0.0, 1e-3);
+        assert!(x < 1e-18, "{x}");
+        let (x, _, _) = counted(&|l| -l, 0.0, 1e-3);
+        assert!(1e-3 - x < 1e-18, "{x}");
+    }
+
+    /// A long open quintic in R³ through a wiggly helix, with an inflection-like dip of
+    /// the curvature, so that every kind of sampled minimum occurs.
+    fn long_spline(n: usize) -> Spline<3> {
+        let waypoints: Vec<Vector<3>> = (0..=n)
+            .map(|i| {
+                let t = i as f64 * 0.05;
+                Vector::<3>::new(
+                    t.cos() + 0.02 * t,
+                    t.sin() * (1.0 + 0.3 * (0.7 * t).sin()),
+                    0.1 * t,
+                )
+            })
+            .collect();
+        Spline::new(&waypoints, SplineOptions::<3>::open()).expect("a spline")
+    }
+
+    #[test]
+    fn path_analysis_is_the_same_on_any_number_of_threads() {
+        let spline = long_spline(4 * PARALLEL_SEGMENTS);
+        let run = || {
+            let a = Analysis::new(&spline).expect("regular");
+            let samples: Vec<(f64, f64, f64)> = a
+                .segments
+                .iter()
+                .flatten()
+                .map(|s| (s.lambda, s.speed, s.curvature))
+                .collect();
+            (samples, a.min_speed, a.min_curvature(&spline), a.turning.clone())
+        };
+        let one = on_threads(1, run);
+        for threads in [2, 3] {
+            let many = on_threads(threads, run);
+            assert!(
+                one.0
+                    .iter()
+                    .zip(&many.0)
+                    .all(|(x, y)| x.0.to_bits() == y.0.to_bits()
+                        && x.1.to_bits() == y.1.to_bits()
+                        && x.2.to_bits() == y.2.to_bits())
+            );
+            assert_eq!(one.0.len(), many.0.len());
+            assert_eq!(one.1, many.1);
+            assert_eq!(one.2, many.2);
+            assert_eq!(one.3, many.3);
+        }
+    }
+
+    #[test]
+    fn path_minima_settled_at_stitches_are_the_refined_minima() {
+        // The speed and curvature minima found with the stitch shortcut equal those of
+        // refining every sampled minimum in its own segment (no shortcut).
+        let spline = long_spline(2 * PARALLEL_SEGMENTS);
+        let a = Analysis::new(&spline).expect("regular");
+        let none = Beyond {
+            before: None,
+            after: None,
+        };
+        let mut speed = (f64::INFINITY, 0, 0.0);
+        let mut curvature = (f64::INFINITY, 0, 0.0);
+        for (k, samples) in a.segments.iter().enumerate() {
+            refine_minima(
+                samples,
+                |s| s.speed,
+                none,
+                |l| eval_into(&spline, k, l, 1)[1].norm(),
+                |l, v| {
+                    if v < speed.0 {
+                        speed = (v, k, l);
+                    }
+                },
+            );
+            refine_minima(
+                samples,
+                |s| s.curvature,
+                none,
+                |l| smallest_curvature::<3>(&eval_into(&spline, k, l, 2)[..=2]).1,
+                |l, v| {
+                    if v < curvature.0 {
+                        curvature = (v, k, l);
+                    }
+                },
+            );
+        }
+        let m = a.min_curvature(&spline).expect("P = 3");
+        // The same minimum, up to rounding and to the stitch it is reported at.
+        assert!((a.min_speed.value - speed.0).abs() <= 4.0 * f64::EPSILON * speed.0);
+        assert!(
+            (m.value - curvature.0).abs() <= 1e-12 * curvature.0,
+            "{} vs {}",
+            m.value,
+            curvature.0
+        );
+        // And the shortcut is taken: most segments' sampled minima are at an end.
+        let ends = a
+            .segments
+            .iter()
+            .filter(|s| {
+                let c: Vec<f64> = s.iter().map(|x| x.curvature).collect();
+                c[0] <= c[1] || c[c.len() - 1] <= c[c.len() - 2]
+            })
+            .count();
+        assert!(ends > a.segments.len() / 2, "{ends} of {}", a.segments.len());
+    }
 }

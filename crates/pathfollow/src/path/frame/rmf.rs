@@ -513,16 +513,12 @@ impl<const P: usize> Rmf<P> {
         let mut raw: Vec<RawSegment<P>> = Vec::with_capacity(n);
         let mut interpolation_estimate: f64 = 0.0;
         let mut state = start;
-        // The samples are stored segment by segment: one pass gives every segment's mean
-        // speed (scanning all samples for each segment would cost n² on long paths).
-        let mut sums = vec![(0usize, 0.0f64); n];
-        for x in &analysis.samples {
-            let entry = &mut sums[x.segment];
-            entry.0 += 1;
-            entry.1 += x.speed;
-        }
-        for (k, &(count, sum)) in sums.iter().enumerate() {
-            let mean_speed = sum / count.max(1) as f64;
+        for (k, samples) in analysis.segments.iter().enumerate() {
+            let mut sum = 0.0f64;
+            for x in samples {
+                sum += x.speed;
+            }
+            let mean_speed = sum / samples.len().max(1) as f64;
             let theta = analysis.turning[k];
             let mut intervals = ((theta / INITIAL_NODE_TURNING).ceil() as usize).max(4);
             let seg = loop {
