@@ -224,3 +224,41 @@ impl Inertia {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_inertia_transform_is_x_transpose_i_x_on_every_motion() {
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for _ in 0..50 {
+            let axis = Vec3::new(next(), next(), next()).normalize();
+            let rotation =
+                *nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), 3.0 * next())
+                    .matrix();
+            let x = Xform::from_placement(&rotation, &Vec3::new(next(), next(), next()));
+            let a = Mat3::from_fn(|_, _| next());
+            let i = Inertia::from_com(
+                1.0 + next().abs(),
+                &Vec3::new(next(), next(), next()),
+                &(a * a.transpose()),
+            );
+            let v = Motion {
+                ang: Vec3::new(next(), next(), next()),
+                lin: Vec3::new(next(), next(), next()),
+            };
+            // f_A = ᴮX_Aᵀ (I_B (ᴮX_A v_A)) against (ᴮX_Aᵀ I_B ᴮX_A) v_A.
+            let direct = x.apply_transpose_force(&i.mul_motion(&x.apply_motion(&v)));
+            let parent = x.transform_inertia_to_parent(&i).mul_motion(&v);
+            let err = (direct.ang - parent.ang).norm() + (direct.lin - parent.lin).norm();
+            assert!(err < 1e-13, "{err}");
+        }
+    }
+}
