@@ -202,12 +202,27 @@ fn wrong_types() {
         &t,
         Some("\"30 s\""),
         "simulation.duration",
-        &["invalid type: string \"30 s\"", "f64"],
+        &["invalid type: string \"30 s\"", "expected a number"],
     );
     let t = edit("closed = true", "closed = \"yes\"");
     refuses(&t, Some("\"yes\""), "path.closed", &["invalid type", "bool"]);
     let t = edit("degree = 5", "degree = 5.5");
-    refuses(&t, Some("5.5"), "path.degree", &["invalid type"]);
+    refuses(
+        &t,
+        Some("5.5"),
+        "path.degree",
+        &["invalid type", "expected a whole number ≥ 0"],
+    );
+    // In the user's words, not Rust's (issue 19).
+    for (from, to) in [
+        ("duration = 30.0", "duration = \"30 s\""),
+        ("degree = 5", "degree = 5.5"),
+    ] {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let out = run_file(dir.path(), &edit(from, to));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("f64") && !err.contains("usize"), "{err}");
+    }
 }
 
 /// Counts derived from user numbers (control steps, RK4 substeps) are bounded before

@@ -333,6 +333,8 @@ fn explain(
 ) -> (String, String, Option<Range<usize>>) {
     let span = span.unwrap_or(0..0);
     let (table_key, table_span) = key_at(doc, &span);
+    let plain = plain_types(message);
+    let message = plain.as_str();
     let words = backticked(message);
     let unknown_field = message.starts_with("unknown field");
     if (unknown_field || message.starts_with("unknown variant")) && !words.is_empty() {
@@ -364,9 +366,61 @@ fn explain(
     (table_key, message.to_string(), Some(span))
 }
 
+/// serde's Rust type names in "expected …" said in the user's words: `f64` is a number,
+/// `usize` a whole number ≥ 0 (issue 19: no internal type names in errors).
+fn plain_types(message: &str) -> String {
+    const WORDS: [(&str, &str); 10] = [
+        ("expected f64", "expected a number"),
+        ("expected f32", "expected a number"),
+        ("expected usize", "expected a whole number ≥ 0"),
+        ("expected u64", "expected a whole number ≥ 0"),
+        ("expected u32", "expected a whole number ≥ 0"),
+        ("expected u16", "expected a whole number ≥ 0"),
+        ("expected u8", "expected a whole number ≥ 0"),
+        ("expected isize", "expected a whole number"),
+        ("expected i64", "expected a whole number"),
+        ("expected i32", "expected a whole number"),
+    ];
+    let mut out = message.to_string();
+    for (rust, words) in WORDS {
+        // Whole words only: `expected u8` must not rewrite `expected u80`.
+        let mut from = 0;
+        while let Some(at) = out[from..].find(rust).map(|i| i + from) {
+            let end = at + rust.len();
+            if out[end..]
+                .chars()
+                .next()
+                .is_some_and(|c| c.is_ascii_alphanumeric())
+            {
+                from = end;
+                continue;
+            }
+            out.replace_range(at..end, words);
+            from = at + words.len();
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rust_type_names_are_said_in_words() {
+        assert_eq!(
+            plain_types("invalid type: string \"x\", expected f64"),
+            "invalid type: string \"x\", expected a number"
+        );
+        assert_eq!(
+            plain_types("invalid value: integer `-1`, expected usize"),
+            "invalid value: integer `-1`, expected a whole number ≥ 0"
+        );
+        assert_eq!(
+            plain_types("expected u80 or expected a boolean"),
+            "expected u80 or expected a boolean"
+        );
+    }
 
     #[test]
     fn keys_are_placed_at_their_line_and_column() {

@@ -7,8 +7,9 @@
 //! * no panic (each input runs under `catch_unwind`; a panic fails the test with the
 //!   input written out for replay) and no hang (a watchdog aborts the process when one
 //!   input takes longer than [`HANG`], naming it);
-//! * an error names something: its message is not empty, and it does not say the same
-//!   clause twice (a message wrapped in its own context);
+//! * an error names something: its message is not empty, it does not say the same
+//!   clause twice (a message wrapped in its own context), and it speaks the user's words,
+//!   not the program's (no `expected f64`, `usize`, `PathSpec`, `a::b`);
 //! * a run that succeeds reports finite measures (no NaN or inf with success).
 //!
 //! `PATHFOLLOW_FUZZ_CASES` sets the number of generated inputs (default 100 000, the
@@ -372,6 +373,9 @@ fn check(kind: Kind, text: &str) -> Result<Tally, String> {
         if let Some(clause) = repeated_clause(&m) {
             return Err(format!("an error that repeats itself ({clause:?}): {m}"));
         }
+        if let Some(word) = internal_name(&m) {
+            return Err(format!("an error in the program's words ({word:?}): {m}"));
+        }
         tally.refused += 1;
         Ok(())
     };
@@ -456,6 +460,26 @@ fn repeated_clause(message: &str) -> Option<String> {
         .enumerate()
         .find(|(i, c)| clauses[i + 1..].contains(c))
         .map(|(_, c)| c.to_string())
+}
+
+/// A Rust type or path name in a message meant for the user (`expected f64`,
+/// `PathSpec`, `UrdfOptions::locked`): issue 19 asks for the user's words.
+fn internal_name(message: &str) -> Option<&'static str> {
+    const NAMES: [&str; 12] = [
+        "expected f64",
+        "expected f32",
+        "expected usize",
+        "expected u64",
+        "expected u32",
+        "expected i64",
+        "PathSpec",
+        "ScenarioSpec",
+        "UrdfOptions",
+        "Option<",
+        "Vec<",
+        "::",
+    ];
+    NAMES.into_iter().find(|n| message.contains(n))
 }
 
 fn env_u64(name: &str, default: u64) -> u64 {

@@ -184,6 +184,22 @@ fn error_of(urdf: &str, options: &UrdfOptions) -> String {
 }
 
 #[test]
+fn an_unexpected_xml_structure_is_said_in_words() {
+    // Two shapes in one <geometry>: urdf-rs's XML reader reports Rust debug text
+    // ("Expected token XmlEvent::EndElement { name, .. }, found StartElement(mesh, …)").
+    let text = std::fs::read_to_string(robot("panda.urdf")).expect("panda.urdf");
+    let twice = text.replacen("<geometry>", "<geometry>\n<box size=\"1 1 1\"/>", 1);
+    let e = error_of(&twice, &UrdfOptions::default());
+    assert!(
+        e.starts_with("malformed URDF: an element <")
+            && e.contains("where the URDF's structure does not allow it")
+            && !e.contains("XmlEvent")
+            && !e.contains("::"),
+        "{e}"
+    );
+}
+
+#[test]
 fn malformed_urdfs_name_the_element() {
     let o = UrdfOptions::default();
     // Missing <mass>: urdf-rs's parser names the field.

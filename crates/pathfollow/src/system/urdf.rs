@@ -425,8 +425,36 @@ fn link_inertial(link: &urdf_rs::Link) -> Result<(f64, Placement, Mat3), UrdfErr
 
 /// Loads a URDF document into an arm model (see the module documentation).
 pub fn load_urdf_str(text: &str, options: &UrdfOptions) -> Result<UrdfArm, UrdfError> {
-    let robot = urdf_rs::read_from_string(text).map_err(|e| UrdfError::Parse(e.to_string()))?;
+    let robot =
+        urdf_rs::read_from_string(text).map_err(|e| UrdfError::Parse(plain_parse_error(&e.to_string())))?;
     build(&robot, options)
+}
+
+/// urdf-rs's parse errors in the user's words: its XML reader reports a structure it did
+/// not expect as Rust debug text ("Expected token XmlEvent::EndElement { name, .. },
+/// found StartElement(mesh, {…}, […])"); say which element or text was found instead.
+fn plain_parse_error(message: &str) -> String {
+    let Some(found) = message
+        .strip_prefix("Expected token ")
+        .and_then(|rest| rest.split_once(", found ").map(|(_, f)| f))
+    else {
+        return message.to_string();
+    };
+    let name = |s: &str| s.split([',', ')']).next().unwrap_or("").trim().to_string();
+    let what = if let Some(rest) = found.strip_prefix("StartElement(") {
+        format!("an element <{}>", name(rest))
+    } else if let Some(rest) = found.strip_prefix("EndElement(") {
+        format!("the end </{}>", name(rest))
+    } else if let Some(rest) = found.strip_prefix("Characters(") {
+        let text: String = rest.trim_end_matches(')').chars().take(40).collect();
+        format!("the text `{text}`")
+    } else {
+        "something".to_string()
+    };
+    format!(
+        "{what} where the URDF's structure does not allow it (e.g. a second <geometry> in one <visual>, text \
+         inside an element, or an element in the wrong parent)"
+    )
 }
 
 /// Loads a parsed URDF ([`urdf_rs::Robot`]) into an arm model.

@@ -27,6 +27,28 @@ def _numbers(text):
         raise argparse.ArgumentTypeError(f"{text!r}: expected numbers separated by commas") from None
 
 
+class _Progress:
+    """``progress(done, total)`` printing the samples done, the rate and the ETA on one
+    line of stderr (the Ray engine's driver prints the same line itself)."""
+
+    def __init__(self):
+        import time
+
+        self._clock = time.monotonic
+        self._start = None
+        self._first = 0
+
+    def __call__(self, done, total):
+        now = self._clock()
+        if self._start is None:
+            self._start, self._first = now, done
+        rate = (done - self._first) / max(now - self._start, 1e-9)
+        eta = (total - done) / rate if rate > 0 else float("inf")
+        print(f"\rsweep: {done}/{total} samples, {rate:.1f}/s, ETA {eta:.0f} s", end="", file=sys.stderr, flush=True)
+        if done >= total:
+            print(file=sys.stderr)
+
+
 def _engine_options(p):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--duration", type=float)
@@ -56,7 +78,8 @@ def grid_main(argv) -> int:
     try:
         r = grid(a.scenarios, a.samples, transversal_poles=a.transversal_pole, mass_ranges=a.mass_range,
                  motor_ranges=a.motor_range, seed=a.seed, duration=a.duration, criterion_rms=a.criterion_rms,
-                 out=a.out, engine=a.engine, address=a.address, batch=a.batch, dataframe=False)
+                 out=a.out, engine=a.engine, address=a.address, batch=a.batch, dataframe=False,
+                 progress=_Progress() if a.engine == "local" else None)
     except (errors.PathfollowError, ValueError, FileNotFoundError, RayEngineError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
@@ -89,7 +112,7 @@ def main(argv=None) -> int:
         out = a.out or f"out/sweep-{Scenario(a.scenario).name}"
         r = run(a.scenario, a.samples, seed=a.seed, mass_range=a.mass_range, motor_range=a.motor_range,
                 duration=a.duration, criterion_rms=a.criterion_rms, transversal_pole=a.transversal_pole,
-                out=out, engine=a.engine,
+                out=out, engine=a.engine, progress=_Progress() if a.engine == "local" else None,
                 address=a.address, batch=a.batch, dataframe=False)
     except (errors.PathfollowError, ValueError, FileNotFoundError, RayEngineError) as e:
         print(f"error: {e}", file=sys.stderr)
