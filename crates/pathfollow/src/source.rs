@@ -130,7 +130,7 @@ impl<'a> Source<'a> {
                 file: name.to_string(),
                 line,
                 column,
-                key,
+                key: short_key(&key),
                 message: e.message().trim().to_string(),
             }
         })?;
@@ -168,9 +168,22 @@ impl<'a> Source<'a> {
             file: self.name.to_string(),
             line,
             column,
-            key: key.to_string(),
+            key: short_key(key),
             message,
         }
+    }
+}
+
+/// A key as an error names it: one line of at most 60 characters. A key the parser
+/// recovered from broken text (a table header with an unclosed quote runs to the end of
+/// the file) would otherwise echo the rest of the file into the message.
+fn short_key(key: &str) -> String {
+    let first = key.lines().next().unwrap_or("");
+    let cut: String = first.chars().take(60).collect();
+    if cut.len() < key.len() {
+        format!("{cut}…")
+    } else {
+        cut
     }
 }
 
@@ -405,6 +418,13 @@ fn plain_types(message: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_key_that_runs_over_lines_is_cut_to_one() {
+        assert_eq!(short_key("plant.scaling"), "plant.scaling");
+        assert_eq!(short_key("plant.scaling]\nmass = 1.3\n"), "plant.scaling]…");
+        assert_eq!(short_key(&"k".repeat(70)), format!("{}…", "k".repeat(60)));
+    }
 
     #[test]
     fn rust_type_names_are_said_in_words() {
