@@ -41,21 +41,31 @@ def _in_namespace(script: str, timeout=600):
                           timeout=timeout, env=env)
 
 
+# A Ray head on 127.0.0.1 with two CPUs, started in the namespace and stopped on exit
+# (also on failure). Ray's sockets live under its temp dir: a short path (a Unix
+# socket's is at most 107 bytes), removed with the cluster.
+HEAD = """
+set -u
+ip link set lo up
+export RAY_TMPDIR=$(mktemp -d /tmp/pfray.XXXXXX)
+trap 'ray stop --force >/dev/null 2>&1; sleep 1; rm -rf "$RAY_TMPDIR"' EXIT
+ray get-auth-token --generate >/dev/null 2>&1 || true
+ray start --head --node-ip-address 127.0.0.1 --port 6399 --num-cpus 2 --include-dashboard false \\
+    --disable-usage-stats --temp-dir $RAY_TMPDIR >/dev/null 2>&1 || { echo "ray start failed"; exit 3; }
+"""
+
+
+def _with_head(script: str, timeout=600):
+    """Runs a bash script in a fresh network namespace after starting :data:`HEAD` there."""
+    return _in_namespace(HEAD + textwrap.dedent(script), timeout=timeout)
+
+
 def test_a_ray_sweep_survives_a_killed_worker_and_writes_the_cli_table(tmp_path):
     _require()
     cli = subprocess.run([_cli(), "sweep", *ARGS, "--out", str(tmp_path / "cli")], capture_output=True, text=True, timeout=900)
     assert cli.returncode == 0, cli.stderr
     out = tmp_path / "ray"
-    r = _in_namespace(f"""
-        set -u
-        ip link set lo up
-        # Ray's sockets live under its temp dir: a short path (a Unix socket's is at most
-        # 107 bytes), removed with the cluster.
-        export RAY_TMPDIR=$(mktemp -d /tmp/pfray.XXXXXX)
-        trap 'ray stop --force >/dev/null 2>&1; sleep 1; rm -rf "$RAY_TMPDIR"' EXIT
-        ray get-auth-token --generate >/dev/null 2>&1 || true
-        ray start --head --node-ip-address 127.0.0.1 --port 6399 --num-cpus 2 --include-dashboard false \\
-            --disable-usage-stats --temp-dir $RAY_TMPDIR >/dev/null 2>&1 || {{ echo "ray start failed"; exit 3; }}
+    r = _with_head(f"""
         python -m pathfollow.sweep {' '.join(ARGS)} --engine ray --address 127.0.0.1:6399 --batch 4 --out {out} &
         driver=$!
         # Kill one worker process once the first samples are in.
@@ -111,14 +121,7 @@ def test_a_grid_on_ray_writes_the_local_engines_files(tmp_path):
                            capture_output=True, text=True, timeout=900)
     assert local.returncode == 0, local.stderr
     out = tmp_path / "ray"
-    r = _in_namespace(f"""
-        set -u
-        ip link set lo up
-        export RAY_TMPDIR=$(mktemp -d /tmp/pfray.XXXXXX)
-        trap 'ray stop --force >/dev/null 2>&1; sleep 1; rm -rf "$RAY_TMPDIR"' EXIT
-        ray get-auth-token --generate >/dev/null 2>&1 || true
-        ray start --head --node-ip-address 127.0.0.1 --port 6399 --num-cpus 2 --include-dashboard false \\
-            --disable-usage-stats --temp-dir $RAY_TMPDIR >/dev/null 2>&1 || {{ echo "ray start failed"; exit 3; }}
+    r = _with_head(f"""
         python -m pathfollow.sweep {' '.join(GRID)} --engine ray --address 127.0.0.1:6399 --batch 3 --out {out}
     """)
     assert r.returncode == 0, f"exit {r.returncode}: {r.stdout}{r.stderr[-3000:]}"
@@ -137,14 +140,7 @@ def test_a_ray_sweep_resumes_after_its_driver_is_killed(tmp_path):
     cli = subprocess.run([_cli(), "sweep", *ARGS, "--out", str(tmp_path / "cli")], capture_output=True, text=True, timeout=900)
     assert cli.returncode == 0, cli.stderr
     out = tmp_path / "ray"
-    r = _in_namespace(f"""
-        set -u
-        ip link set lo up
-        export RAY_TMPDIR=$(mktemp -d /tmp/pfray.XXXXXX)
-        trap 'ray stop --force >/dev/null 2>&1; sleep 1; rm -rf "$RAY_TMPDIR"' EXIT
-        ray get-auth-token --generate >/dev/null 2>&1 || true
-        ray start --head --node-ip-address 127.0.0.1 --port 6399 --num-cpus 2 --include-dashboard false \\
-            --disable-usage-stats --temp-dir $RAY_TMPDIR >/dev/null 2>&1 || {{ echo "ray start failed"; exit 3; }}
+    r = _with_head(f"""
         python -m pathfollow.sweep {' '.join(ARGS)} --engine ray --address 127.0.0.1:6399 --batch 4 --out {out} &
         driver=$!
         for i in $(seq 1 600); do

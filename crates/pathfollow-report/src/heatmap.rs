@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::ReportError;
-use crate::histogram::{DrawResult, png_with, svg_with, text};
+use crate::histogram::{DrawResult, png_with, svg_with, text, write_png_svg};
 
 /// One heat map: `values[row][column]` in [0, 1] (None: no value, drawn grey).
 #[derive(Debug, Clone, PartialEq)]
@@ -130,11 +130,7 @@ pub fn render_svg(h: &Heatmap) -> Result<String, ReportError> {
 
 /// Writes `DIR/STEM.png` and `DIR/STEM.svg`, each atomically; returns their paths.
 pub fn write(h: &Heatmap, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, ReportError> {
-    let png = dir.join(format!("{stem}.png"));
-    crate::atomic::write_atomic(&png, &render_png(h)?)?;
-    let svg = dir.join(format!("{stem}.svg"));
-    crate::atomic::write_atomic(&svg, render_svg(h)?.as_bytes())?;
-    Ok(vec![png, svg])
+    write_png_svg(dir, stem, &render_png(h)?, &render_svg(h)?)
 }
 
 #[cfg(test)]

@@ -197,11 +197,22 @@ pub fn render_svg(h: &Histogram) -> Result<String, ReportError> {
 
 /// Writes `DIR/STEM.png` and `DIR/STEM.svg`, each atomically; returns their paths.
 pub fn write(h: &Histogram, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, ReportError> {
-    let png = dir.join(format!("{stem}.png"));
-    crate::atomic::write_atomic(&png, &render_png(h)?)?;
-    let svg = dir.join(format!("{stem}.svg"));
-    crate::atomic::write_atomic(&svg, render_svg(h)?.as_bytes())?;
-    Ok(vec![png, svg])
+    write_png_svg(dir, stem, &render_png(h)?, &render_svg(h)?)
+}
+
+/// Writes a figure's `DIR/STEM.png` and `DIR/STEM.svg`, each atomically (the histograms'
+/// and the heat maps'); returns their paths.
+pub(crate) fn write_png_svg(
+    dir: &Path,
+    stem: &str,
+    png: &[u8],
+    svg: &str,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let png_path = dir.join(format!("{stem}.png"));
+    crate::atomic::write_atomic(&png_path, png)?;
+    let svg_path = dir.join(format!("{stem}.svg"));
+    crate::atomic::write_atomic(&svg_path, svg.as_bytes())?;
+    Ok(vec![png_path, svg_path])
 }
 
 #[cfg(test)]

@@ -136,7 +136,7 @@ impl<'a> SweepFiles<'a> {
 
 /// Writes `contents` to `path` atomically (the report crate's rule: temporary file, fsync,
 /// rename).
-fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), SweepError> {
+pub(crate) fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), SweepError> {
     pathfollow_report::atomic::write_atomic(path, contents).map_err(|cause| SweepError::Write {
         path: path.to_path_buf(),
         cause,
@@ -226,15 +226,22 @@ pub fn start_or_resume(
         }
         Err(e) => return Err(SweepError::io("reading", &header_path)(e)),
     }
-    for stale in [files.table(), files.summary()] {
-        match std::fs::remove_file(&stale) {
+    remove_stale(&[files.table(), files.summary()])?;
+    read_done(&files, header.samples)
+}
+
+/// Removes the final files of an earlier run (absent ones are fine), so that a resumed or
+/// restarted study never leaves complete-looking results behind.
+pub(crate) fn remove_stale(paths: &[PathBuf]) -> Result<(), SweepError> {
+    for stale in paths {
+        match std::fs::remove_file(stale) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(SweepError::io("removing the old", &stale)(e));
+                return Err(SweepError::io("removing the old", stale)(e));
             }
             _ => {}
         }
     }
-    read_done(&files, header.samples)
+    Ok(())
 }
 
 /// A record as its line of `samples.jsonl` (compact JSON and a newline).
@@ -244,15 +251,20 @@ pub fn record_line(record: &SampleRecord) -> Result<String, SweepError> {
         .map_err(SweepError::Json)
 }
 
-/// Appends `records` to `dir`'s `samples.jsonl`, one write per record so that an
-/// interruption cuts at most the line being written.
-pub fn append_records(dir: &Path, records: &[SampleRecord]) -> Result<(), SweepError> {
+/// `dir`'s `samples.jsonl`, opened for appending (created if absent).
+fn open_samples(dir: &Path) -> Result<std::fs::File, SweepError> {
     let path = SweepFiles::new(dir).samples();
-    let mut f = OpenOptions::new()
+    OpenOptions::new()
         .create(true)
         .append(true)
         .open(&path)
-        .map_err(SweepError::io("opening", &path))?;
+        .map_err(SweepError::io("opening", &path))
+}
+
+/// Appends `records` to `dir`'s `samples.jsonl`, one write per record so that an
+/// interruption cuts at most the line being written.
+pub fn append_records(dir: &Path, records: &[SampleRecord]) -> Result<(), SweepError> {
+    let mut f = open_samples(dir)?;
     for r in records {
         f.write_all(record_line(r)?.as_bytes())
             .map_err(SweepError::Append)?;
@@ -272,12 +284,7 @@ pub fn append_text(dir: &Path, text: &str) -> Result<(), SweepError> {
             "a batch's records must end with a newline (lines of samples.jsonl)".into(),
         ));
     }
-    let path = SweepFiles::new(dir).samples();
-    let mut f = OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&path)
-        .map_err(SweepError::io("opening", &path))?;
+    let mut f = open_samples(dir)?;
     f.write_all(text.as_bytes()).map_err(SweepError::Append)?;
     f.flush().map_err(SweepError::Append)
 }

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::SweepError;
-use crate::engine::{SweepFiles, SweepSummary};
+use crate::engine::{SweepFiles, SweepSummary, remove_stale, write_atomic};
 use crate::settings::{DEFAULT_CRITERION_RMS, DEFAULT_SEED, MAX_SAMPLES, SweepSettings, check_counts};
 
 /// The most grid points of one grid study.
@@ -270,23 +270,7 @@ pub fn start_grid(dir: &Path, grid: &GridSettings) -> Result<(), SweepError> {
         }
         Err(e) => return Err(SweepError::io("reading", &path)(e)),
     }
-    for stale in ["grid.csv", "grid_summary.json"] {
-        let p = dir.join(stale);
-        match std::fs::remove_file(&p) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(SweepError::io("removing the old", &p)(e));
-            }
-            _ => {}
-        }
-    }
-    Ok(())
-}
-
-fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), SweepError> {
-    pathfollow_report::atomic::write_atomic(path, contents).map_err(|cause| SweepError::Write {
-        path: path.to_path_buf(),
-        cause,
-    })
+    remove_stale(&[dir.join("grid.csv"), dir.join("grid_summary.json")])
 }
 
 /// One point's result in `grid_summary.json`.
