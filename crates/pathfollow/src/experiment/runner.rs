@@ -24,10 +24,11 @@ use nalgebra::Vector3;
 use serde::Serialize;
 
 use super::mobile_measures::{MobileMeasureSettings, MobileMeasures, mobile_measures, planar_centroid};
+use super::speed_plan::{PlanSummary, plan_speed};
 use crate::analysis::two_blocks::expected_equilibrium;
 use crate::control::baseline::{CpmPathReference, TrajectoryPid};
 use crate::control::osc::OperationalSpaceTracker;
-use crate::control::outer::{PositionProfile, TangentialLaw};
+use crate::control::outer::{AlongPath, PositionProfile, TangentialLaw};
 use crate::control::redundancy::BiasSettings;
 use crate::control::velocity::{PositionStreaming, VelocityFollower, VelocitySettings};
 use crate::control::{ControllerSettings, PathFollower};
@@ -42,6 +43,7 @@ use crate::scenario::ScenarioError;
 use crate::scenario::built::{ControllerChoice, Departure, Robot, Scenario, SimPath, Simulation};
 use crate::sim::disturbance::{PushMeasures, RecoverySettings, push_measures};
 use crate::sim::metrics::{MEASURE_SAMPLES, MeasureSettings, Measures, Stats, measure};
+use crate::sim::rates::RateLimits;
 use crate::sim::{Controller, ControllerError, Interrupt, Log, Measurement, Simulator, Timed};
 use crate::system::kinematic::{CommandInterface, KinematicPlant};
 use crate::system::mobile::{MobileManipulator, MobilePlant};
@@ -78,6 +80,9 @@ pub struct Extras {
     /// it and the time to come back within 0.1 mm.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub push: Option<PushMeasures>,
+    /// The speed profile planned along the path (`[controller.speed_plan]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed_plan: Option<PlanSummary>,
 }
 
 /// Example 3's figures: x₁ against the equilibrium of the zero dynamics.
@@ -202,8 +207,29 @@ impl Follow<'_> {
         path: &AnyPath<P>,
     ) -> Result<Outcome, ScenarioError> {
         let sim = self.sim;
+        // The speed profile along the path, planned on pilot laps of the model.
+        let mut planned_settings;
+        let mut settings = self.settings;
+        let mut plan_summary = None;
+        let mut plan_start = None;
+        if let Some(plan) = &sim.speed_plan {
+            let velocity = plan.joint_velocity.clone().unwrap_or_default();
+            let planned = plan_speed(sim, plan, &velocity, settings, model, path, self.hooks)?;
+            planned_settings = settings.clone();
+            planned_settings.along_path = Some(AlongPath(planned.profile.clone()));
+            settings = &planned_settings;
+            plan_summary = Some(planned.summary);
+            plan_start = planned.start.filter(|_| plan.start_on_plan);
+        }
         let plant = sim.plant.build(model)?;
-        let x0 = arm_state(sim, &plant)?;
+        let x0 = match plan_start {
+            // At rest at the planned joint path's start.
+            Some(q) => {
+                let rest = vec![0.0; q.len()];
+                plant.initial_state(&q, &rest)?.as_slice().to_vec()
+            }
+            None => arm_state(sim, &plant)?,
+        };
         let limits = model.limits();
         let system = EulerLagrange::new(model.clone());
         let (log, times, length) = match &sim.path {
@@ -217,17 +243,19 @@ impl Follow<'_> {
                     &circle.psi,
                 )?;
                 let length = level.length();
-                let controller = PathFollower::new(system, level, self.settings, limits, model.dof())?;
+                let controller = PathFollower::new(system, level, settings, limits, model.dof())?;
                 let (log, times) = simulate_pushed(sim, plant, &x0, controller, self.hooks)?;
                 (log, times, length)
             }
             _ => {
-                let controller = PathFollower::new(system, path.clone(), self.settings, limits, model.dof())?;
+                let controller = PathFollower::new(system, path.clone(), settings, limits, model.dof())?;
                 let (log, times) = simulate_pushed(sim, plant, &x0, controller, self.hooks)?;
                 (log, times, path.length())
             }
         };
-        Ok(finish(sim, log, Some(&times), path.curve(), length, limits))
+        let mut out = finish(sim, log, Some(&times), path.curve(), length, limits);
+        out.extras.speed_plan = plan_summary;
+        Ok(out)
     }
 
     /// An arm on a wheeled base (Chapter 5): the same [`PathFollower`] on the split of
@@ -392,9 +420,9 @@ fn arm_state<M: MechanicalModel>(
 }
 
 /// Checks the hooks each step, then steps the inner controller.
-struct Monitored<'a, C> {
-    inner: C,
-    hooks: RunHooks<'a>,
+pub(super) struct Monitored<'a, C> {
+    pub(super) inner: C,
+    pub(super) hooks: RunHooks<'a>,
 }
 
 impl<C: Controller> Controller for Monitored<'_, C> {
@@ -531,7 +559,12 @@ fn finish<const P: usize>(
         joint_limits: (&limits.q_min, &limits.q_max),
         length,
         step_times: times,
-        rate_limits: None,
+        rate_limits: sim.speed_plan.as_ref().and_then(|p| {
+            p.joint_velocity.as_deref().map(|velocity| RateLimits {
+                velocity,
+                acceleration: &p.joint_acceleration,
+            })
+        }),
         closed: crate::path::Curve::is_closed(curve),
     };
     let measures = measure(&log, curve, &settings);

@@ -185,6 +185,11 @@ impl PathByDimension {
         self.visit(Dimension)
     }
 
+    /// Whether the curve is closed.
+    pub fn is_closed(&self) -> bool {
+        self.visit(Closed)
+    }
+
     /// Calls `visitor` with the path at its static dimension: the one dispatch over P.
     pub fn visit<V: PathVisitor>(&self, visitor: V) -> V::Output {
         match self {
@@ -198,6 +203,14 @@ impl PathByDimension {
 }
 
 struct Dimension;
+struct Closed;
+
+impl PathVisitor for Closed {
+    type Output = bool;
+    fn visit<const P: usize>(self, path: &AnyPath<P>) -> bool {
+        super::Curve::is_closed(path.curve())
+    }
+}
 
 impl PathVisitor for Dimension {
     type Output = usize;

@@ -56,6 +56,9 @@ pub struct Simulation {
     pub plant: PlantModel,
     /// The controller.
     pub controller: ControllerChoice,
+    /// The speed profile along the path to plan before the run (path following;
+    /// `[controller.speed_plan]`, the joint velocity limits resolved).
+    pub speed_plan: Option<crate::experiment::speed_plan::SpeedPlanSettings>,
     /// The sampled loop (period, integrator, saturation).
     pub config: SimConfig,
     /// Simulated time (s).

@@ -12,6 +12,7 @@ use crate::control::redundancy::RedundancySettings;
 use crate::control::slowdown::SingularitySlowdown;
 use crate::control::velocity::VelocitySettings;
 use crate::control::{ControlError, ControllerSettings};
+use crate::experiment::speed_plan::SpeedPlanSettings;
 use crate::source::{Issue, issue};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -61,6 +62,10 @@ pub struct ControllerSpec {
     /// s = clamp(σ_min(J)/slow_below, floor, 1) (`pathfollow::control::slowdown`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub singularity: Option<SingularitySlowdown>,
+    /// Path following: plan the speed reference along the path within the robot's joint
+    /// velocity, acceleration and input limits (`pathfollow::experiment::speed_plan`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_plan: Option<SpeedPlanSettings>,
 }
 
 /// Which controller.
@@ -132,7 +137,13 @@ pub(super) fn build(
     check_redundancy(c, robot)?;
     // Each kind's own table; the others' keys are refused.
     let own: &[&str] = match c.kind {
-        ControllerKind::PathFollowing => &["tangential", "transversal", "redundancy", "singularity"],
+        ControllerKind::PathFollowing => &[
+            "tangential",
+            "transversal",
+            "redundancy",
+            "singularity",
+            "speed_plan",
+        ],
         ControllerKind::TrajectoryPid => &["pid", "lambda_rate", "lambda0"],
         ControllerKind::VelocityFollowing => &["velocity", "singularity"],
         ControllerKind::OperationalSpace => &["osc"],
@@ -142,6 +153,7 @@ pub(super) fn build(
         ("osc", c.osc.is_some()),
         ("redundancy", c.redundancy != RedundancySettings::default()),
         ("singularity", c.singularity.is_some()),
+        ("speed_plan", c.speed_plan.is_some()),
     ] {
         if set && !own.contains(&k) {
             return Err(issue(

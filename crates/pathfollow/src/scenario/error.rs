@@ -64,6 +64,9 @@ pub enum ScenarioError {
     /// it is measured against ([`crate::experiment::outcome_of_log`]).
     #[error("the log does not fit the scenario: {0}")]
     LogMismatch(String),
+    /// `[controller.speed_plan]` could not plan a profile.
+    #[error(transparent)]
+    SpeedPlan(#[from] crate::experiment::speed_plan::SpeedPlanError),
     /// The run was interrupted (SIGINT) at simulated time `t` (s).
     #[error("interrupted at t = {t} s")]
     Interrupted {

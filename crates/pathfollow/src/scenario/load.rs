@@ -15,7 +15,7 @@ use super::analysis::AnalysisSpec;
 use super::built::{Analysis, Content, Robot, Scenario, Simulation};
 use super::controller::TubeKind;
 use super::spec::ScenarioSpec;
-use super::{checks, controller, initial, path, plant, robot, simulation};
+use super::{checks, controller, initial, path, plant, robot, simulation, speed_plan};
 use crate::control::baseline::PidSettings;
 use crate::control::redundancy::Metric;
 use crate::source::{Issue, Source, SpecError, issue};
@@ -116,6 +116,8 @@ fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
     )?;
     let x0 = initial::build(spec.simulation.as_ref(), spec.path.as_ref(), &robot, &path)?;
     let controller = controller::build(spec.controller.as_ref(), &robot, || default_pid(&robot, &x0))?;
+    let closed = path.loaded().is_some_and(|p| p.path.is_closed());
+    let speed_plan = speed_plan::build(spec.controller.as_ref(), &robot, &controller, closed)?;
     // A velocity-commanded arm is a kinematic plant under the velocity-level law, and has
     // no torque drives.
     let kinematic = matches!(plant.departure, super::built::Departure::Kinematic(_));
@@ -167,6 +169,7 @@ fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
         path,
         plant,
         controller,
+        speed_plan,
         config: sim.config,
         duration: sim.duration,
         sensors: sim.sensors,

@@ -6,7 +6,7 @@
 //! * [`load`] — TOML → checked, built [`Scenario`], errors at file:line:column with the
 //!   key. Each table is one file holding its schema and its building: `robot.rs`
 //!   (`[robot]`), `vehicle.rs` (`[vehicle]`), `plant.rs`, `path.rs`, `controller.rs`, `simulation.rs`
-//!   (`[simulation]`, `[outputs]`), `initial.rs` (`[simulation.initial]`),
+//!   (`[simulation]`, `[outputs]`), `initial.rs` (`[simulation.initial]`), `speed_plan.rs` (`[controller.speed_plan]`),
 //!   `analysis.rs`; `checks.rs` holds the value checks they share.
 //! * [`built`] — the built scenario: robot (or robot on its base), framed path, plant,
 //!   sensors, controller settings, initial state. The runner
@@ -24,6 +24,7 @@ mod path;
 mod plant;
 mod robot;
 mod simulation;
+mod speed_plan;
 mod vehicle;
 
 pub mod built;

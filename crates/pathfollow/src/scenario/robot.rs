@@ -292,13 +292,8 @@ impl Robot {
 
     /// Whether every input of a URDF arm is an ideal joint torque (no motor model).
     pub fn torque_driven(&self) -> bool {
-        let torque = MotorDrive::torque();
         match self {
-            Robot::Urdf(a) => a
-                .model
-                .transmissions()
-                .iter()
-                .all(|t| matches!(t, Transmission::Motor(d) if *d == torque)),
+            Robot::Urdf(a) => a.model.transmissions().iter().all(Transmission::is_ideal_torque),
             _ => false,
         }
     }
@@ -310,12 +305,8 @@ impl Robot {
             Robot::Arm(_) => "N·m",
             Robot::TwoBlocks { .. } => "N",
             Robot::Urdf(_) | Robot::MobileUrdf { .. } => {
-                let torque = MotorDrive::torque();
                 let arm = self.arm_model().map_or(&[][..], |a| a.transmissions());
-                if arm
-                    .iter()
-                    .any(|t| matches!(t, Transmission::Motor(d) if *d != torque))
-                {
+                if !arm.iter().all(Transmission::is_ideal_torque) {
                     "V or N·m"
                 } else {
                     "N·m"

@@ -293,6 +293,26 @@ impl Transmission {
         !matches!(self, Transmission::Passive { .. })
     }
 
+    /// Whether the input is the joint torque (or force) itself: unit gain, no reflected
+    /// inertia, no friction. Its bound, if any, is then a torque bound.
+    pub fn is_ideal_torque(&self) -> bool {
+        match *self {
+            Transmission::Direct {
+                gain,
+                rotor_inertia,
+                damping,
+            } => gain == 1.0 && rotor_inertia == 0.0 && damping == 0.0,
+            Transmission::Motor(d) => {
+                d.gear_ratio == 1.0
+                    && d.motor_constant == 1.0
+                    && d.rotor_inertia == 0.0
+                    && d.viscous == 0.0
+                    && d.coulomb == 0.0
+            }
+            _ => false,
+        }
+    }
+
     /// Checks signs and finiteness; `name` prefixes the parameter in errors.
     pub fn validate(&self, name: &str) -> Result<(), SystemError> {
         match self {
