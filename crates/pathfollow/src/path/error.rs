@@ -274,4 +274,40 @@ pub enum PathError {
         /// The dimension asked for.
         dimension: usize,
     },
+
+    /// A corner of a polyline turns back on itself (turn angle within `margin` of π): a
+    /// blend (Remark 4.2.4) would have to slow to a near stop and turn on the spot, its
+    /// speed ratio cos(θ/2) below [`super::blend::MIN_BLEND_SPEED`].
+    #[error(
+        "the corner at waypoint {waypoint} turns by {angle} rad, within {margin:e} of a full reversal π: \
+         it cannot be blended (the blend would be nearly singular); split the path there or add a waypoint \
+         to the side"
+    )]
+    CornerReversal {
+        /// Index of the corner's waypoint.
+        waypoint: usize,
+        /// The turn angle θ (radians) between the incoming and the outgoing leg.
+        angle: f64,
+        /// The smallest π − θ accepted.
+        margin: f64,
+    },
+
+    /// A curve that is not piecewise polynomial of a chosen degree (a polyline with its
+    /// corners, or one with blended corners) is less smooth at its joints than the tube
+    /// coordinates need (see [`PathError::DegreeTooLow`] for why C^(needed)).
+    #[error(
+        "the path is only C^{continuity} where its segments meet (corners, Remark 4.2.4), but with the {frame} \
+         frame the tube coordinates in R^{dimension} read σ … σ^({needed}), which must be continuous \
+         (C^{needed}); blend the corners (corners = \"blend\") or choose a frame that needs less"
+    )]
+    NotSmooth {
+        /// The continuity order of the path at its joints.
+        continuity: usize,
+        /// The order needed.
+        needed: usize,
+        /// The moving frame's name.
+        frame: &'static str,
+        /// The path's dimension P.
+        dimension: usize,
+    },
 }

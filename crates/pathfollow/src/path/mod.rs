@@ -6,6 +6,9 @@
 //! * [`curve`] — the [`Curve`] trait: σ_k and its λ-derivatives per segment.
 //! * [`spline`] — odd-degree C^{d−1} splines through waypoints (§4.1, §4.3.2).
 //! * [`analytic`] — circle (3.9)–(3.10), ellipse (Example 2), straight line.
+//! * [`polyline`] — straight legs between waypoints with C⁰ corners (Remark 4.2.4);
+//!   [`blend`] — the corners replaced by polynomial blends within a tolerance (C⁴);
+//!   [`gcode`] — a G-code-like program (G0/G1 moves) read into a polyline.
 //! * [`arclength`] — s_k(λ) by Gauss–Legendre quadrature, offsets (4.4), inverse map.
 //! * [`frame`] — Frenet–Serret with orientation completion (E3), planar (Remark 4.1.2),
 //!   rotation-minimizing frames; e_j, e_j', e_j'' and the curvatures (4.11).
@@ -22,6 +25,7 @@ pub mod analytic;
 pub mod any;
 pub mod arclength;
 pub mod axis;
+pub mod blend;
 pub mod bounds;
 pub mod bspline;
 pub mod convexity;
@@ -29,9 +33,11 @@ pub mod curve;
 pub mod error;
 pub mod file;
 pub mod frame;
+pub mod gcode;
 pub mod info;
 pub mod level_set;
 pub mod orientation;
+pub mod polyline;
 pub mod projection;
 pub mod quadrature;
 pub mod so3;

@@ -401,7 +401,7 @@ fn falling_factorial(i: usize, r: usize) -> f64 {
     }
 }
 
-fn check_finite(index: usize, coordinates: &[f64]) -> Result<(), PathError> {
+pub(super) fn check_finite(index: usize, coordinates: &[f64]) -> Result<(), PathError> {
     match coordinates.iter().position(|x| !x.is_finite()) {
         Some(coordinate) => Err(PathError::NonFiniteWaypoint {
             index,
@@ -508,7 +508,7 @@ fn distinct_waypoints<const P: usize>(
 }
 
 /// The bounding-box diagonal of the waypoints: the scale of every tolerance.
-fn extent<const P: usize>(waypoints: &[Vector<P>]) -> f64 {
+pub(super) fn extent<const P: usize>(waypoints: &[Vector<P>]) -> f64 {
     let first = waypoints[0];
     let (lo, hi) = waypoints
         .iter()
@@ -527,7 +527,7 @@ fn chord_lengths<const P: usize>(points: &[Vector<P>], closed: bool) -> Vec<f64>
 /// ‖v‖ without overflow or underflow of the squares: the plain norm where the largest
 /// coordinate is moderate (bit-identical to it there), else computed in units of that
 /// coordinate, so that waypoints near 1e200 have finite chords and extent.
-fn scaled_norm<const P: usize>(v: &Vector<P>) -> f64 {
+pub(super) fn scaled_norm<const P: usize>(v: &Vector<P>) -> f64 {
     let largest = v.amax();
     if (1e-150..=1e150).contains(&largest) || largest == 0.0 || !largest.is_finite() {
         v.norm()

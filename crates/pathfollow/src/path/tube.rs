@@ -266,9 +266,17 @@ fn check_continuity<const P: usize, C: Curve<P>>(
     if !stitched || continuity >= needed {
         return Ok(());
     }
+    let Some(degree) = curve.polynomial_degree() else {
+        return Err(PathError::NotSmooth {
+            continuity,
+            needed,
+            frame,
+            dimension: P,
+        });
+    };
     let default = (P + 2) | 1;
     Err(PathError::DegreeTooLow {
-        degree: curve.polynomial_degree().unwrap_or(continuity + 1),
+        degree,
         dimension: P,
         frame,
         needed,
