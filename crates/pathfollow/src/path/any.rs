@@ -2,11 +2,14 @@
 //! be chosen at run time without dynamic dispatch in the control step.
 
 use super::analytic::{Ellipse, Line};
+use super::blend::BlendedPolyline;
 use super::bounds::{Aabb, SegmentTree};
 use super::curve::{Curve, Vector};
+use super::polyline::Polyline;
 use super::spline::Spline;
 
-/// A spline, an ellipse (or circle) or a line in R^P.
+/// A spline, an ellipse (or circle), a line or a polyline (its corners blended or not) in
+/// R^P.
 #[derive(Debug, Clone, PartialEq)]
 pub enum AnyCurve<const P: usize> {
     /// Splines through waypoints (§4.1).
@@ -15,6 +18,11 @@ pub enum AnyCurve<const P: usize> {
     Ellipse(Ellipse<P>),
     /// Straight lines (Remark 4.1.2).
     Line(Line<P>),
+    /// Straight legs with C⁰ corners (Remark 4.2.4): not followable as is (a framed path
+    /// needs C³), kept for its legs and corners.
+    Polyline(Polyline<P>),
+    /// A polyline with its corners blended within a tolerance (C⁴).
+    Blended(BlendedPolyline<P>),
 }
 
 impl<const P: usize> AnyCurve<P> {
@@ -24,14 +32,28 @@ impl<const P: usize> AnyCurve<P> {
             AnyCurve::Spline(_) => "spline",
             AnyCurve::Ellipse(_) => "ellipse",
             AnyCurve::Line(_) => "line",
+            AnyCurve::Polyline(_) | AnyCurve::Blended(_) => "polyline",
+        }
+    }
+
+    /// Whether the corners of a polyline are blended (`None` for the other kinds).
+    pub fn blended(&self) -> Option<bool> {
+        match self {
+            AnyCurve::Polyline(_) => Some(false),
+            AnyCurve::Blended(_) => Some(true),
+            _ => None,
         }
     }
 
     /// The highest derivative order worth printing: d − 1 for a spline of degree d (the
-    /// continuous ones), P + 2 for analytic curves (what the frame and the decoupling use).
+    /// continuous ones), 1 for a polyline (σ' jumps at the corners, the rest is zero), 4
+    /// for a blended one (C⁴), P + 2 for analytic curves (what the frame and the
+    /// decoupling use).
     pub fn sample_orders(&self) -> usize {
         match self {
             AnyCurve::Spline(s) => s.degree().saturating_sub(1).max(1),
+            AnyCurve::Polyline(_) => 1,
+            AnyCurve::Blended(b) => b.continuity(),
             _ => P + 2,
         }
     }
@@ -43,6 +65,8 @@ macro_rules! delegate {
             AnyCurve::Spline($c) => $e,
             AnyCurve::Ellipse($c) => $e,
             AnyCurve::Line($c) => $e,
+            AnyCurve::Polyline($c) => $e,
+            AnyCurve::Blended($c) => $e,
         }
     };
 }
@@ -88,5 +112,15 @@ impl<const P: usize> From<Ellipse<P>> for AnyCurve<P> {
 impl<const P: usize> From<Line<P>> for AnyCurve<P> {
     fn from(l: Line<P>) -> Self {
         AnyCurve::Line(l)
+    }
+}
+impl<const P: usize> From<Polyline<P>> for AnyCurve<P> {
+    fn from(p: Polyline<P>) -> Self {
+        AnyCurve::Polyline(p)
+    }
+}
+impl<const P: usize> From<BlendedPolyline<P>> for AnyCurve<P> {
+    fn from(b: BlendedPolyline<P>) -> Self {
+        AnyCurve::Blended(b)
     }
 }

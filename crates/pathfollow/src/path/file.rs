@@ -3,7 +3,7 @@
 //!
 //! ```toml
 //! [path]
-//! kind = "spline"          # "spline", "circle", "ellipse" or "line"
+//! kind = "spline"          # "spline", "circle", "ellipse", "line", "polyline" or "gcode"
 //! closed = true            # spline: periodic through the waypoints
 //! degree = 5               # spline: odd; default the smallest odd ≥ P + 2
 //! ends = "natural"         # open spline: "natural" or "clamped"
@@ -15,8 +15,16 @@
 //!
 //! Circles take `center` (R^P; coordinates past the third hold the constant orientation
 //! ψ of (3.10)), `radius`, `axis1`, `axis2` (Y_c1, Y_c2 in R^P); ellipses `center`, `u`,
-//! `w` (σ = c + u cos λ + w sin λ); lines `start`, `end`. The dimension P (2 to 6) is the
-//! length of the waypoints or of the centre / start. A scenario file may instead give
+//! `w` (σ = c + u cos λ + w sin λ); lines `start`, `end`. Polylines (straight legs between
+//! the waypoints, Remark 4.2.4) take `waypoints`, `closed`, `corners` (`"blend"`, the
+//! default: each corner replaced by a C⁴ polynomial blend that passes the corner point at
+//! `corner_tolerance`, default 1 mm, or less where the legs are short; `"stop"`: C⁰
+//! corners, which the tube coordinates cannot follow — the path is refused at
+//! `path.corners`). `kind = "gcode"` reads the straight moves of a G-code-like program
+//! ([`super::gcode`]) from `program` (a file relative to the file holding the table) into
+//! a polyline in R³ (metres) and takes `corners`, `corner_tolerance` and `closed` (default:
+//! closed when the program ends where it starts). The dimension P (2 to 6) is the
+//! length of the waypoints or of the centre / start (3 for G-code). A scenario file may instead give
 //! `file = "…"` (a path file relative to it) or, for a robot with one output,
 //! `kind = "axis"`. Unknown keys, keys that do not apply to the kind, and bad values are
 //! [`Issue`]s at their key, placed at file, line and column by [`crate::source`].
@@ -25,14 +33,19 @@
 //! choice of P. Code generic over P reaches it through [`PathByDimension::visit`] with a
 //! [`PathVisitor`].
 
+use std::path::{Path, PathBuf};
+
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::analytic::{Ellipse, Line};
 use super::any::AnyCurve;
+use super::blend::{BlendedPolyline, DEFAULT_CORNER_TOLERANCE};
 use super::curve::Vector;
 use super::error::PathError;
 use super::frame::FrameChoice;
+use super::gcode;
+use super::polyline::Polyline;
 use super::projection::ProjectionSettings;
 use super::spline::{Spline, SplineEnds, SplineOptions};
 use super::tube::FramedPath;
@@ -52,6 +65,10 @@ pub enum CurveKind {
     Line,
     /// The output line itself (P = 1, Example 3): scenario files only, no other key.
     Axis,
+    /// Straight legs between waypoints, corners blended or not (Remark 4.2.4).
+    Polyline,
+    /// The straight moves of a G-code-like program, as a polyline in R³ (m).
+    Gcode,
 }
 
 impl CurveKind {
@@ -63,6 +80,8 @@ impl CurveKind {
             CurveKind::Ellipse => "ellipse",
             CurveKind::Line => "line",
             CurveKind::Axis => "axis",
+            CurveKind::Polyline => "polyline",
+            CurveKind::Gcode => "gcode",
         }
     }
 
@@ -81,6 +100,8 @@ impl CurveKind {
             CurveKind::Ellipse => &["center", "u", "w"],
             CurveKind::Line => &["start", "end"],
             CurveKind::Axis => &[],
+            CurveKind::Polyline => &["waypoints", "closed", "corners", "corner_tolerance"],
+            CurveKind::Gcode => &["program", "closed", "corners", "corner_tolerance"],
         }
     }
 }
@@ -95,6 +116,18 @@ pub enum EndsName {
     Clamped,
 }
 
+/// What a polyline does at its corners (Remark 4.2.4).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum CornerMode {
+    /// Replace each corner by a C⁴ polynomial blend within `corner_tolerance`.
+    #[default]
+    Blend,
+    /// Keep the C⁰ corners (the follower would have to stop there; refused as a path to
+    /// follow, since the tube coordinates need C³).
+    Stop,
+}
+
 /// `[path]`: the curve and its frame, or (scenario files) `file`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -105,7 +138,8 @@ pub struct PathSpec {
     /// Curve kind.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kind: Option<CurveKind>,
-    /// Spline: closed (periodic).
+    /// Spline: closed (periodic). Polyline: add the leg back to the first waypoint.
+    /// G-code: the same (default: closed when the program ends where it starts).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub closed: Option<bool>,
     /// Spline: odd degree (default the smallest odd ≥ P + 2).
@@ -147,9 +181,20 @@ pub struct PathSpec {
     /// Line end.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end: Option<Vec<f64>>,
-    /// Spline waypoints (each of dimension P).
+    /// Spline / polyline waypoints (each of dimension P).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub waypoints: Option<Vec<Vec<f64>>>,
+    /// Polyline / G-code: "blend" (default) or "stop" at the corners.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corners: Option<CornerMode>,
+    /// Polyline / G-code with blended corners: how far the path may pass from a corner
+    /// point (m, > 0; default 0.001). Less where the legs are short (a blend takes at
+    /// most half of each adjacent leg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corner_tolerance: Option<f64>,
+    /// G-code: the program file, relative to the file that holds this table.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub program: Option<String>,
 }
 
 /// A framed path whose curve is any kind of [`AnyCurve`]: what a file describes.
@@ -222,15 +267,22 @@ struct PathFile {
     path: PathSpec,
 }
 
-/// Reads and builds the path in `file`.
-pub fn load(file: &std::path::Path) -> Result<LoadedPath, SpecError> {
+/// Reads and builds the path in `file` (a G-code `program` is relative to its folder).
+pub fn load(file: &Path) -> Result<LoadedPath, SpecError> {
     let name = file.display().to_string();
     let src = std::fs::read_to_string(file).map_err(|e| SpecError::unreadable(&name, &e))?;
-    parse(&name, &src)
+    parse_in(&name, &src, file.parent())
 }
 
-/// Parses path-file text (`file` names it in errors).
+/// Parses path-file text (`file` names it in errors); a G-code `program` is relative to
+/// the current directory.
 pub fn parse(file: &str, src: &str) -> Result<LoadedPath, SpecError> {
+    parse_in(file, src, None)
+}
+
+/// Parses path-file text (`file` names it in errors) whose G-code `program` is relative
+/// to `base` (the current directory when `None`).
+pub fn parse_in(file: &str, src: &str, base: Option<&Path>) -> Result<LoadedPath, SpecError> {
     let source = Source::parse(file, src)?;
     let parsed: PathFile = source.deserialize()?;
     if parsed.path.file.is_some() {
@@ -239,7 +291,7 @@ pub fn parse(file: &str, src: &str) -> Result<LoadedPath, SpecError> {
             "a path file holds the path itself (`file` belongs in a scenario's [path] table)",
         )));
     }
-    parsed.path.build().map_err(|i| source.error(i))
+    parsed.path.build_in(base).map_err(|i| source.error(i))
 }
 
 impl PathSpec {
@@ -263,14 +315,24 @@ impl PathSpec {
             w,
             start,
             end,
-            waypoints
+            waypoints,
+            corners,
+            corner_tolerance,
+            program
         );
         keys
     }
 
     /// Builds the curve of an inline table (not `file`, not the axis); every problem is
-    /// an [`Issue`] at its `path.` key.
+    /// an [`Issue`] at its `path.` key. A G-code `program` is relative to the current
+    /// directory (see [`PathSpec::build_in`]).
     pub fn build(&self) -> Result<LoadedPath, Issue> {
+        self.build_in(None)
+    }
+
+    /// [`PathSpec::build`] with a G-code `program` relative to `base`, the folder of the
+    /// file that holds the table (the current directory when `None`).
+    pub fn build_in(&self, base: Option<&Path>) -> Result<LoadedPath, Issue> {
         let Some(kind) = self.kind else {
             return Err(issue("path.kind", "missing: give `kind`"));
         };
@@ -291,25 +353,30 @@ impl PathSpec {
                 ),
             ));
         }
+        self.check_corners(kind)?;
         let (key, dimension) = match kind {
-            CurveKind::Spline => {
-                let w = required("waypoints", "spline", &self.waypoints)?;
+            CurveKind::Spline | CurveKind::Polyline => {
+                let w = required("waypoints", kind.name(), &self.waypoints)?;
                 let first = w.first().ok_or_else(|| {
-                    issue("path.waypoints", "a spline needs at least 2 waypoints, got none")
+                    issue(
+                        "path.waypoints",
+                        format!("a {} needs at least 2 waypoints, got none", kind.name()),
+                    )
                 })?;
                 ("waypoints", first.len())
             }
+            CurveKind::Gcode => ("program", 3),
             CurveKind::Circle | CurveKind::Ellipse => {
                 ("center", required("center", kind.name(), &self.center)?.len())
             }
             _ => ("start", required("start", "line", &self.start)?.len()),
         };
         let path = match dimension {
-            2 => PathByDimension::P2(self.framed::<2>(kind, key)?),
-            3 => PathByDimension::P3(self.framed::<3>(kind, key)?),
-            4 => PathByDimension::P4(self.framed::<4>(kind, key)?),
-            5 => PathByDimension::P5(self.framed::<5>(kind, key)?),
-            6 => PathByDimension::P6(self.framed::<6>(kind, key)?),
+            2 => PathByDimension::P2(self.framed::<2>(kind, key, base)?),
+            3 => PathByDimension::P3(self.framed::<3>(kind, key, base)?),
+            4 => PathByDimension::P4(self.framed::<4>(kind, key, base)?),
+            5 => PathByDimension::P5(self.framed::<5>(kind, key, base)?),
+            6 => PathByDimension::P6(self.framed::<6>(kind, key, base)?),
             d => {
                 let first = if key == "waypoints" { "waypoints[0]" } else { key };
                 return Err(issue(
@@ -326,8 +393,13 @@ impl PathSpec {
 
     /// The curve with its frame; a frame that does not exist on the curve is an issue at
     /// `frame` (or the table, for the automatic choice), a degenerate curve at `key`.
-    fn framed<const P: usize>(&self, kind: CurveKind, key: &str) -> Result<AnyPath<P>, Issue> {
-        let curve = self.curve::<P>(kind)?;
+    fn framed<const P: usize>(
+        &self,
+        kind: CurveKind,
+        key: &str,
+        base: Option<&Path>,
+    ) -> Result<AnyPath<P>, Issue> {
+        let curve = self.curve::<P>(kind, base)?;
         FramedPath::new(
             curve,
             self.frame.unwrap_or_default(),
@@ -337,15 +409,37 @@ impl PathSpec {
             let at = match (&e, self.frame) {
                 (PathError::FrameUndefined { .. }, Some(_)) => "path.frame".to_string(),
                 (PathError::FrameUndefined { .. }, None) => "path".to_string(),
+                (PathError::NotSmooth { .. }, _) => "path.corners".to_string(),
                 _ => format!("path.{key}"),
             };
             issue(at, e.to_string())
         })
     }
 
-    fn curve<const P: usize>(&self, kind: CurveKind) -> Result<AnyCurve<P>, Issue> {
+    fn curve<const P: usize>(&self, kind: CurveKind, base: Option<&Path>) -> Result<AnyCurve<P>, Issue> {
         let at = |key: &str, e: PathError| issue(format!("path.{key}"), e.to_string());
         match kind {
+            CurveKind::Polyline => {
+                let w = required("waypoints", "polyline", &self.waypoints)?;
+                let polyline = Polyline::<P>::from_rows(w, self.closed.unwrap_or(false)).map_err(|e| {
+                    let key = match &e {
+                        PathError::NonFiniteWaypoint { index, .. }
+                        | PathError::DimensionMismatch { index, .. }
+                        | PathError::RepeatedWaypoint { second: index, .. } => {
+                            format!("path.waypoints[{index}]")
+                        }
+                        _ => "path.waypoints".into(),
+                    };
+                    issue(key, e.to_string())
+                })?;
+                self.corners_of(polyline, |e| match &e {
+                    PathError::CornerReversal { waypoint, .. } => {
+                        issue(format!("path.waypoints[{waypoint}]"), e.to_string())
+                    }
+                    _ => issue("path.waypoints", e.to_string()),
+                })
+            }
+            CurveKind::Gcode => self.gcode::<P>(base),
             CurveKind::Spline => self.spline::<P>().map(AnyCurve::Spline),
             CurveKind::Circle => {
                 let c = vector::<P>("center", required("center", "circle", &self.center)?)?;
@@ -419,6 +513,94 @@ impl PathSpec {
                 _ => "path.waypoints".into(),
             };
             issue(key, e.to_string())
+        })
+    }
+}
+
+impl PathSpec {
+    /// `corners` and `corner_tolerance`: the tolerance only with blended corners, and
+    /// positive.
+    fn check_corners(&self, kind: CurveKind) -> Result<(), Issue> {
+        if !matches!(kind, CurveKind::Polyline | CurveKind::Gcode) {
+            return Ok(());
+        }
+        if let Some(t) = self.corner_tolerance {
+            if self.corners == Some(CornerMode::Stop) {
+                return Err(issue(
+                    "path.corner_tolerance",
+                    "applies to blended corners only (corners = \"blend\"), not with corners = \"stop\"",
+                ));
+            }
+            if !(t.is_finite() && t > 0.0) {
+                return Err(issue(
+                    "path.corner_tolerance",
+                    format!("must be a positive length in metres, got {t}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The polyline as the curve: blended (the default) or with its corners.
+    fn corners_of<const P: usize>(
+        &self,
+        polyline: Polyline<P>,
+        blend_error: impl Fn(PathError) -> Issue,
+    ) -> Result<AnyCurve<P>, Issue> {
+        match self.corners.unwrap_or_default() {
+            CornerMode::Stop => Ok(AnyCurve::Polyline(polyline)),
+            CornerMode::Blend => {
+                let tolerance = self.corner_tolerance.unwrap_or(DEFAULT_CORNER_TOLERANCE);
+                BlendedPolyline::new(polyline, tolerance)
+                    .map(AnyCurve::Blended)
+                    .map_err(blend_error)
+            }
+        }
+    }
+
+    /// `kind = "gcode"`: the program read, parsed, made a polyline in R³ and blended.
+    fn gcode<const P: usize>(&self, base: Option<&Path>) -> Result<AnyCurve<P>, Issue> {
+        let name = required("program", "G-code path", &self.program)?;
+        if P != 3 {
+            return Err(issue("path.program", "a G-code path is in R^3"));
+        }
+        let file: PathBuf = base.map_or_else(|| PathBuf::from(name), |b| b.join(name));
+        let shown = file.display();
+        let text = std::fs::read_to_string(&file).map_err(|e| {
+            let problem = match e.kind() {
+                std::io::ErrorKind::NotFound => "not found".to_string(),
+                _ => format!("cannot be read: {e}"),
+            };
+            issue(
+                "path.program",
+                format!("program {shown} {problem} (relative to the file that holds the [path] table)"),
+            )
+        })?;
+        let toolpath = gcode::parse(&text).map_err(|e| issue("path.program", format!("{shown}: {e}")))?;
+        let line_of = |waypoint: usize| toolpath.lines.get(waypoint).copied().unwrap_or(0);
+        let closed = self.closed.unwrap_or_else(|| toolpath.returns_to_start());
+        let points: Vec<Vector<P>> = toolpath
+            .points
+            .iter()
+            .map(|p| Vector::<P>::from_column_slice(p.as_slice()))
+            .collect();
+        let located = |waypoint: usize, e: &PathError| {
+            issue(
+                "path.program",
+                format!(
+                    "{shown}, line {} (point {waypoint} of the path): {e}",
+                    line_of(waypoint)
+                ),
+            )
+        };
+        let polyline = Polyline::<P>::new(&points, closed).map_err(|e| match &e {
+            PathError::RepeatedWaypoint { second, .. } => located(*second, &e),
+            PathError::NonFiniteWaypoint { index, .. } => located(*index, &e),
+            _ => issue("path.program", format!("{shown}: {e}")),
+        })?;
+        self.corners_of(polyline, |e| match &e {
+            PathError::CornerReversal { waypoint, .. } => located(*waypoint, &e),
+            _ => issue("path.program", format!("{shown}: {e}")),
         })
     }
 }

@@ -38,8 +38,6 @@
 //! between cutting moves splits the path; one path per file" — since the path follower
 //! follows one path.
 
-use std::fmt;
-
 use super::curve::Vector;
 use super::error::PathError;
 use super::polyline::Polyline;

@@ -96,7 +96,7 @@ fn check_name(name: &str) -> Result<(), Issue> {
 fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
     check_name(&spec.scenario.name)?;
     if let Some(a) = &spec.analysis {
-        return analysis(spec, a).map(Content::Analysis);
+        return analysis(spec, a, base).map(Content::Analysis);
     }
     let (robot, warnings) = robot::build(spec.robot.as_ref(), spec.vehicle.as_ref(), base)?;
     let plant = plant::build(spec.plant.as_ref(), &robot, spec.vehicle.as_ref())?;
@@ -188,7 +188,7 @@ fn default_pid(robot: &Robot, x0: &[f64]) -> Option<PidSettings> {
 }
 
 /// An `[analysis]` file: only the tables the analysis reads.
-fn analysis(spec: &ScenarioSpec, a: &AnalysisSpec) -> Result<Analysis, Issue> {
+fn analysis(spec: &ScenarioSpec, a: &AnalysisSpec, base: Option<&Path>) -> Result<Analysis, Issue> {
     let allowed = a.tables();
     for (k, set) in [
         ("robot", spec.robot.is_some()),
@@ -222,7 +222,7 @@ fn analysis(spec: &ScenarioSpec, a: &AnalysisSpec) -> Result<Analysis, Issue> {
                 return Err(issue("path.file", "give the path inline in an [analysis] file"));
             }
             Ok(Analysis::ConvexityWindow {
-                path: table.build()?,
+                path: table.build_in(base)?,
                 period: *period,
                 samples: *samples,
             })

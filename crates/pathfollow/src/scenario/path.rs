@@ -121,13 +121,14 @@ pub(super) fn build(
                 "a robot with one output (two_blocks) follows the axis: use kind = \"axis\"",
             ));
         }
-        table.build()?
+        table.build_in(base)?
     };
     let d = loaded.path.dimension();
     if d != p {
         let key = match &table.kind {
             None => "path.file",
-            Some(CurveKind::Spline) => "path.waypoints",
+            Some(CurveKind::Spline | CurveKind::Polyline) => "path.waypoints",
+            Some(CurveKind::Gcode) => "path.program",
             Some(CurveKind::Line) => "path.start",
             Some(_) => "path.center",
         };
