@@ -60,3 +60,38 @@ fn the_first_projection_after_construction_does_not_allocate() {
     assert!(c.eta1().is_finite() && p.distance.is_finite());
     assert_eq!(after - before, 0, "allocations in the first projection");
 }
+
+#[test]
+fn a_blended_polyline_is_evaluated_and_followed_without_allocating() {
+    use pathfollow::path::blend::BlendedPolyline;
+    use pathfollow::path::polyline::Polyline;
+    let square = [
+        Vector::<3>::new(0.45, -0.02, 0.2),
+        Vector::<3>::new(0.49, -0.02, 0.2),
+        Vector::<3>::new(0.49, 0.02, 0.2),
+        Vector::<3>::new(0.45, 0.02, 0.2),
+    ];
+    let curve = BlendedPolyline::new(Polyline::new(&square, true).expect("square"), 1e-3).expect("blend");
+    let path = FramedPath::new(curve, FrameChoice::Auto, ProjectionSettings::default()).expect("framed");
+    let curve = path.curve();
+    let ydot = Vector::<3>::new(0.01, 0.0, 0.0);
+    let mut points = Vec::with_capacity(400);
+    for i in 0..400 {
+        let (k, l) = path.arclength().locate(curve, path.length() * i as f64 / 400.0);
+        points.push(curve.point(k, l) + Vector::<3>::new(0.0, 0.0, 0.0005));
+    }
+    let mut warm = path.start(&points[0]);
+    let mut out = [Vector::<3>::zeros(); pathfollow::path::MAX_DERIVATIVE + 1];
+    let before = counting_alloc::allocations();
+    let mut acc = 0.0;
+    for y in &points {
+        acc += path.evaluate(&mut warm, y, &ydot).expect("inside").eta1();
+        for k in 0..curve.segment_count() {
+            curve.eval(k, curve.domain(k).0, &mut out);
+            acc += out[8].norm();
+        }
+    }
+    let after = counting_alloc::allocations();
+    assert!(acc.is_finite());
+    assert_eq!(after - before, 0, "allocations following a blended polyline");
+}

@@ -43,7 +43,7 @@
 //! dropped and the two blends meet directly.
 //!
 //! Waypoints where the polyline goes straight on (turn below
-//! [`COLLINEAR_ANGLE`](super::polyline::COLLINEAR_ANGLE)) get no blend. A near-reversal,
+//! [`COLLINEAR_ANGLE`]) get no blend. A near-reversal,
 //! with cos(θ/2) below [`MIN_BLEND_SPEED`], is refused ([`PathError::CornerReversal`],
 //! naming the waypoint): its blend would slow to a near stop with a curvature of order
 //! 1/(δ cos²(θ/2)).
