@@ -99,8 +99,9 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
     /// [`Frame::derivatives_needed`] (P + 1 for Frenet, 3 for planar and
     /// rotation-minimizing; the default spline degree, the smallest odd ≥ P + 2, has
     /// C^(P+1) and suits every frame). Checked before the frame is built for the weakest
-    /// need (3), and after it for the frame chosen. Then whatever [`Frame::build`]
-    /// reports.
+    /// need (3), and after it for the frame chosen. A curve that is not a spline (no
+    /// [`Curve::polynomial_degree`]: a polyline with its C⁰ corners, Remark 4.2.4) gets
+    /// [`PathError::NotSmooth`] instead. Then whatever [`Frame::build`] reports.
     pub fn new(curve: C, choice: FrameChoice, settings: ProjectionSettings) -> Result<Self, PathError> {
         let weakest = match choice {
             FrameChoice::Frenet => frenet_derivatives::<P>(),
