@@ -99,8 +99,9 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
     /// [`Frame::derivatives_needed`] (P + 1 for Frenet, 3 for planar and
     /// rotation-minimizing; the default spline degree, the smallest odd ≥ P + 2, has
     /// C^(P+1) and suits every frame). Checked before the frame is built for the weakest
-    /// need (3), and after it for the frame chosen. Then whatever [`Frame::build`]
-    /// reports.
+    /// need (3), and after it for the frame chosen. A curve that is not a spline (no
+    /// [`Curve::polynomial_degree`]: a polyline with its C⁰ corners, Remark 4.2.4) gets
+    /// [`PathError::NotSmooth`] instead. Then whatever [`Frame::build`] reports.
     pub fn new(curve: C, choice: FrameChoice, settings: ProjectionSettings) -> Result<Self, PathError> {
         let weakest = match choice {
             FrameChoice::Frenet => frenet_derivatives::<P>(),
@@ -266,9 +267,17 @@ fn check_continuity<const P: usize, C: Curve<P>>(
     if !stitched || continuity >= needed {
         return Ok(());
     }
+    let Some(degree) = curve.polynomial_degree() else {
+        return Err(PathError::NotSmooth {
+            continuity,
+            needed,
+            frame,
+            dimension: P,
+        });
+    };
     let default = (P + 2) | 1;
     Err(PathError::DegreeTooLow {
-        degree: curve.polynomial_degree().unwrap_or(continuity + 1),
+        degree,
         dimension: P,
         frame,
         needed,
