@@ -54,15 +54,14 @@ def urdf_velocity_limits(urdf: Path, joints: list[str]) -> np.ndarray:
     return np.array([limits[n] for n in joints])
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("run", type=Path)
-    ap.add_argument("--urdf", type=Path, default=Path(__file__).resolve().parents[1] / "robots/panda.urdf")
-    ap.add_argument("--joints", nargs="+", default=[f"panda_joint{i}" for i in range(1, 8)])
-    ap.add_argument("--acceleration", nargs="+", type=float, default=PANDA_ACCELERATION)
-    ap.add_argument("--grid", type=int, default=1000)
-    args = ap.parse_args()
+PANDA_URDF = Path(__file__).resolve().parents[1] / "robots/panda.urdf"
+PANDA_JOINTS = [f"panda_joint{i}" for i in range(1, 8)]
 
+
+def compare(run: Path, urdf: Path = PANDA_URDF, joints: list[str] = PANDA_JOINTS,
+            acceleration: list[float] = PANDA_ACCELERATION, grid_points: int = 1000) -> dict:
+    """TOPP-RA on the run's last lap and the run's own figures (see the module docs)."""
+    args = argparse.Namespace(run=run, urdf=urdf, joints=joints, acceleration=acceleration, grid=grid_points)
     header, d, summary = read_run(args.run)
     n = len(args.joints)
     t = d[:, header.index("t")]
@@ -112,14 +111,33 @@ def main() -> None:
     vr = np.abs(qd) / vel
     ar = np.abs(qdd) / acc
     jv, ja = np.unravel_index(vr.argmax(), vr.shape), np.unravel_index(ar.argmax(), ar.shape)
-    print(f"path length                      {length:.6f} m; last lap from t = {t[-1] - lap_time:.3f} s")
-    print(f"joint path closure (removed)     {np.abs(closure).max():.3e} rad")
+    return {
+        "length": length, "lap_start": t[-1] - lap_time, "closure": float(np.abs(closure).max()),
+        "toppra_laps": laps, "toppra_lap": laps[1], "run_lap": lap_time, "ratio": lap_time / laps[1],
+        "velocity_ratio": float(vr.max()), "velocity_joint": int(jv[1]) + 1, "velocity_t": float(t[jv[0]]),
+        "acceleration_ratio": float(ar.max()), "acceleration_joint": int(ja[1]) + 1,
+        "acceleration_t": float(t[ja[0]]), "summary": summary,
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("run", type=Path)
+    ap.add_argument("--urdf", type=Path, default=PANDA_URDF)
+    ap.add_argument("--joints", nargs="+", default=PANDA_JOINTS)
+    ap.add_argument("--acceleration", nargs="+", type=float, default=PANDA_ACCELERATION)
+    ap.add_argument("--grid", type=int, default=1000)
+    args = ap.parse_args()
+    r = compare(args.run, args.urdf, args.joints, args.acceleration, args.grid)
+    laps = r["toppra_laps"]
+    print(f"path length                      {r['length']:.6f} m; last lap from t = {r['lap_start']:.3f} s")
+    print(f"joint path closure (removed)     {r['closure']:.3e} rad")
     print(f"TOPP-RA laps (rest to rest x3)   {laps[0]:.4f} / {laps[1]:.4f} / {laps[2]:.4f} s")
-    print(f"TOPP-RA time-optimal lap         {laps[1]:.4f} s")
-    print(f"run's last lap                   {lap_time:.4f} s")
-    print(f"ratio run / TOPP-RA              {lap_time / laps[1]:.4f}")
-    print(f"max |qd|/limit                   {vr.max():.4f} (joint {jv[1] + 1}, t = {t[jv[0]]:.3f} s)")
-    print(f"max |qdd|/limit                  {ar.max():.4f} (joint {ja[1] + 1}, t = {t[ja[0]]:.3f} s)")
+    print(f"TOPP-RA time-optimal lap         {r['toppra_lap']:.4f} s")
+    print(f"run's last lap                   {r['run_lap']:.4f} s")
+    print(f"ratio run / TOPP-RA              {r['ratio']:.4f}")
+    print(f"max |qd|/limit                   {r['velocity_ratio']:.4f} (joint {r['velocity_joint']}, t = {r['velocity_t']:.3f} s)")
+    print(f"max |qdd|/limit                  {r['acceleration_ratio']:.4f} (joint {r['acceleration_joint']}, t = {r['acceleration_t']:.3f} s)")
     if not (laps[0] > laps[1] and laps[2] > laps[1]):
         print("warning: the rest ends reach into the middle lap")
 

@@ -292,6 +292,7 @@ impl Options {
             saturate: true,
             singularity: self.singularity,
             along_path: None,
+            joint_path: None,
         }
     }
 

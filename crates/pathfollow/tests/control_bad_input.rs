@@ -24,6 +24,7 @@ fn settings(transversal: TransversalLaw, speed: f64) -> ControllerSettings {
         saturate: true,
         singularity: None,
         along_path: None,
+        joint_path: None,
     }
 }
 
@@ -146,10 +147,12 @@ fn a_speed_along_the_path_needs_a_speed_pi_rising_to_a_speed() {
             reference: pathfollow::control::outer::PositionProfile::Hold { position: 0.0 },
         },
         along_path: along.clone(),
+        joint_path: None,
         ..settings(pd.clone(), 0.1)
     };
     let standing = ControllerSettings {
         along_path: along.clone(),
+        joint_path: None,
         ..settings(pd.clone(), 0.0)
     };
     for bad in [timed, standing] {
@@ -165,6 +168,7 @@ fn a_speed_along_the_path_needs_a_speed_pi_rising_to_a_speed() {
     }
     let fine = ControllerSettings {
         along_path: along,
+        joint_path: None,
         ..settings(pd, 0.1)
     };
     let arm = arm();

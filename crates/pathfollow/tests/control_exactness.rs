@@ -36,6 +36,7 @@ fn settings() -> ControllerSettings {
         saturate: false,
         singularity: None,
         along_path: None,
+        joint_path: None,
     }
 }
 

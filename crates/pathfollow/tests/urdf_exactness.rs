@@ -5,7 +5,10 @@
 
 mod common;
 
+use std::sync::Arc;
+
 use pathfollow::control::continuous::simulate_continuous;
+use pathfollow::control::joint_reference::{JointPathReference, JointPathTracking};
 use pathfollow::control::outer::{SpeedProfile, TangentialLaw, TransversalLaw};
 use pathfollow::control::{ControllerSettings, PathFollower};
 use pathfollow::path::file::AnyPath;
@@ -37,12 +40,22 @@ fn settings() -> ControllerSettings {
         saturate: false,
         singularity: None,
         along_path: None,
+        joint_path: None,
     }
 }
 
 type Follower = PathFollower<3, EulerLagrange<ArmModel>, AnyPath<3>>;
 
 fn start(s0: f64, offset: Vector<3>, tangent_speed: f64) -> (Follower, Plant<ArmModel>, Vec<f64>) {
+    start_with(s0, offset, tangent_speed, settings())
+}
+
+fn start_with(
+    s0: f64,
+    offset: Vector<3>,
+    tangent_speed: f64,
+    settings: ControllerSettings,
+) -> (Follower, Plant<ArmModel>, Vec<f64>) {
     let scenario = common::scenario("Panda");
     let panda = common::urdf(&scenario);
     let model = panda.model.clone();
@@ -63,7 +76,7 @@ fn start(s0: f64, offset: Vector<3>, tangent_speed: f64) -> (Follower, Plant<Arm
         * (j * j.transpose()).try_inverse().expect("regular J")
         * nalgebra::DVector::from_column_slice(e1.as_slice());
     let limits = model.limits().clone();
-    let controller = PathFollower::new(EulerLagrange::new(model.clone()), path, &settings(), &limits, 7)
+    let controller = PathFollower::new(EulerLagrange::new(model.clone()), path, &settings, &limits, 7)
         .expect("controller");
     let plant = Plant::perfect(model);
     let x0 = plant
@@ -104,5 +117,56 @@ fn panda_started_on_the_path_stays_on_it() {
         last.yhat[0] > 0.1 + 0.3,
         "it must move along the path (η1 = {})",
         last.yhat[0]
+    );
+}
+
+/// A joint path that is one configuration, with zero derivatives.
+struct Posture(Vec<f64>);
+
+impl JointPathReference for Posture {
+    fn joints(&self) -> usize {
+        self.0.len()
+    }
+    fn at(&self, _s: f64, q: &mut [f64], dq: &mut [f64], ddq: &mut [f64]) {
+        q.copy_from_slice(&self.0);
+        dq.fill(0.0);
+        ddq.fill(0.0);
+    }
+}
+
+/// With a joint path held in the null space (the speed plan's bias,
+/// pathfollow::control::joint_reference) in place of the joint-limit bias the output
+/// dynamics are the same designed linear system: the held path only chooses the
+/// internal motion (which differs from the joint-limit bias's). Here the held path is
+/// the mid-range configuration.
+#[test]
+fn panda_holding_a_joint_path_keeps_the_designed_linear_response() {
+    let panda = common::urdf(&common::scenario("Panda"));
+    let mut held = settings();
+    held.joint_path = Some(JointPathTracking {
+        reference: Arc::new(Posture(panda.mid_configuration())),
+        bandwidth: 20.0,
+    });
+    let offset = Vector::<3>::new(0.004, -0.006, 0.008);
+    let (mut controller, plant, x0) = start_with(0.3, offset, 0.05, held);
+    let samples = simulate_continuous(&mut controller, &plant, &x0, 2.0, 1e-4, 10).expect("closed loop");
+    common::assert_designed_response(
+        &samples,
+        (KP, KD),
+        (PI_KP, PI_KI),
+        SPEED,
+        "Panda holding a posture",
+    );
+    let (mut free, plant, x0) = start(0.3, offset, 0.05);
+    let unheld = simulate_continuous(&mut free, &plant, &x0, 2.0, 1e-4, 10).expect("closed loop");
+    let (a, b) = (
+        &samples.last().expect("samples").x[..7],
+        &unheld.last().expect("samples").x[..7],
+    );
+    let apart = a.iter().zip(b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+    println!("held against joint-limit bias: joints {apart:.3} rad apart after 2 s");
+    assert!(
+        apart > 0.01,
+        "the held path did not change the internal motion ({apart} rad)"
     );
 }

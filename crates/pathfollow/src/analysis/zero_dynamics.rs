@@ -531,6 +531,7 @@ impl ZeroDynamics {
             saturate: self.config.saturate,
             singularity: None,
             along_path: None,
+            joint_path: None,
         }
     }
 

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::decoupling::Decoupling;
 use super::error::ControlError;
+use super::joint_reference::{JointPathTracker, JointPathTracking};
 use super::outer::{AlongPath, TangentialLaw, TangentialState, TransversalGains, TransversalLaw};
 use super::redundancy::{Redundancy, RedundancySettings, Resolution};
 use super::slowdown::{SingularitySlowdown, sigma_min};
@@ -41,6 +42,11 @@ pub struct ControllerSettings {
     /// the model (`crate::planning`), not read from a file; None: η2_ref(t).
     #[serde(skip)]
     pub along_path: Option<AlongPath>,
+    /// Hold a planned joint path in the null space instead of the joint-limit bias
+    /// ([`super::joint_reference`]; needs the inertia metric). None: the bias of
+    /// `redundancy`.
+    #[serde(skip)]
+    pub joint_path: Option<JointPathTracking>,
 }
 
 fn yes() -> bool {
@@ -109,6 +115,7 @@ pub struct PathFollower<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> {
     saturate: bool,
     singularity: Option<SingularitySlowdown>,
     along_path: Option<AlongPath>,
+    joint_tracker: Option<JointPathTracker>,
     /// The user's own factor on the speed reference ([`PathFollower::set_speed_scale`]).
     user_scale: f64,
     u_min: Vec<f64>,
@@ -209,6 +216,32 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
                 }
             }
         }
+        if let Some(track) = &settings.joint_path {
+            let reason = if !redundancy.uses_inertia() {
+                Some(
+                    "holding a joint path needs the kinetic metric (redundancy.metric = \"inertia\")"
+                        .to_string(),
+                )
+            } else if track.reference.joints() != dof {
+                Some(format!(
+                    "the joint path has {} joints, the system {dof}",
+                    track.reference.joints()
+                ))
+            } else if !(track.bandwidth.is_finite() && track.bandwidth > 0.0) {
+                Some(format!(
+                    "the tracking bandwidth must be finite and > 0, got {}",
+                    track.bandwidth
+                ))
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                return Err(ControlError::InvalidSetting {
+                    name: "joint_path",
+                    reason,
+                });
+            }
+        }
         if redundancy.uses_inertia() || settings.singularity.is_some() {
             // The metric needs J, A and M q̇ of a mechanical system with one input per joint;
             // the slow-down needs J.
@@ -245,6 +278,7 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             saturate: settings.saturate,
             singularity: settings.singularity,
             along_path: settings.along_path.clone(),
+            joint_tracker: settings.joint_path.clone().map(JointPathTracker::new),
             user_scale: 1.0,
             u_min: limits.u_min.clone(),
             u_max: limits.u_max.clone(),
@@ -464,6 +498,15 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         } else {
             None
         };
+        // The planned joint path's bias, in place of the joint-limit bias.
+        let held = match (&mut self.joint_tracker, kinetic) {
+            (Some(tracker), Some((_, k))) => {
+                tracker.update(tube.yhat[0], tube.yhat_dot[0], v[0], x, k);
+                Some(&tracker.bias[..])
+            }
+            _ => None,
+        };
+        self.redundancy.hold_bias(held);
         let mut resolution =
             self.redundancy
                 .resolve(&self.decoupling.beta, &self.decoupling.alpha, &v, x, kinetic, u);
@@ -484,6 +527,7 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
                     .resolve(&self.decoupling.beta, &self.decoupling.alpha, &v, x, kinetic, u);
             self.redundancy.clear_frozen();
         }
+        self.redundancy.hold_bias(None);
         // Saturation.
         let mut saturated = 0;
         if self.saturate {

@@ -3,6 +3,7 @@
 //! * [`decoupling`] — α, β from the system's split and the tube map (E1).
 //! * [`outer`] — tangential PI/PD with feed-forward; transversal PD and the robust (3.20).
 //! * [`redundancy`] — (4.17)–(4.19) with the joint-limit bias (4.18).
+//! * [`joint_reference`] — a planned joint path held in the null space (the speed plan).
 //! * [`slowdown`] — the speed reference scaled down near a singular configuration.
 //! * [`controller`] — [`PathFollower`]: one allocation-free step.
 
@@ -11,6 +12,7 @@ pub mod continuous;
 pub mod controller;
 pub mod decoupling;
 pub mod error;
+pub mod joint_reference;
 pub mod osc;
 pub mod outer;
 pub mod qp;

@@ -155,6 +155,10 @@ pub struct Redundancy {
     r: Vec<f64>,
     /// Inputs held at zero for the next solves (an actuator against a stop, §5.2.4).
     frozen: Vec<bool>,
+    /// A bias given from outside for the next solves (a held joint path,
+    /// [`super::joint_reference`]), in place of (4.18) and its rate term.
+    held: Vec<f64>,
+    holding: bool,
 }
 
 /// What one resolution reports.
@@ -361,6 +365,8 @@ impl Redundancy {
             wbt: DMatrix::zeros(m, 0),
             r: vec![0.0; m],
             frozen: vec![false; m],
+            held: vec![0.0; m],
+            holding: false,
         })
     }
 
@@ -388,6 +394,19 @@ impl Redundancy {
     /// Prepares the scratch for P outputs (called once by the controller).
     pub fn prepare(&mut self, outputs: usize) {
         self.wbt = DMatrix::zeros(self.w_inv.len(), outputs);
+        self.held = vec![0.0; self.w_inv.len()];
+    }
+
+    /// Uses `bias` (one entry per input) as r for the next solves in place of (4.18)
+    /// and its rate term, until called with None. Allocates nothing (after `prepare`).
+    pub fn hold_bias(&mut self, bias: Option<&[f64]>) {
+        match bias {
+            Some(b) if b.len() == self.held.len() => {
+                self.held.copy_from_slice(b);
+                self.holding = true;
+            }
+            _ => self.holding = false,
+        }
     }
 
     /// r(x) of (4.18)/(5.22)–(5.24) at configuration q (or the whole state x, when
@@ -415,7 +434,9 @@ impl Redundancy {
         let mut r = std::mem::take(&mut self.r);
         self.bias(q, &mut r);
         let kinetic = kinetic.filter(|_| self.inertia);
-        if let Some((_, k)) = kinetic {
+        if self.holding {
+            r.copy_from_slice(&self.held);
+        } else if let Some((_, k)) = kinetic {
             // The rate term −d A⁻¹M(q)q̇.
             for (i, ri) in r.iter_mut().enumerate().take(k.momentum.len()) {
                 *ri -= self.damping_rate * k.momentum[i] / k.input_gain[i];

@@ -27,6 +27,7 @@ use super::mobile_measures::{MobileMeasureSettings, MobileMeasures, mobile_measu
 use super::speed_plan::{PlanSummary, plan_speed};
 use crate::analysis::two_blocks::expected_equilibrium;
 use crate::control::baseline::{CpmPathReference, TrajectoryPid};
+use crate::control::joint_reference::JointPathTracking;
 use crate::control::osc::OperationalSpaceTracker;
 use crate::control::outer::{AlongPath, PositionProfile, TangentialLaw};
 use crate::control::redundancy::BiasSettings;
@@ -217,6 +218,12 @@ impl Follow<'_> {
             let planned = plan_speed(sim, plan, &velocity, settings, model, path, self.hooks)?;
             planned_settings = settings.clone();
             planned_settings.along_path = Some(AlongPath(planned.profile.clone()));
+            if plan.hold_joint_path {
+                planned_settings.joint_path = Some(JointPathTracking {
+                    reference: planned.joint_path.clone(),
+                    bandwidth: plan.hold_bandwidth,
+                });
+            }
             settings = &planned_settings;
             plan_summary = Some(planned.summary);
             plan_start = planned.start.filter(|_| plan.start_on_plan);
@@ -253,6 +260,9 @@ impl Follow<'_> {
                 (log, times, path.length())
             }
         };
+        if let (Some(summary), Some(profile)) = (&mut plan_summary, &settings.along_path) {
+            summary.measure_speed(&log, &*profile.0, sim.measures.settle_time);
+        }
         let mut out = finish(sim, log, Some(&times), path.curve(), length, limits);
         out.extras.speed_plan = plan_summary;
         Ok(out)
@@ -555,7 +565,8 @@ fn finish<const P: usize>(
 ) -> Outcome {
     let settings = MeasureSettings {
         settle_time: sim.measures.settle_time,
-        speed_reference: sim.measures.speed_reference,
+        // A planned profile has no constant speed to hold (its error: PlanSummary).
+        speed_reference: sim.measures.speed_reference.filter(|_| sim.speed_plan.is_none()),
         joint_limits: (&limits.q_min, &limits.q_max),
         length,
         step_times: times,

@@ -46,11 +46,13 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::runner::{Monitored, RunHooks};
-use crate::control::outer::{AlongPath, SpeedProfile, TangentialLaw};
+use crate::control::outer::{AlongPath, SpeedAlongPath, SpeedProfile, TangentialLaw};
 use crate::control::{ControllerSettings, PathFollower};
 use crate::path::TubeMap;
 use crate::path::file::AnyPath;
-use crate::planning::{Ends, JointPath, Limits as PlanLimits, LinearConstraint, PathSpeed, plan};
+use crate::planning::{
+    Ends, JointPath, Limits as PlanLimits, LinearConstraint, PathSpeed, SampledJointPath, plan,
+};
 use crate::scenario::ScenarioError;
 use crate::scenario::built::Simulation;
 use crate::sim::{Log, SensorConfig, Simulator};
@@ -115,6 +117,20 @@ pub struct SpeedPlanSettings {
     /// it from elsewhere (which the plan does not know of and which adds joint speed).
     #[serde(default)]
     pub start_on_plan: bool,
+    /// Hold the planned joint path in the null space during the run
+    /// ([`crate::control::joint_reference`]), so the arm takes the joint path the plan
+    /// was made on whatever its speed and the model's error (needs the inertia metric).
+    /// Without it the joint-limit bias leaves an internal motion that depends on both.
+    #[serde(default = "yes")]
+    pub hold_joint_path: bool,
+    /// Make s̈ continuous by averaging the time-optimal profile over ±`smoothing` of
+    /// arclength after eroding it ([`PathSpeed::smoothed`]: never faster than the plan
+    /// anywhere), m; 0 keeps the bang-bang profile.
+    #[serde(default)]
+    pub smoothing: f64,
+    /// The bandwidth ω of that tracking (rad/s).
+    #[serde(default = "default_hold_bandwidth")]
+    pub hold_bandwidth: f64,
 }
 
 fn yes() -> bool {
@@ -131,6 +147,9 @@ fn default_refine() -> usize {
 }
 fn default_closure_tolerance() -> f64 {
     1e-3
+}
+fn default_hold_bandwidth() -> f64 {
+    30.0
 }
 fn default_max_laps() -> usize {
     12
@@ -199,6 +218,35 @@ pub struct PlanSummary {
     /// Planned traversal time of each pilot's joint path (s), in order: how the
     /// refinement converged.
     pub history: Vec<f64>,
+    /// The run's η2 − v(η1) after the settle time: RMS and largest magnitude (m/s); the
+    /// measures' `speed_error` is against no constant reference when a plan is used.
+    pub speed_error_rms: f64,
+    /// See `speed_error_rms`.
+    pub speed_error_max: f64,
+    /// The planned time of one lap with the time-optimal profile before smoothing (s).
+    pub optimal_time: f64,
+}
+
+impl PlanSummary {
+    /// Fills the speed error of a run from its log (η1, η2) against `profile`.
+    pub fn measure_speed(&mut self, log: &Log, profile: &dyn SpeedAlongPath, settle: f64) {
+        let (Some(eta1), Some(eta2)) = (log.channel("eta1"), log.channel("eta2")) else {
+            return;
+        };
+        let (mut sum, mut max, mut count) = (0.0, 0.0_f64, 0usize);
+        for ((t, s), v) in log.time.iter().zip(&eta1).zip(&eta2) {
+            if *t >= settle {
+                let e = v - profile.speed_at(*s).0;
+                sum += e * e;
+                max = max.max(e.abs());
+                count += 1;
+            }
+        }
+        if count > 0 {
+            self.speed_error_rms = (sum / count as f64).sqrt();
+            self.speed_error_max = max;
+        }
+    }
 }
 
 /// A planned profile and what planning it did.
@@ -210,6 +258,8 @@ pub struct PlannedSpeed {
     pub summary: PlanSummary,
     /// The planned joint path's q at the pilot's initial arclength (closed paths).
     pub start: Option<Vec<f64>>,
+    /// The joint path the profile was planned on, q(s), q'(s), q''(s).
+    pub joint_path: Arc<SampledJointPath>,
 }
 
 /// A pilot's lap resampled on the planning grid.
@@ -271,11 +321,12 @@ pub fn plan_speed<const P: usize, M: Perturbable + Clone>(
     let mut pilot_settings = settings.clone();
     pilot_settings.along_path = None;
     let mut history = Vec::new();
-    let mut planned: Option<(Arc<PathSpeed>, Lap)> = None;
+    let mut optimal_time = f64::NAN;
+    let mut planned: Option<(Arc<PathSpeed>, Lap, JointPath)> = None;
     for _ in 0..=plan_settings.refine {
         let lap_time = planned
             .as_ref()
-            .map_or(length / reference.final_speed(), |(p, _)| p.traversal_time());
+            .map_or(length / reference.final_speed(), |(p, _, _)| p.traversal_time());
         let lap = settled_lap(sim, plan_settings, &pilot_settings, model, path, lap_time, hooks)?;
         let (grid, q) = (&lap.grid, &lap.q);
         let joint_path = if closed {
@@ -290,24 +341,16 @@ pub fn plan_speed<const P: usize, M: Perturbable + Clone>(
             Vec::new()
         };
         let ends = if closed { Ends::Periodic } else { Ends::Rest };
-        let profile = Arc::new(plan(&joint_path, &limits, &rows, ends).map_err(SpeedPlanError::Plan)?);
+        let optimal = plan(&joint_path, &limits, &rows, ends).map_err(SpeedPlanError::Plan)?;
+        optimal_time = optimal.traversal_time();
+        let profile = Arc::new(optimal.smoothed(plan_settings.smoothing));
         history.push(profile.traversal_time());
-        if let Ok(dir) = std::env::var("PF_DEBUG_PLAN") {
-            let mut text = String::new();
-            for (i, (g, x)) in profile.grid().iter().zip(profile.squared_speeds()).enumerate() {
-                let qi = &q[i.min(q.len() - 1)];
-                text.push_str(&format!(
-                    "{g} {} {}\n",
-                    x.sqrt(),
-                    qi.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" ")
-                ));
-            }
-            let _ = std::fs::write(format!("{dir}/plan{}.txt", history.len()), text);
-        }
         pilot_settings.along_path = Some(AlongPath(profile.clone()));
-        planned = Some((profile, lap));
+        planned = Some((profile, lap, joint_path));
     }
-    let (profile, lap) = planned.expect("the loop runs at least once");
+    let (profile, lap, joint_path) = planned.expect("the loop runs at least once");
+    let joint_path =
+        Arc::new(SampledJointPath::new(&lap.q, &joint_path, closed).map_err(SpeedPlanError::Plan)?);
     let speeds = profile.squared_speeds();
     let max_speed = speeds.iter().fold(0.0_f64, |m, x| m.max(x.sqrt()));
     let min_speed = speeds.iter().fold(f64::INFINITY, |m, x| m.min(x.sqrt()));
@@ -320,9 +363,13 @@ pub fn plan_speed<const P: usize, M: Perturbable + Clone>(
             closure: lap.closure,
             margin: plan_settings.margin,
             history,
+            speed_error_rms: f64::NAN,
+            speed_error_max: f64::NAN,
+            optimal_time,
         },
         profile,
         start: closed.then(|| lap.q_at(lap.s0)),
+        joint_path,
     })
 }
 

@@ -104,6 +104,19 @@ pub enum PlanError {
         value: f64,
     },
 
+    /// A sampled joint path needs a uniform grid from 0.
+    #[error(
+        "grid point {index}: s = {value}, but a sampled joint path needs a uniform grid from 0 (s = {expected})"
+    )]
+    NonUniformGrid {
+        /// The first grid point off the uniform grid.
+        index: usize,
+        /// s_i.
+        value: f64,
+        /// i·L/N.
+        expected: f64,
+    },
+
     /// An entry is NaN or infinite (or a difference of entries overflows).
     #[error("{what} at grid point {index}{} is not a finite number ({value})", joint_suffix(*.joint))]
     NonFinite {

@@ -117,6 +117,7 @@ pub mod error;
 pub mod joint_path;
 pub mod reachability;
 mod rows;
+pub mod sampled_joints;
 pub mod speed;
 mod stage;
 
@@ -124,4 +125,5 @@ pub use constraints::{Ends, Limits, LinearConstraint};
 pub use error::{Bound, PlanError};
 pub use joint_path::JointPath;
 pub use reachability::{SPEED_TOLERANCE, plan};
+pub use sampled_joints::SampledJointPath;
 pub use speed::PathSpeed;

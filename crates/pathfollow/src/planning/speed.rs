@@ -143,6 +143,73 @@ impl PathSpeed {
         self.periodic
     }
 
+    /// The profile with its s̈ made continuous: x = ṡ² eroded (the least x within
+    /// `half_width` of each point) and then averaged over ±`half_width`, on the same
+    /// grid (wrapping on a periodic profile, clamped at an open one's ends).
+    ///
+    /// Every eroded value in the window of s is the minimum over a window holding s, so
+    /// the result never exceeds the profile anywhere: no point goes faster than the
+    /// limits allowed it. Its slope is (e(s + w) − e(s − w))/(2w) for the eroded e,
+    /// continuous in s, so s̈ = ½ dx/ds no longer jumps where the time-optimal profile
+    /// switches between braking and accelerating (a bang-bang switch the arm can only
+    /// follow with the model's error times the jump). The accelerations of the averaged
+    /// profile are averages of the original's over the window: they meet the limits to
+    /// the extent the limits change little over 2w (the plan's margin covers the rest).
+    /// `half_width` ≤ 0 (or below half a grid step) returns the profile unchanged.
+    #[must_use]
+    pub fn smoothed(&self, half_width: f64) -> PathSpeed {
+        let n = self.grid.len();
+        let step = self.length() / (n - 1) as f64;
+        let k = if half_width.is_finite() && half_width > 0.0 {
+            (half_width / step).round() as usize
+        } else {
+            0
+        };
+        if k == 0 || n < 3 {
+            return self.clone();
+        }
+        // Points of the periodic profile: 0..n−1 (x_N repeats x_0).
+        let points = if self.periodic { n - 1 } else { n };
+        let at = |v: &[f64], i: isize| -> Option<f64> {
+            if self.periodic {
+                Some(v[i.rem_euclid(points as isize) as usize])
+            } else if i < 0 || i as usize >= n {
+                None
+            } else {
+                Some(v[i as usize])
+            }
+        };
+        let window = |v: &[f64], i: usize, f: &dyn Fn(f64, f64) -> f64, init: f64| {
+            let (mut acc, mut count) = (init, 0usize);
+            for d in -(k as isize)..=(k as isize) {
+                if let Some(x) = at(v, i as isize + d) {
+                    acc = f(acc, x);
+                    count += 1;
+                }
+            }
+            (acc, count)
+        };
+        let eroded: Vec<f64> = (0..points)
+            .map(|i| window(&self.x, i, &f64::min, f64::INFINITY).0)
+            .collect();
+        let mut x: Vec<f64> = (0..points)
+            .map(|i| {
+                let (sum, count) = window(&eroded, i, &|a, b| a + b, 0.0);
+                sum / count as f64
+            })
+            .collect();
+        if self.periodic {
+            x.push(x[0]);
+        }
+        let u = self
+            .grid
+            .windows(2)
+            .zip(x.windows(2))
+            .map(|(s, x)| (x[1] - x[0]) / (2.0 * (s[1] - s[0])))
+            .collect();
+        PathSpeed::new(self.grid.clone(), x, u, self.periodic, self.laps)
+    }
+
     /// How many backward and forward laps the planner ran: (1, 1) for an open path; for
     /// a periodic one, the laps until the controllable sets and then the profile
     /// repeated exactly (see the module docs).

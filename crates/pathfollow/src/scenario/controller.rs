@@ -268,6 +268,7 @@ pub(super) fn build(
                 singularity: c.singularity,
                 // Planned after the robot and the path are built (`planning`).
                 along_path: None,
+                joint_path: None,
             }))
         }
         ControllerKind::TrajectoryPid => {

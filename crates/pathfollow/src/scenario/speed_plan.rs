@@ -99,6 +99,13 @@ pub(super) fn build(
         positive(&format!("{KEY}.tool_speed"), cap)?;
     }
     positive(&format!("{KEY}.closure_tolerance"), plan.closure_tolerance)?;
+    positive(&format!("{KEY}.hold_bandwidth"), plan.hold_bandwidth)?;
+    if !(plan.smoothing.is_finite() && plan.smoothing >= 0.0) {
+        return Err(issue(
+            format!("{KEY}.smoothing"),
+            format!("must be finite and ≥ 0 (m of arclength), got {}", plan.smoothing),
+        ));
+    }
     if plan.start_on_plan && !closed_path {
         return Err(issue(
             format!("{KEY}.start_on_plan"),

@@ -106,7 +106,8 @@ pub trait ControlAffineSystem: DynamicalSystem {
 
     /// The terms of the kinetic-energy metric of the redundancy resolution at state `x`,
     /// read from the workspace of the last [`ControlAffineSystem::output_split`] at `x`:
-    /// the output Jacobian J, the diagonal of A and the momentum M(q)q̇
+    /// the output Jacobian J, the diagonal of A, the momentum M(q)q̇, the bias forces and
+    /// the factor of M
     /// ([`crate::control::redundancy::Metric::Inertia`]). `Ok(false)` when the system has
     /// none (not a mechanical system, or A not square diagonal). Default: none.
     fn kinetic_terms(
@@ -150,6 +151,10 @@ pub struct KineticTerms {
     pub input_gain: DVector<f64>,
     /// The generalized momentum M(q)q̇, N entries.
     pub momentum: DVector<f64>,
+    /// The bias forces h(q, q̇) = C(q, q̇)q̇ + G(q) of (2.2) (M q̈ + h = A u), N entries.
+    pub bias: DVector<f64>,
+    /// The Cholesky factor L of M(q) = L Lᵀ (lower triangle; the upper is not read).
+    pub mass_factor: DMatrix<f64>,
 }
 
 impl KineticTerms {
@@ -159,6 +164,27 @@ impl KineticTerms {
             jacobian: DMatrix::zeros(outputs, dof),
             input_gain: DVector::zeros(dof),
             momentum: DVector::zeros(dof),
+            bias: DVector::zeros(dof),
+            mass_factor: DMatrix::zeros(dof, dof),
+        }
+    }
+
+    /// M(q)·w from the factor (M w = L(Lᵀw)), written into `out`; allocates nothing.
+    pub fn mass_times(&self, w: &[f64], out: &mut [f64]) {
+        let (l, n) = (&self.mass_factor, self.mass_factor.nrows());
+        for i in 0..n {
+            let mut s = 0.0;
+            for k in i..n {
+                s += l[(k, i)] * w[k];
+            }
+            out[i] = s;
+        }
+        for i in (0..n).rev() {
+            let mut s = 0.0;
+            for k in 0..=i {
+                s += l[(i, k)] * out[k];
+            }
+            out[i] = s;
         }
     }
 }

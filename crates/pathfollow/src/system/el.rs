@@ -186,8 +186,9 @@ impl<M: MechanicalModel> ControlAffineSystem for EulerLagrange<M> {
         Ok(())
     }
 
-    /// J, the diagonal of A and M(q)q̇ from the factored M of the last split (M = L Lᵀ, so
-    /// Mq̇ = L(Lᵀq̇)); none unless A is square and diagonal.
+    /// J, the diagonal of A, M(q)q̇ from the factored M of the last split (M = L Lᵀ, so
+    /// Mq̇ = L(Lᵀq̇)), the bias forces and the factor; none unless A is square and
+    /// diagonal.
     fn kinetic_terms(
         &self,
         ws: &Self::Workspace,
@@ -203,6 +204,8 @@ impl<M: MechanicalModel> ControlAffineSystem for EulerLagrange<M> {
         SystemError::check_dim("kinetic jacobian", ws.kin.jacobian.len(), out.jacobian.len())?;
         SystemError::check_dim("kinetic momentum", n, out.momentum.len())?;
         out.jacobian.copy_from(&ws.kin.jacobian);
+        out.bias.copy_from(&ws.terms.bias);
+        out.mass_factor.copy_from(&ws.terms.mass);
         let (l, qd) = (&ws.terms.mass, &x[n..]);
         for i in 0..n {
             out.input_gain[i] = a[(i, i)];
