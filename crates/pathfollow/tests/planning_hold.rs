@@ -139,9 +139,9 @@ fn the_smoothed_profile_is_never_faster_and_its_acceleration_does_not_jump() {
 fn mass_times_is_l_l_transpose_times_w() {
     let mut k = KineticTerms::zeros(3, 3);
     let l = [[2.0, 0.0, 0.0], [0.5, 1.5, 0.0], [-0.3, 0.2, 1.1]];
-    for i in 0..3 {
-        for j in 0..3 {
-            k.mass_factor[(i, j)] = l[i][j];
+    for (i, row) in l.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            k.mass_factor[(i, j)] = *v;
         }
     }
     // Garbage above the diagonal is not read.
