@@ -938,3 +938,85 @@ fn the_singularity_slow_down_is_checked() {
         &["singularity.floor", "(0, 1]"],
     );
 }
+
+#[test]
+fn speed_plans_name_the_key_at_fault() {
+    let acc = "joint_acceleration = [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]";
+    // A limit ≤ 0.
+    let t = edit_of(
+        "Panda-fast",
+        acc,
+        "joint_acceleration = [15.0, 7.5, 0.0, 12.5, 15.0, 20.0, 20.0]",
+    );
+    refuses(
+        &t,
+        Some("joint_acceleration = [15.0, 7.5, 0.0"),
+        "controller.speed_plan.joint_acceleration[2]",
+        &["> 0"],
+    );
+    // One limit per joint.
+    let t = edit_of("Panda-fast", acc, "joint_acceleration = [15.0, 7.5, 10.0]");
+    refuses(
+        &t,
+        Some("joint_acceleration = [15.0, 7.5, 10.0]"),
+        "controller.speed_plan.joint_acceleration",
+        &["has 3 entries, the robot has 7 joints"],
+    );
+    let t = edit_of(
+        "Panda-fast",
+        acc,
+        &format!("{acc}\njoint_velocity = [2.0, -1.0, 2.0, 2.0, 2.0, 2.0, 2.0]"),
+    );
+    refuses(&t, None, "controller.speed_plan.joint_velocity[1]", &["> 0"]);
+    // The margin is a fraction.
+    let t = edit_of("Panda-fast", "margin = 0.85", "margin = 1.5");
+    refuses(
+        &t,
+        Some("margin = 1.5"),
+        "controller.speed_plan.margin",
+        &["(0, 1]"],
+    );
+    let t = edit_of("Panda-fast", "smoothing = 0.01", "smoothing = -0.01");
+    refuses(
+        &t,
+        Some("smoothing = -0.01"),
+        "controller.speed_plan.smoothing",
+        &["≥ 0"],
+    );
+    // A process speed only with its objective, and needed by it.
+    let t = edit_of(
+        "Panda-fast",
+        "objective = \"time_optimal\"",
+        "objective = \"process_speed\"",
+    );
+    refuses(&t, None, "controller.speed_plan.process_speed", &["missing"]);
+    let t = edit_of("Panda-fast", acc, &format!("{acc}\nprocess_speed = 0.3"));
+    refuses(
+        &t,
+        None,
+        "controller.speed_plan.process_speed",
+        &["process_speed\" only"],
+    );
+    // Input bounds are torque bounds.
+    let t = format!(
+        "{}\n[controller.speed_plan]\n{acc}\n",
+        edit_of(
+            "Panda-voltage",
+            "[controller.redundancy]",
+            "[controller.redundancy]"
+        )
+    );
+    refuses(
+        &t,
+        None,
+        "controller.speed_plan.input_bounds",
+        &["voltage-driven"],
+    );
+    // Unknown keys.
+    let t = edit_of(
+        "Panda-fast",
+        "\n[controller.speed_plan]\n",
+        "\n[controller.speed_plan]\njerk = 1\n",
+    );
+    refuses(&t, Some("jerk = 1"), "controller.speed_plan.jerk", &["unknown"]);
+}
