@@ -430,6 +430,17 @@ fn pilot<const P: usize, M: Perturbable + Clone>(
         TangentialLaw::PositionPd { .. } => 0.0,
     };
     let duration = sim.measures.settle_time.max(rise) + 1.05 * laps_time;
+    // The pilot is held to the runs' own bound on the log (a slow first pilot, e.g. a
+    // tiny reference speed, would otherwise ask for any length).
+    let steps = duration / sim.config.control_period;
+    if !(steps.is_finite() && steps <= crate::scenario::MAX_CONTROL_STEPS) {
+        return Err(SpeedPlanError::Pilot(format!(
+            "would need {duration:.3e} s of simulated time ({steps:.3e} control steps, more than {:.0e}): its laps \
+             run at the tangential reference's speed or the plan's; raise tangential.reference.speed",
+            crate::scenario::MAX_CONTROL_STEPS
+        ))
+        .into());
+    }
     let controller = PathFollower::new(
         EulerLagrange::new(model.clone()),
         path.clone(),

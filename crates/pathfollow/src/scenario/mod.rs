@@ -35,3 +35,4 @@ pub mod spec;
 
 pub use built::{Content, Scenario, Simulation};
 pub use error::ScenarioError;
+pub use simulation::MAX_CONTROL_STEPS;
