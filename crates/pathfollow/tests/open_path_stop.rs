@@ -6,10 +6,10 @@
 //! never passes the end: (y − σ(L))·σ'(L)/|σ'(L)| ≤ 0.1 mm at every step (the
 //! projection itself cannot show it: on an open path it stops at the end point).
 //!
-//! Open: the stop overshoots today (5.43 mm past the end along its tangent, and 1.82 mm
-//! from the last waypoint one second after
-//! `Finished`, still moving at 1.3e-2 rad/s), so the test is ignored until the end stop
-//! is a position loop on η1 − L.
+//! Open (issue 18), so ignored: with the speed reference alone (√(2a·d)) nothing feeds
+//! back the position, and the projection of an open path stops at its end point, so the
+//! controller cannot see the tool pass it (see the figures of the last run in the
+//! issue's note).
 
 use pathfollow::path::Curve;
 use pathfollow::prelude::*;
@@ -37,7 +37,7 @@ waypoints = [
 const PERIOD: f64 = 1e-3;
 
 #[test]
-#[ignore = "issue 18, open: the end stop of the speed PI overshoots under model error (5.4 mm)"]
+#[ignore = "issue 18, open: the end stop of the speed reference passes the end under model error"]
 fn an_open_spline_stops_at_its_last_waypoint_at_rest_without_overshoot() {
     let urdf = UrdfOptions {
         output_link: Some("panda_hand_tcp".into()),
@@ -116,7 +116,10 @@ fn an_open_spline_stops_at_its_last_waypoint_at_rest_without_overshoot() {
             .evaluate(w, &y, &pathfollow::path::Vector::<3>::zeros())
             .expect("inside the tube");
         furthest = furthest.max(tube.yhat[0]);
-        past = past.max((y - tip[0]).dot(&tangent));
+        // Near the end (the path's start lies elsewhere along that tangent).
+        if tube.yhat[0] > 0.5 * length {
+            past = past.max((y - tip[0]).dot(&tangent));
+        }
         if follower.is_finished() && u_prev_finished.is_none() {
             u_prev_finished = Some(t);
         }
@@ -136,10 +139,13 @@ fn an_open_spline_stops_at_its_last_waypoint_at_rest_without_overshoot() {
     let end = nalgebra::Vector3::new(kin.y[0], kin.y[1], kin.y[2]);
     let miss = (end - last).norm();
     let speed = x.as_slice()[n..2 * n].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    // The tool's speed ‖J q̇‖ (the redundant joints may still settle under their bias).
+    let qdot = nalgebra::DVector::from_column_slice(&x.as_slice()[n..2 * n]);
+    let tool_speed = (&kin.jacobian * qdot).norm();
     println!(
         "open spline of {length:.4} m: finished at {finished:.3} s, held 1 s; the plant's tool {:.4} mm from the \
          last waypoint, at most {:.4} mm past the end along its tangent (projection up to {:.6} of {length:.6} m), \
-         joint speeds ≤ {speed:.2e} rad/s",
+         tool speed {tool_speed:.2e} m/s, joint speeds ≤ {speed:.2e} rad/s",
         1e3 * miss,
         1e3 * past,
         furthest
@@ -153,5 +159,5 @@ fn an_open_spline_stops_at_its_last_waypoint_at_rest_without_overshoot() {
         past <= 0.1e-3,
         "overshoot: {past} m past the end along its tangent"
     );
-    assert!(speed < 1e-3, "not at rest: joint speed {speed} rad/s");
+    assert!(tool_speed < 1e-4, "not at rest: the tool moves at {tool_speed} m/s");
 }
