@@ -159,5 +159,8 @@ fn an_open_spline_stops_at_its_last_waypoint_at_rest_without_overshoot() {
         past <= 0.1e-3,
         "overshoot: {past} m past the end along its tangent"
     );
-    assert!(tool_speed < 1e-4, "not at rest: the tool moves at {tool_speed} m/s");
+    assert!(
+        tool_speed < 1e-4,
+        "not at rest: the tool moves at {tool_speed} m/s"
+    );
 }
