@@ -118,6 +118,8 @@ pub struct PathFollower<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> {
     joint_tracker: Option<JointPathTracker>,
     /// The user's own factor on the speed reference ([`PathFollower::set_speed_scale`]).
     user_scale: f64,
+    /// The last `free` components of ŷ are not held ([`TubeMap::free_components`]).
+    free: usize,
     u_min: Vec<f64>,
     u_max: Vec<f64>,
     dof: usize,
@@ -190,6 +192,8 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             Some(coordinates) => Redundancy::with_coordinates(&settings.redundancy, &coordinates, limits)?,
         };
         redundancy.prepare(P);
+        let free = path.free_components();
+        redundancy.prepare_free(P, free)?;
         let ws = model.workspace();
         let split = model.new_split();
         let n = model.state_dim();
@@ -280,6 +284,7 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             along_path: settings.along_path.clone(),
             joint_tracker: settings.joint_path.clone().map(JointPathTracker::new),
             user_scale: 1.0,
+            free,
             u_min: limits.u_min.clone(),
             u_max: limits.u_max.clone(),
             dof,
@@ -458,7 +463,9 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
                 self.along_path.as_ref().map(|a| &*a.0),
             ),
         };
-        let axes = P - 1;
+        // The transversal loops act on the held components only; a free one keeps v = 0
+        // (and its row leaves the resolution).
+        let axes = P - 1 - self.free;
         for j in 0..axes {
             self.xi[j] = tube.yhat[j + 1];
             self.xi[axes + j] = tube.yhat_dot[j + 1];

@@ -159,6 +159,8 @@ pub struct Redundancy {
     /// [`super::joint_reference`]), in place of (4.18) and its rate term.
     held: Vec<f64>,
     holding: bool,
+    /// Rows of β from this one on are free (not held; [`Redundancy::prepare_free`]).
+    held_rows: usize,
 }
 
 /// What one resolution reports.
@@ -367,6 +369,7 @@ impl Redundancy {
             frozen: vec![false; m],
             held: vec![0.0; m],
             holding: false,
+            held_rows: usize::MAX,
         })
     }
 
@@ -395,6 +398,29 @@ impl Redundancy {
     pub fn prepare(&mut self, outputs: usize) {
         self.wbt = DMatrix::zeros(self.w_inv.len(), outputs);
         self.held = vec![0.0; self.w_inv.len()];
+    }
+
+    /// Leaves the last `free` of the P rows out of every solve: βu = v − α is asked only
+    /// of the first P − `free` (a free tool rotation, [`crate::path::TubeMap::free_components`]),
+    /// so u is the weighted least-norm solution of those alone and the freedom goes to
+    /// the bias. Errors with the constrained QP, whose rows are fixed.
+    pub fn prepare_free(&mut self, outputs: usize, free: usize) -> Result<(), ControlError> {
+        if free > 0 && self.constrained.is_some() {
+            return Err(ControlError::InvalidSetting {
+                name: "redundancy.constrained",
+                reason: "the constrained resolution holds every output; a path with free components needs \
+                         the closed form"
+                    .into(),
+            });
+        }
+        if free >= outputs {
+            return Err(ControlError::InvalidSetting {
+                name: "free components",
+                reason: format!("{free} of {outputs} outputs free leaves nothing to follow"),
+            });
+        }
+        self.held_rows = outputs - free;
+        Ok(())
     }
 
     /// Uses `bias` (one entry per input) as r for the next solves in place of (4.18)
@@ -451,7 +477,16 @@ impl Redundancy {
         let mut g = SMatrix::<f64, P, P>::zeros();
         let mut bbt = SMatrix::<f64, P, P>::zeros();
         let mut rhs = v - alpha;
-        for i in 0..P {
+        let held_rows = self.held_rows.min(P);
+        for i in held_rows..P {
+            // A free row: z_i = 0 and no column of W⁻¹βᵀ, so it moves nothing; G and
+            // ββᵀ get a diagonal entry that is neither singular nor the smallest (below).
+            rhs[i] = 0.0;
+            for k in 0..m {
+                self.wbt[(k, i)] = 0.0;
+            }
+        }
+        for i in 0..held_rows {
             for k in 0..m {
                 rhs[i] -= beta[(i, k)] * r[k];
                 self.wbt[(k, i)] = match kinetic {
@@ -472,6 +507,15 @@ impl Redundancy {
                 g[(j, i)] = s;
                 bbt[(i, j)] = b;
                 bbt[(j, i)] = b;
+            }
+        }
+        if held_rows < P {
+            let top = (0..held_rows).map(|i| bbt[(i, i)]).fold(0.0_f64, f64::max);
+            for i in held_rows..P {
+                g[(i, i)] = 1.0;
+                // ≥ every eigenvalue of the held block (its largest diagonal bounds its
+                // smallest eigenvalue), so σ_min is the held rows' own.
+                bbt[(i, i)] = top.max(f64::MIN_POSITIVE);
             }
         }
         let sigma_min = min_eigenvalue(bbt).max(0.0).sqrt();

@@ -38,6 +38,7 @@ pub mod info;
 pub mod level_set;
 pub mod orientation;
 pub mod polyline;
+pub mod pose;
 pub mod projection;
 pub mod quadrature;
 pub mod so3;

@@ -74,6 +74,13 @@ pub trait TubeMap<const P: usize>: Send + Sync {
 
     /// Whether the path is closed.
     fn is_closed(&self) -> bool;
+
+    /// How many of ŷ's last components are free: reported, but not held at zero by the
+    /// controller, their freedom handed to the redundancy resolution (a tool's rotation
+    /// about its own axis, issue 17). Default: none.
+    fn free_components(&self) -> usize {
+        0
+    }
 }
 
 /// A curve with its frame, arclength tables and projection settings: the path of
@@ -157,6 +164,18 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
         y: &Vector<P>,
         ydot: &Vector<P>,
     ) -> Result<TubeCoordinates<P>, PathError> {
+        self.coordinates_with_rates(projection, y, ydot)
+            .map(|(tube, _)| tube)
+    }
+
+    /// [`FramedPath::coordinates_at`] with the projection's own rates (E1): what a
+    /// coordinate riding on λ* (an orientation along the path) needs.
+    pub fn coordinates_with_rates(
+        &self,
+        projection: Projection,
+        y: &Vector<P>,
+        ydot: &Vector<P>,
+    ) -> Result<(TubeCoordinates<P>, ProjectionRates<P>), PathError> {
         let (k, lambda) = (projection.segment, projection.lambda);
         let mut sigma = [Vector::<P>::zeros(); MAX_DERIVATIVE + 1];
         let sigma = &mut sigma[..=self.derivatives];
@@ -225,14 +244,56 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
                 });
             }
         }
-        Ok(TubeCoordinates {
-            yhat,
-            yhat_dot,
-            jacobian,
-            second_order,
-            margin,
-            projection,
-        })
+        Ok((
+            TubeCoordinates {
+                yhat,
+                yhat_dot,
+                jacobian,
+                second_order,
+                margin,
+                projection,
+            },
+            ProjectionRates {
+                dlambda,
+                lambda_dot,
+                lambda_ddot0,
+            },
+        ))
+    }
+}
+
+/// The rates of the projection λ*(y) (E1) at one (y, ẏ): λ̇* = dλ*/dy · ẏ and
+/// λ̈* = dλ*/dy · ÿ + `lambda_ddot0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProjectionRates<const P: usize> {
+    /// dλ*/dy = σ'ᵀ/m (m the tube margin).
+    pub dlambda: nalgebra::SMatrix<f64, 1, P>,
+    /// λ̇* along the motion.
+    pub lambda_dot: f64,
+    /// λ̈* at ÿ = 0: (2⟨ẏ,σ''⟩λ̇ − 3⟨σ',σ''⟩λ̇² + ⟨y−σ, σ'''⟩λ̇²)/m.
+    pub lambda_ddot0: f64,
+}
+
+impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
+    /// [`TubeMap::evaluate`] with the projection's rates
+    /// ([`FramedPath::coordinates_with_rates`]).
+    pub fn evaluate_with_rates(
+        &self,
+        warm: &mut WarmStart,
+        y: &Vector<P>,
+        ydot: &Vector<P>,
+    ) -> Result<(TubeCoordinates<P>, ProjectionRates<P>), PathError> {
+        // A NaN would otherwise travel through Algorithm 1 into λ* and the warm start.
+        if let Some(coordinate) = y.iter().chain(ydot.iter()).position(|x| !x.is_finite()) {
+            let value = if coordinate < P {
+                y[coordinate]
+            } else {
+                ydot[coordinate - P]
+            };
+            return Err(PathError::NonFinitePoint { coordinate, value });
+        }
+        let projection = project(&self.curve, y, warm, &self.settings);
+        self.coordinates_with_rates(projection, y, ydot)
     }
 }
 
@@ -300,17 +361,7 @@ impl<const P: usize, C: Curve<P>> TubeMap<P> for FramedPath<P, C> {
         y: &Vector<P>,
         ydot: &Vector<P>,
     ) -> Result<TubeCoordinates<P>, PathError> {
-        // A NaN would otherwise travel through Algorithm 1 into λ* and the warm start.
-        if let Some(coordinate) = y.iter().chain(ydot.iter()).position(|x| !x.is_finite()) {
-            let value = if coordinate < P {
-                y[coordinate]
-            } else {
-                ydot[coordinate - P]
-            };
-            return Err(PathError::NonFinitePoint { coordinate, value });
-        }
-        let projection = project(&self.curve, y, warm, &self.settings);
-        self.coordinates_at(projection, y, ydot)
+        self.evaluate_with_rates(warm, y, ydot).map(|(tube, _)| tube)
     }
 
     fn length(&self) -> f64 {

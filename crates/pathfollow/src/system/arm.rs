@@ -5,7 +5,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::rigid::spatial::Vec3;
+use super::rigid::spatial::{Mat3, Vec3};
 use super::rigid::{ChainData, RigidChain};
 use super::uncertainty::{Perturbable, Scaling};
 use super::{DynamicsTerms, KinematicsTerms, Limits, MechanicalModel, SystemError, Transmission};
@@ -23,6 +23,19 @@ pub enum OutputComponent {
         /// World axes reported, in order.
         axes: Vec<usize>,
     },
+    /// The world orientation R = R_body·`rotation` of a frame on body `body`, as three
+    /// rows: y = log R (the rotation vector, [`crate::path::so3::log`]), and — unlike
+    /// the other components — ẏ = ω, the world angular velocity (Ṙ = \[ω\]× R), with
+    /// ÿ = ω̇ = J_ω q̈ + J̇_ω q̇. The rotation vector is a chart of SO(3) with its cut at
+    /// a half turn: a consumer rebuilds R = exp(y) (exact at every angle) and works
+    /// with ω, never with d(log R)/dt. This is how a pose output (issue 17: the pose
+    /// tube) reaches the decoupling without a second output type.
+    Orientation {
+        /// Body index.
+        body: usize,
+        /// The frame's axes in the body frame.
+        rotation: Mat3,
+    },
     /// One row Σ wᵢ qᵢ + c, e.g. the angle with the ground q₂ + q₃ + q₄ of §3.2.1.
     JointCombination {
         /// Weights w (length N).
@@ -36,6 +49,7 @@ impl OutputComponent {
     fn rows(&self) -> usize {
         match self {
             OutputComponent::Position { axes, .. } => axes.len(),
+            OutputComponent::Orientation { .. } => 3,
             OutputComponent::JointCombination { .. } => 1,
         }
     }
@@ -103,6 +117,24 @@ impl ArmModel {
                             name: format!("outputs[{k}].axes"),
                             value: a as f64,
                             reason: "axes are 0 (x), 1 (y), 2 (z)".into(),
+                        });
+                    }
+                }
+                OutputComponent::Orientation { body, rotation } => {
+                    if *body >= n {
+                        return Err(SystemError::InvalidParameter {
+                            name: format!("outputs[{k}].body"),
+                            value: *body as f64,
+                            reason: format!("the chain has {n} bodies"),
+                        });
+                    }
+                    SystemError::check_finite("output frame rotation", rotation.as_slice())?;
+                    let defect = (rotation.transpose() * rotation - Mat3::identity()).amax();
+                    if defect > 1e-9 || rotation.determinant() <= 0.0 {
+                        return Err(SystemError::InvalidParameter {
+                            name: format!("outputs[{k}].rotation"),
+                            value: defect,
+                            reason: "not a rotation (RᵀR ≠ I or det ≤ 0)".into(),
                         });
                     }
                 }
@@ -233,6 +265,20 @@ impl ArmModel {
                         &mut out.jdot_qdot,
                     );
                     row += axes.len();
+                }
+                OutputComponent::Orientation { body, rotation } => {
+                    let r = ws.chain.world_rot[*body] * rotation;
+                    let phi = crate::path::so3::log(&r);
+                    out.y.fixed_rows_mut::<3>(row).copy_from(&phi);
+                    self.chain.angular_jacobian(
+                        &ws.chain,
+                        *body,
+                        qd,
+                        row,
+                        &mut out.jacobian,
+                        &mut out.jdot_qdot,
+                    );
+                    row += 3;
                 }
                 OutputComponent::JointCombination { weights, offset } => {
                     let mut y = *offset;

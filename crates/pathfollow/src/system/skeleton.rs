@@ -41,7 +41,7 @@ impl ArmModel {
         }
         let tool = self.outputs().iter().find_map(|c| match c {
             OutputComponent::Position { body, offset, .. } => Some((*body, *offset)),
-            OutputComponent::JointCombination { .. } => None,
+            OutputComponent::Orientation { .. } | OutputComponent::JointCombination { .. } => None,
         });
         if let Some((body, offset)) = tool {
             let p: Vec3 = chain.point_position(&ws.chain, body, &offset);

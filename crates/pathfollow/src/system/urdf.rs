@@ -277,6 +277,25 @@ impl UrdfArm {
         self.joints.iter().position(|j| j.name == name)
     }
 
+    /// The model with the tool frame's pose as its output: y = (p, log R) in six rows,
+    /// ẏ = (ṗ, ω) — the position output followed by
+    /// [`OutputComponent::Orientation`] of the tool frame of
+    /// [`UrdfArm::tool_pose_terms`]. What the pose tube
+    /// ([`crate::path::pose::PoseTube`]) follows.
+    pub fn pose_model(&self) -> Result<ArmModel, SystemError> {
+        self.model.with_outputs(vec![
+            OutputComponent::Position {
+                body: self.output_body,
+                offset: self.output_offset,
+                axes: vec![0, 1, 2],
+            },
+            OutputComponent::Orientation {
+                body: self.output_body,
+                rotation: self.output_rotation,
+            },
+        ])
+    }
+
     /// Buffers for [`UrdfArm::tool_pose_terms`] (the Jacobian 6×N), made once.
     pub fn new_pose_terms(&self) -> PoseTerms {
         PoseTerms::zeros(self.model.dof())

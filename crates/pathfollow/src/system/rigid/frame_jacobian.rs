@@ -7,7 +7,7 @@
 //! is the *classical* acceleration of the frame origin and the angular acceleration at
 //! q̈ = 0, so that p̈ = J_v q̈ + J̇_v q̇ and ω̇ = J_ω q̈ + J̇_ω q̇.
 
-use nalgebra::{DMatrix, Vector6};
+use nalgebra::{DMatrix, DVector, Vector6};
 
 use super::spatial::{Mat3, Vec3};
 use super::{ChainData, JointKind, RigidChain};
@@ -92,5 +92,37 @@ impl RigidChain {
         });
         out.jdot_qdot.fixed_rows_mut::<3>(0).copy_from(&linear);
         out.jdot_qdot.fixed_rows_mut::<3>(3).copy_from(&angular);
+    }
+}
+
+impl RigidChain {
+    /// The angular rows of [`RigidChain::frame_terms`] for body `body` written into rows
+    /// `row..row + 3` of `jacobian` (J_ω: z_k for revolute joints on the path from the
+    /// base, 0 otherwise) and of `jdot_qdot` (J̇_ω q̇ = Σ_{k revolute} (ω_λ(k) × z_k) q̇_k).
+    /// The rotation of a frame on the body does not enter: every frame on one body turns
+    /// with the same ω. Needs [`RigidChain::world_kinematics`] with velocities;
+    /// allocation-free.
+    pub fn angular_jacobian(
+        &self,
+        data: &ChainData,
+        body: usize,
+        qd: &[f64],
+        row: usize,
+        jacobian: &mut DMatrix<f64>,
+        jdot_qdot: &mut DVector<f64>,
+    ) {
+        for c in 0..jacobian.ncols() {
+            jacobian.fixed_view_mut::<3, 1>(row, c).fill(0.0);
+        }
+        let mut angular = Vec3::zeros();
+        let origin = data.world_pos[body];
+        let velocity = data.world_vel[body];
+        self.walk_point_path(data, body, &origin, &velocity, qd, |k, z, zdot, _| {
+            if self.joint_kind(k) == JointKind::Revolute {
+                jacobian.fixed_view_mut::<3, 1>(row, k).copy_from(z);
+                angular += zdot * qd[k];
+            }
+        });
+        jdot_qdot.fixed_rows_mut::<3>(row).copy_from(&angular);
     }
 }
