@@ -3,43 +3,14 @@
 //! orientation component held and with the tool's z-axis free; the pose output of a URDF
 //! arm against its tool-frame terms.
 
+mod common;
+
 use nalgebra::{Matrix3, Vector3};
-use pathfollow::path::frame::FrameChoice;
 use pathfollow::path::orientation::OrientationPath;
 use pathfollow::path::pose::PoseTube;
-use pathfollow::path::projection::ProjectionSettings;
 use pathfollow::path::so3::{exp, exp_derivatives, log};
 use pathfollow::path::spline::{Spline, SplineOptions};
-use pathfollow::path::{Curve, FramedPath, TubeMap, Vector};
-
-/// The Panda-glue bead of issue 17: (0.5 + 0.1 sin 2t, R sin φ, 0.20 + R cos φ),
-/// φ = 0.3 sin t, R = 0.35, through t_k = 2πk/28, closed; keyframes with the tool's z-axis
-/// into the cylinder, −(0, sin φ, cos φ), and x along the cylinder's axis.
-fn glue(free_axis: Option<usize>) -> PoseTube<Spline<3>> {
-    let radius = 0.35;
-    let n = 28;
-    let mut points = Vec::new();
-    let mut keyframes = Vec::new();
-    for k in 0..=n {
-        let t = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-        let phi = 0.3 * t.sin();
-        points.push(Vector::<3>::new(
-            0.5 + 0.1 * (2.0 * t).sin(),
-            radius * phi.sin(),
-            0.20 + radius * phi.cos(),
-        ));
-        if k < n {
-            let z = -Vector3::new(0.0, phi.sin(), phi.cos());
-            let x = Vector3::x();
-            keyframes.push(Matrix3::from_columns(&[x, z.cross(&x), z]));
-        }
-    }
-    points[n] = points[0];
-    let spline = Spline::new(&points, SplineOptions::closed()).expect("spline");
-    let orientation = OrientationPath::along(&spline, &keyframes).expect("keyframes");
-    let position = FramedPath::new(spline, FrameChoice::Auto, ProjectionSettings::default()).expect("frame");
-    PoseTube::new(position, orientation, free_axis).expect("pose tube")
-}
+use pathfollow::path::{Curve, TubeMap, Vector};
 
 /// A smooth pose motion near the path: p(t) = σ(λ0 + c t) + offset(t), R(t) = R_d·exp(φ(t))
 /// with (p, ṗ, p̈) and (R, ω, ω̇) exact (world ω, Ṙ = [ω]× R).
@@ -136,7 +107,7 @@ fn motions(tube: &PoseTube<Spline<3>>) -> Vec<Motion> {
 
 #[test]
 fn held_orientation_coordinates_have_exact_rates() {
-    let tube = glue(None);
+    let tube = common::glue_tube(None);
     for (i, m) in motions(&tube).iter().enumerate() {
         let (rate, acc) = witness(&tube, m, &format!("all held, motion {i}"));
         assert!(rate < 1e-8, "rate error {rate:e}");
@@ -147,7 +118,7 @@ fn held_orientation_coordinates_have_exact_rates() {
 #[test]
 fn free_axis_coordinates_have_exact_rates() {
     for axis in 0..3 {
-        let tube = glue(Some(axis));
+        let tube = common::glue_tube(Some(axis));
         assert_eq!(tube.free_components(), 1);
         for (i, m) in motions(&tube).iter().enumerate() {
             let (rate, acc) = witness(&tube, m, &format!("axis {axis} free, motion {i}"));
@@ -161,7 +132,7 @@ fn free_axis_coordinates_have_exact_rates() {
 /// about the free axis changes none of them (only the reported free component).
 #[test]
 fn the_free_rotation_leaves_the_held_coordinates_at_zero() {
-    let tube = glue(Some(2));
+    let tube = common::glue_tube(Some(2));
     for (segment, lambda) in [(3, 0.4), (19, 0.0), (26, 0.77)] {
         let (a, b) = tube.position().curve().domain(segment);
         let l = a + lambda * (b - a);
@@ -206,7 +177,7 @@ fn the_free_rotation_leaves_the_held_coordinates_at_zero() {
 
 #[test]
 fn the_orientation_must_share_the_paths_segments() {
-    let tube = glue(None);
+    let tube = common::glue_tube(None);
     let keyframes = vec![Matrix3::<f64>::identity(); 11];
     let other = Spline::new(
         &(0..=10)

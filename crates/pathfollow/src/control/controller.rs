@@ -184,7 +184,15 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             });
         }
         settings.tangential.validate()?;
-        let transversal = settings.transversal.build(P - 1)?;
+        // One transversal loop per held component (a free one has none).
+        let free = path.free_components();
+        if free + 1 >= P {
+            return Err(ControlError::InvalidSetting {
+                name: "free components",
+                reason: format!("{free} of the path's {P} components free leaves no transversal one to hold"),
+            });
+        }
+        let transversal = settings.transversal.build(P - 1 - free)?;
         // The system may describe its own bias coordinates (§5.2.4: arm joints and
         // steering angles); otherwise input i acts on joint i (Chapter 4).
         let mut redundancy = match model.bias_coordinates() {
@@ -192,7 +200,6 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
             Some(coordinates) => Redundancy::with_coordinates(&settings.redundancy, &coordinates, limits)?,
         };
         redundancy.prepare(P);
-        let free = path.free_components();
         redundancy.prepare_free(P, free)?;
         let ws = model.workspace();
         let split = model.new_split();

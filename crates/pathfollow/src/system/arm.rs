@@ -160,6 +160,26 @@ impl ArmModel {
         })
     }
 
+    /// The output error y − target, row by row, with the rows of an
+    /// [`OutputComponent::Orientation`] compared on SO(3): log(exp(y) exp(target)ᵀ), the
+    /// world-frame rotation from the target to y, so that a Newton step on J (whose rows
+    /// there are J_ω) reduces it. `y`, `target` and `out` have the output's length.
+    pub fn output_error(&self, y: &[f64], target: &[f64], out: &mut [f64]) {
+        for ((o, a), b) in out.iter_mut().zip(y).zip(target) {
+            *o = a - b;
+        }
+        let mut row = 0;
+        for c in &self.outputs {
+            if let OutputComponent::Orientation { .. } = c {
+                let v = |x: &[f64]| Vec3::new(x[row], x[row + 1], x[row + 2]);
+                let (r, t) = (crate::path::so3::exp(&v(y)), crate::path::so3::exp(&v(target)));
+                let e = crate::path::so3::log(&(r * t.transpose()));
+                out[row..row + 3].copy_from_slice(e.as_slice());
+            }
+            row += c.rows();
+        }
+    }
+
     /// The model's name.
     pub fn name(&self) -> &str {
         &self.name

@@ -103,8 +103,8 @@ pub fn solve_ik(
         model
             .kinematics_terms(ws, q, &zeros, &mut kin)
             .map_err(|e| e.to_string())?;
+        model.output_error(kin.y.as_slice(), target, &mut res.as_mut_slice()[..p]);
         for r in 0..p {
-            res[r] = kin.y[r] - target[r];
             for c in 0..n {
                 jac[(r, c)] = kin.jacobian[(r, c)];
             }

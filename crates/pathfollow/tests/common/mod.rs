@@ -216,3 +216,38 @@ pub fn with_errors_of(name: &str, errors: &str, edit: impl FnOnce(&mut ScenarioS
         edit(spec);
     })
 }
+
+/// The Panda-glue bead of issue 17: (0.5 + 0.1 sin 2t, R sin φ, 0.20 + R cos φ),
+/// φ = 0.3 sin t, R = 0.35, through t_k = 2πk/28, closed; keyframes with the tool's z-axis
+/// into the cylinder, −(0, sin φ, cos φ), and x along the cylinder's axis.
+pub fn glue_tube(free_axis: Option<usize>) -> pathfollow::path::pose::PoseTube<Spline<3>> {
+    let radius = 0.35;
+    let n = 28;
+    let mut points = Vec::new();
+    let mut keyframes = Vec::new();
+    for k in 0..=n {
+        let t = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+        let phi = 0.3 * t.sin();
+        points.push(Vector::<3>::new(
+            0.5 + 0.1 * (2.0 * t).sin(),
+            radius * phi.sin(),
+            0.20 + radius * phi.cos(),
+        ));
+        if k < n {
+            let z = -nalgebra::Vector3::new(0.0, phi.sin(), phi.cos());
+            let x = nalgebra::Vector3::x();
+            keyframes.push(nalgebra::Matrix3::from_columns(&[x, z.cross(&x), z]));
+        }
+    }
+    points[n] = points[0];
+    let spline = Spline::new(&points, SplineOptions::closed()).expect("spline");
+    let orientation =
+        pathfollow::path::orientation::OrientationPath::along(&spline, &keyframes).expect("keyframes");
+    let position = pathfollow::path::FramedPath::new(
+        spline,
+        pathfollow::path::frame::FrameChoice::Auto,
+        pathfollow::path::projection::ProjectionSettings::default(),
+    )
+    .expect("frame");
+    pathfollow::path::pose::PoseTube::new(position, orientation, free_axis).expect("pose tube")
+}
