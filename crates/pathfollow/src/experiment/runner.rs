@@ -36,14 +36,17 @@ use crate::control::{ControllerSettings, PathFollower};
 use crate::path::analytic::Ellipse;
 use crate::path::any::AnyCurve;
 use crate::path::axis::Axis;
-use crate::path::file::{AnyPath, PathByDimension, PathVisitor};
+use crate::path::file::{AnyPath, LoadedPath, PathByDimension, PathVisitor};
 use crate::path::level_set::LevelSetCircle;
+use crate::path::pose::PoseTube;
 use crate::path::projection::global_search;
 use crate::path::{TubeMap, Vector};
 use crate::scenario::ScenarioError;
 use crate::scenario::built::{ControllerChoice, Departure, Robot, Scenario, SimPath, Simulation};
 use crate::sim::disturbance::{PushMeasures, RecoverySettings, push_measures};
-use crate::sim::metrics::{MEASURE_SAMPLES, MeasureSettings, Measures, Stats, measure};
+use crate::sim::metrics::{
+    MEASURE_SAMPLES, MeasureSettings, Measures, Stats, measure, orientation_error_stats,
+};
 use crate::sim::rates::RateLimits;
 use crate::sim::{Controller, ControllerError, Interrupt, Log, Measurement, Simulator, Timed};
 use crate::system::kinematic::{CommandInterface, KinematicPlant};
@@ -117,6 +120,12 @@ pub struct Outcome {
 /// Runs a built simulation scenario (an analysis is [`ScenarioError::NotASimulation`]).
 pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
     let sim = s.simulation()?;
+    let pose_path = matches!(&sim.path, SimPath::Frame(l) if l.orientation.is_some());
+    if pose_path && !matches!(sim.controller, ControllerChoice::PathFollowing(_)) {
+        return Err(unsupported(
+            "a pose path ([path.orientation]) is followed by kind = \"path_following\"",
+        ));
+    }
     match (&sim.robot, &sim.path, &sim.controller) {
         (Robot::TwoBlocks { .. }, SimPath::Axis, ControllerChoice::PathFollowing(settings)) => {
             blocks(sim, settings, hooks)
@@ -141,6 +150,11 @@ pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
                 path.length(),
                 limits,
             ))
+        }
+        (Robot::Urdf(arm), SimPath::Frame(loaded), ControllerChoice::PathFollowing(settings))
+            if loaded.orientation.is_some() =>
+        {
+            pose(sim, &arm.model, loaded, settings, hooks)
         }
         (
             _,
@@ -176,6 +190,43 @@ pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
 
 fn unsupported(what: &'static str) -> ScenarioError {
     ScenarioError::Unsupported { what }
+}
+
+/// A pose path (issue 17): the arm's tool frame follows the position path and the
+/// orientation along it ([`PoseTube`]), the arm's model giving its pose
+/// ([`crate::system::urdf::UrdfArm::pose_model`], set when the scenario was built).
+fn pose(
+    sim: &Simulation,
+    model: &crate::system::ArmModel,
+    loaded: &LoadedPath,
+    settings: &ControllerSettings,
+    hooks: RunHooks,
+) -> Result<Outcome, ScenarioError> {
+    let (PathByDimension::P3(path), Some(orientation)) = (&loaded.path, &loaded.orientation) else {
+        return Err(unsupported(
+            "a pose path is a spline in R³ with an orientation along it",
+        ));
+    };
+    if sim.speed_plan.is_some() {
+        return Err(unsupported("a speed plan along a pose path"));
+    }
+    let tube = PoseTube::new(path.clone(), orientation.path.clone(), orientation.free_axis)?;
+    let plant = sim.plant.build(model)?;
+    let x0 = arm_state(sim, &plant)?;
+    let limits = model.limits();
+    let controller = PathFollower::new(
+        EulerLagrange::new(model.clone()),
+        tube.clone(),
+        settings,
+        limits,
+        model.dof(),
+    )?;
+    let (log, times) = simulate_pushed(sim, plant, &x0, controller, hooks)?;
+    let mut out = finish(sim, log, Some(&times), path.curve(), path.length(), limits);
+    if let Some(m) = &mut out.measures {
+        m.orientation_error = Some(orientation_error_stats(&out.log, &tube, sim.measures.settle_time));
+    }
+    Ok(out)
 }
 
 /// Path following at the path's dimension P.

@@ -45,6 +45,7 @@ use super::curve::Vector;
 use super::error::PathError;
 use super::frame::FrameChoice;
 use super::gcode;
+use super::orientation_spec::{OrientationSpec, PathOrientation};
 use super::polyline::Polyline;
 use super::projection::ProjectionSettings;
 use super::spline::{Spline, SplineEnds, SplineOptions};
@@ -95,6 +96,7 @@ impl CurveKind {
                 "ends",
                 "start_tangent",
                 "end_tangent",
+                "orientation",
             ],
             CurveKind::Circle => &["center", "radius", "axis1", "axis2"],
             CurveKind::Ellipse => &["center", "u", "w"],
@@ -195,6 +197,10 @@ pub struct PathSpec {
     /// G-code: the program file, relative to the file that holds this table.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub program: Option<String>,
+    /// Spline in R³: the tool's orientation along it ([`super::orientation_spec`]); the
+    /// path becomes a pose path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation: Option<OrientationSpec>,
 }
 
 /// A framed path whose curve is any kind of [`AnyCurve`]: what a file describes.
@@ -271,6 +277,9 @@ pub struct LoadedPath {
     pub path: PathByDimension,
     /// The frame choice asked for (the built frame's kind is the path's).
     pub frame: FrameChoice,
+    /// The tool's orientation along the path (`[path.orientation]`), if given: then the
+    /// path is in R³ and a pose path ([`super::pose::PoseTube`]).
+    pub orientation: Option<PathOrientation>,
 }
 
 /// A path file as a document: its one table.
@@ -331,7 +340,8 @@ impl PathSpec {
             waypoints,
             corners,
             corner_tolerance,
-            program
+            program,
+            orientation
         );
         keys
     }
@@ -398,9 +408,24 @@ impl PathSpec {
                 ));
             }
         };
+        let orientation = match (&self.orientation, &path) {
+            (None, _) => None,
+            // Only splines take the key (CurveKind::keys): one keyframe per waypoint.
+            (Some(o), PathByDimension::P3(p)) => Some(o.build(p.curve())?),
+            (Some(_), _) => {
+                return Err(issue(
+                    "path.orientation",
+                    format!(
+                        "the tool's orientation goes with a position path in R³; this one is in R^{}",
+                        path.dimension()
+                    ),
+                ));
+            }
+        };
         Ok(LoadedPath {
             path,
             frame: self.frame.unwrap_or_default(),
+            orientation,
         })
     }
 

@@ -37,6 +37,7 @@ pub mod gcode;
 pub mod info;
 pub mod level_set;
 pub mod orientation;
+pub mod orientation_spec;
 pub mod polyline;
 pub mod pose;
 pub mod projection;

@@ -51,6 +51,7 @@ builtins! {
     "Panda-voltage" => "panda-voltage.toml",
     "Panda-osc" => "panda-osc.toml",
     "Panda-fast" => "panda-fast.toml",
+    "Panda-glue" => "panda-glue.toml",
     "UR5" => "ur5.toml",
     "UR5-voltage" => "ur5-voltage.toml",
     "UR5-velocity" => "ur5-velocity.toml",

@@ -124,6 +124,7 @@ pub enum ControllerChoice {
 pub(super) fn build(
     controller: Option<&ControllerSpec>,
     robot: &Robot,
+    free: usize,
     default_pid: impl FnOnce() -> Option<PidSettings>,
 ) -> Result<ControllerChoice, Issue> {
     let Some(c) = controller else {
@@ -230,18 +231,25 @@ pub(super) fn build(
                     "missing: path following needs a transversal law",
                 ));
             };
-            x.build(p - 1).map_err(|e| {
+            // One transversal loop per held component: a pose path's free tool rotation
+            // has none.
+            let axes = p - 1 - free;
+            x.build(axes).map_err(|e| {
                 // A setting the law names (`transversal.rho`) is placed at its own key;
                 // anything else at the law's table.
                 let mut i = setting_issue(e);
                 if !i.key.starts_with("controller.transversal") {
                     i.key = "controller.transversal".into();
                 }
-                i.message = format!(
-                    "{} (P − 1 = {} transversal axes for this robot)",
-                    i.message,
-                    p - 1
-                );
+                i.message = if free == 0 {
+                    format!("{} (P − 1 = {axes} transversal axes for this robot)", i.message)
+                } else {
+                    format!(
+                        "{} ({axes} transversal axes: two of position, {} of orientation, the free tool axis has none)",
+                        i.message,
+                        3 - free
+                    )
+                };
                 i
             })?;
             if let Some(slow) = &c.singularity {

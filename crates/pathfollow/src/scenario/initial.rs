@@ -294,6 +294,14 @@ fn near_path_target(
     for (y, o) in y.iter_mut().zip(offset) {
         *y += o;
     }
+    // A pose path: the commanded orientation there turned by the offset's last three
+    // entries (a rotation vector in the commanded frame, rad), as the pose output's
+    // rotation vector log R.
+    if let Some(orientation) = &path.orientation {
+        let turn = nalgebra::Vector3::new(offset[3], offset[4], offset[5]);
+        let r = orientation.path.rotation(segment, lambda) * crate::path::so3::exp(&turn);
+        y.extend(crate::path::so3::log(&r).iter());
+    }
     Ok(y)
 }
 

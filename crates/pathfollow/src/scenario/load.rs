@@ -108,6 +108,7 @@ fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
         ));
     }
     let path = path::build(spec.path.as_ref(), spec.robot.as_ref(), base, &robot, tube)?;
+    let (robot, free) = path::with_pose_output(robot, &path)?;
     let sim = simulation::build(
         spec.simulation.as_ref(),
         spec.outputs.as_ref(),
@@ -115,7 +116,9 @@ fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
         &robot,
     )?;
     let x0 = initial::build(spec.simulation.as_ref(), spec.path.as_ref(), &robot, &path)?;
-    let controller = controller::build(spec.controller.as_ref(), &robot, || default_pid(&robot, &x0))?;
+    let controller = controller::build(spec.controller.as_ref(), &robot, free, || {
+        default_pid(&robot, &x0)
+    })?;
     let closed = path.loaded().is_some_and(|p| p.path.is_closed());
     let speed_plan = speed_plan::build(spec.controller.as_ref(), &robot, &controller, closed)?;
     // A velocity-commanded arm is a kinematic plant under the velocity-level law, and has

@@ -177,3 +177,37 @@ pub(super) fn inline_circle(table: &PathSpec) -> Option<LevelSetCircleSpec> {
         psi: c[3..].to_vec(),
     })
 }
+
+/// A pose path (`[path.orientation]`) is followed by a URDF arm's tool frame: the arm's
+/// model gets the pose output (y = (p, log R), [`UrdfArm::pose_model`]). Returns the
+/// robot and how many components of the path's tube are free (the free tool axis).
+///
+/// [`UrdfArm::pose_model`]: crate::system::urdf::UrdfArm::pose_model
+pub(super) fn with_pose_output(robot: Robot, path: &SimPath) -> Result<(Robot, usize), Issue> {
+    let orientation = match path {
+        SimPath::Frame(loaded) => loaded.orientation.as_ref(),
+        SimPath::LevelSet { path, .. } if path.orientation.is_some() => {
+            return Err(issue(
+                "path.orientation",
+                "the level set (3.11)-(3.12) carries no orientation: follow a pose path on its frame",
+            ));
+        }
+        _ => None,
+    };
+    let Some(orientation) = orientation else {
+        return Ok((robot, 0));
+    };
+    let free = usize::from(orientation.free_axis.is_some());
+    match robot {
+        Robot::Urdf(mut arm) => {
+            arm.model = arm
+                .pose_model()
+                .map_err(|e| issue("path.orientation", e.to_string()))?;
+            Ok((Robot::Urdf(arm), free))
+        }
+        _ => Err(issue(
+            "path.orientation",
+            "a pose path is followed by a URDF arm's tool frame (robot model = \"urdf\"); this robot has no orientation output",
+        )),
+    }
+}

@@ -18,6 +18,7 @@ use serde::Serialize;
 use super::Log;
 use super::rates::{JointRates, RateLimits, joint_rates, last_lap_time};
 use crate::path::arclength::ArcLength;
+use crate::path::pose::PoseTube;
 use crate::path::projection::{ProjectionSettings, WarmStart, global_search, project};
 use crate::path::{Curve, Vector};
 
@@ -215,6 +216,10 @@ pub struct Measures {
     /// output (s), for a closed path with rate limits (left out otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lap_time: Option<f64>,
+    /// A pose path: the plant's tool orientation against the commanded one at the nearest
+    /// path point (rad; [`orientation_errors`]); left out otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orientation_error: Option<Stats>,
 }
 
 /// How long and how far the speed reference was scaled down near a singular
@@ -289,6 +294,29 @@ pub fn cross_track_distances<const P: usize, C: Curve<P> + ?Sized>(log: &Log, cu
             global_search(curve, &y, MEASURE_SAMPLES).distance
         })
         .collect()
+}
+
+/// A pose path's orientation error at every sample (rad), from the plant's output
+/// (p, log R): at the nearest point of the position path (a global search, as the
+/// cross-track distance), the angle between the tool's free axis and the commanded one,
+/// or the whole rotation's angle when no axis is free
+/// ([`PoseTube::orientation_error`]).
+pub fn orientation_errors<C: Curve<3>>(log: &Log, tube: &PoseTube<C>) -> Vec<f64> {
+    (0..log.len())
+        .map(|k| {
+            let y = log.output(k);
+            let p = Vector::<3>::new(y[0], y[1], y[2]);
+            let r = crate::path::so3::exp(&nalgebra::Vector3::new(y[3], y[4], y[5]));
+            let near = global_search(tube.position().curve(), &p, MEASURE_SAMPLES);
+            tube.orientation_error(near.segment, near.lambda, &r)
+        })
+        .collect()
+}
+
+/// [`Stats`] of a pose path's [`orientation_errors`], after `settle_time` for the
+/// `_after` figures.
+pub fn orientation_error_stats<C: Curve<3>>(log: &Log, tube: &PoseTube<C>, settle_time: f64) -> Stats {
+    Stats::of(&log.time, &orientation_errors(log, tube), settle_time)
 }
 
 /// Computes the §5 measures of `log` against `curve` (the path in R^P).
@@ -368,6 +396,7 @@ pub fn measure<const P: usize, C: Curve<P> + ?Sized>(log: &Log, curve: &C, s: &M
         slowdown: channel(log, "speed_scale").map(|scale| SlowdownStats::of(t, &scale)),
         joint_rates: s.rate_limits.and_then(|limits| joint_rates(log, &limits)),
         lap_time,
+        orientation_error: None,
     }
 }
 
