@@ -396,6 +396,12 @@ fn check(kind: Kind, text: &str) -> Result<Tally, String> {
                         if let Some(out) = spec.outputs.as_mut() {
                             out.settle_time = 0.0;
                         }
+                        // A speed plan's pilot laps are whole laps on the model, not a short
+                        // run (a mutated waypoint far out makes them minutes long); the
+                        // plan's own checks ran when the scenario loaded.
+                        if let Some(c) = spec.controller.as_mut() {
+                            c.speed_plan = None;
+                        }
                     });
                     if let Ok(short) = short {
                         match run(&short, RunHooks::default()) {
@@ -558,6 +564,16 @@ fn mutated_scenario_path_and_urdf_files_never_panic_hang_or_lie() {
             slot.0.store(i, Ordering::Relaxed);
             let (s, text) = input(&seeds, seed, i);
             let kind = seeds[s].kind;
+            if only.is_some() {
+                // Reproducing one input: say what it is, and keep its text.
+                let file = std::env::temp_dir().join(format!("pathfollow-fuzz-{seed}-{i}.txt"));
+                let _ = std::fs::write(&file, &text);
+                println!(
+                    "input {i}: a mutation of {} ({kind:?}), written to {}",
+                    seeds[s].name,
+                    file.display()
+                );
+            }
             let t0 = Instant::now();
             let result = catch_unwind(AssertUnwindSafe(|| check(kind, &text)));
             spent.lock().unwrap_or_else(|p| p.into_inner())[kind as usize] += t0.elapsed().as_secs_f64();

@@ -49,6 +49,12 @@ fn settings(held: usize) -> ControllerSettings {
     }
 }
 
+type Follower = PathFollower<
+    6,
+    EulerLagrange<ArmModel>,
+    pathfollow::path::pose::PoseTube<pathfollow::path::spline::Spline<3>>,
+>;
+
 /// The Panda's pose model and a configuration at the pose (σ(λ0) + offset,
 /// R_d(λ0) exp(tilt)) of segment `segment`, at rest but for a tool speed along the path.
 fn start(
@@ -57,15 +63,7 @@ fn start(
     offset: Vector3<f64>,
     tilt: Vector3<f64>,
     tangent_speed: f64,
-) -> (
-    PathFollower<
-        6,
-        EulerLagrange<ArmModel>,
-        pathfollow::path::pose::PoseTube<pathfollow::path::spline::Spline<3>>,
-    >,
-    Plant<ArmModel>,
-    Vec<f64>,
-) {
+) -> (Follower, Plant<ArmModel>, Vec<f64>) {
     let panda = common::urdf(&common::scenario("Panda"));
     let model = panda.pose_model().expect("pose model");
     let tube = common::glue_tube(free_axis);

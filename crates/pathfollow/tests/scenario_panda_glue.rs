@@ -41,7 +41,7 @@ fn panda_glue_holds_the_bead_and_the_nozzle_axis() {
     let mut worst_effort = 0.0_f64;
     let (mut spin_min, mut spin_max) = (f64::INFINITY, f64::NEG_INFINITY);
     let spin = log.channel("xi1_5").expect("the free rotation is logged");
-    for k in 0..log.len() {
+    for (k, &a) in spin.iter().enumerate() {
         for (i, u) in log.input(k).iter().enumerate() {
             worst_effort = worst_effort.max(u.abs() / limits.u_max[i]);
         }
@@ -56,7 +56,6 @@ fn panda_glue_holds_the_bead_and_the_nozzle_axis() {
         let inward = -Vector3::new(0.0, d[0][1], d[0][2] - AXIS_HEIGHT).normalize();
         let tool_axis = exp(&Vector3::new(y[3], y[4], y[5])).column(2).into_owned();
         worst_normal = worst_normal.max(tool_axis.cross(&inward).norm().atan2(tool_axis.dot(&inward)));
-        let a = spin[k];
         spin_min = spin_min.min(a);
         spin_max = spin_max.max(a);
     }

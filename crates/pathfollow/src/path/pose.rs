@@ -31,8 +31,8 @@
 //!   such rotation, so the free motion cannot reach a chart's cut. With ḋ_a = W × d_a,
 //!   W = w λ̇, and ṫ_f = ω × t_f, each is s⟨d_a, t_f⟩ with
 //!   d/dt = s(⟨W × d_a, t_f⟩ + ⟨d_a, ω × t_f⟩) and
-//!   d²/dt² = s(⟨(w'λ̇² + w λ̈*) × d_a + W × (W × d_a), t_f⟩ + 2⟨W × d_a, ω × t_f⟩
-//!   + ⟨d_a, ω̇ × t_f + ω × (ω × t_f)⟩). o³ = e_f reports the free rotation (its rows are
+//!   d²/dt² = s(⟨(w'λ̇² + w λ̈*) × d_a + W × (W × d_a), t_f⟩ + 2⟨W × d_a, ω × t_f⟩ +
+//!   ⟨d_a, ω̇ × t_f + ω × (ω × t_f)⟩). o³ = e_f reports the free rotation (its rows are
 //!   exact too, but [`TubeMap::free_components`] tells the controller to leave it).
 //!
 //! The tube of the orientation part: J_r⁻¹ is regular for |e| < 2π, so the full error is
