@@ -37,3 +37,13 @@ pub fn settings(s: &Scenario) -> ControllerSettings {
 pub fn robot(s: &Scenario) -> &Robot {
     &sim(s).robot
 }
+
+/// Its pose tube (a pose path: `[path.orientation]`).
+pub fn pose_tube(s: &Scenario) -> pathfollow::path::pose::PoseTube<pathfollow::path::any::AnyCurve<3>> {
+    sim(s)
+        .path
+        .loaded()
+        .and_then(pathfollow::path::file::LoadedPath::pose_tube)
+        .expect("a pose path")
+        .expect("its pose tube")
+}

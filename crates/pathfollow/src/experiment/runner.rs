@@ -38,7 +38,6 @@ use crate::path::any::AnyCurve;
 use crate::path::axis::Axis;
 use crate::path::file::{AnyPath, LoadedPath, PathByDimension, PathVisitor};
 use crate::path::level_set::LevelSetCircle;
-use crate::path::pose::PoseTube;
 use crate::path::projection::global_search;
 use crate::path::{TubeMap, Vector};
 use crate::scenario::ScenarioError;
@@ -193,7 +192,7 @@ fn unsupported(what: &'static str) -> ScenarioError {
 }
 
 /// A pose path (issue 17): the arm's tool frame follows the position path and the
-/// orientation along it ([`PoseTube`]), the arm's model giving its pose
+/// orientation along it ([`crate::path::pose::PoseTube`]), the arm's model giving its pose
 /// ([`crate::system::urdf::UrdfArm::pose_model`], set when the scenario was built).
 fn pose(
     sim: &Simulation,
@@ -202,15 +201,16 @@ fn pose(
     settings: &ControllerSettings,
     hooks: RunHooks,
 ) -> Result<Outcome, ScenarioError> {
-    let (PathByDimension::P3(path), Some(orientation)) = (&loaded.path, &loaded.orientation) else {
+    let Some(tube) = loaded.pose_tube() else {
         return Err(unsupported(
             "a pose path is a spline in R³ with an orientation along it",
         ));
     };
+    let tube = tube?;
     if sim.speed_plan.is_some() {
         return Err(unsupported("a speed plan along a pose path"));
     }
-    let tube = PoseTube::new(path.clone(), orientation.path.clone(), orientation.free_axis)?;
+    let path = tube.position();
     let plant = sim.plant.build(model)?;
     let x0 = arm_state(sim, &plant)?;
     let limits = model.limits();

@@ -282,6 +282,26 @@ pub struct LoadedPath {
     pub orientation: Option<PathOrientation>,
 }
 
+impl LoadedPath {
+    /// The pose tube ([`super::pose::PoseTube`]) of a pose path: the position path with
+    /// the orientation along it and its free axis; None without `[path.orientation]`.
+    ///
+    /// # Errors
+    ///
+    /// As [`super::pose::PoseTube::new`] (cannot happen for a path built from a file,
+    /// whose orientation was built on its own segments).
+    pub fn pose_tube(&self) -> Option<Result<super::pose::PoseTube<AnyCurve<3>>, PathError>> {
+        let (PathByDimension::P3(path), Some(o)) = (&self.path, &self.orientation) else {
+            return None;
+        };
+        Some(super::pose::PoseTube::new(
+            path.clone(),
+            o.path.clone(),
+            o.free_axis,
+        ))
+    }
+}
+
 /// A path file as a document: its one table.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -251,3 +251,13 @@ pub fn glue_tube(free_axis: Option<usize>) -> pathfollow::path::pose::PoseTube<S
     .expect("frame");
     pathfollow::path::pose::PoseTube::new(position, orientation, free_axis).expect("pose tube")
 }
+
+/// The pose tube of a scenario with a pose path (`[path.orientation]`).
+pub fn pose_tube(s: &Scenario) -> pathfollow::path::pose::PoseTube<pathfollow::path::any::AnyCurve<3>> {
+    sim(s)
+        .path
+        .loaded()
+        .and_then(pathfollow::path::file::LoadedPath::pose_tube)
+        .expect("a pose path")
+        .expect("its pose tube")
+}
