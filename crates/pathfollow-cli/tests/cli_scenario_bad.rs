@@ -1020,3 +1020,105 @@ fn speed_plans_name_the_key_at_fault() {
     );
     refuses(&t, Some("jerk = 1"), "controller.speed_plan.jerk", &["unknown"]);
 }
+
+/// Panda-glue with its `[path.orientation]` table replaced by `table`.
+fn glue_with_orientation(table: &str) -> String {
+    let s = edit_of("Panda-glue", "[path.orientation]", "[path.orientation]");
+    let start = s.find("[path.orientation]").expect("an orientation table");
+    let end = start
+        + s[start..]
+            .find("\n[controller]")
+            .expect("the controller after it");
+    format!("{}[path.orientation]\n{table}\n{}", &s[..start], &s[end..])
+}
+
+#[test]
+fn pose_paths_name_the_key_at_fault() {
+    // A keyframe that is no rotation: the zero quaternion, a scaled matrix, a reflection.
+    let t = edit_of(
+        "Panda-glue",
+        "[0.03337194267305827, 0.9994430015975029, 0.0, 0.0]",
+        "[0.0, 0.0, 0.0, 0.0]",
+    );
+    refuses(
+        &t,
+        None,
+        "path.orientation.keyframes[1]",
+        &["zero quaternion", "no rotation"],
+    );
+    let rows = |m: [[f64; 3]; 3]| format!("{m:?}");
+    let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let mut matrices = vec![rows(identity); 28];
+    matrices[5] = rows([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 2.0]]);
+    let t = glue_with_orientation(&format!("matrices = [{}]", matrices.join(", ")));
+    refuses(
+        &t,
+        Some("matrices = ["),
+        "path.orientation.matrices[5]",
+        &["not a rotation matrix", "orthonormal"],
+    );
+    matrices[5] = rows([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]);
+    let t = glue_with_orientation(&format!("matrices = [{}]", matrices.join(", ")));
+    refuses(&t, None, "path.orientation.matrices[5]", &["reflection"]);
+    // One keyframe per waypoint.
+    let t = glue_with_orientation(&format!("matrices = [{}]", vec![rows(identity); 27].join(", ")));
+    refuses(
+        &t,
+        Some("matrices = ["),
+        "path.orientation.matrices",
+        &["27 keyframes", "28 waypoints", "one keyframe per waypoint"],
+    );
+    // Freeing every rotation, two, an axis twice, an axis that is none.
+    let all = format!(
+        "free_axes = [\"x\", \"y\", \"z\"]\nmatrices = [{}]",
+        vec![rows(identity); 28].join(", ")
+    );
+    let t = glue_with_orientation(&all);
+    refuses(
+        &t,
+        Some("free_axes = "),
+        "path.orientation.free_axes",
+        &["frees every rotation"],
+    );
+    let t = glue_with_orientation(&all.replace("[\"x\", \"y\", \"z\"]", "[\"x\", \"z\"]"));
+    refuses(&t, None, "path.orientation.free_axes", &["one axis or none"]);
+    let t = glue_with_orientation(&all.replace("[\"x\", \"y\", \"z\"]", "[\"z\", \"z\"]"));
+    refuses(&t, None, "path.orientation.free_axes[1]", &["second time"]);
+    let t = glue_with_orientation(&all.replace("[\"x\", \"y\", \"z\"]", "[\"w\"]"));
+    refuses(
+        &t,
+        Some("free_axes = "),
+        "path.orientation.free_axes",
+        &["unknown variant `w`", "`x`, `y`, `z`"],
+    );
+    // Neither or both keyframe forms.
+    let t = glue_with_orientation("free_axes = [\"z\"]");
+    refuses(
+        &t,
+        None,
+        "path.orientation",
+        &["missing", "keyframes", "matrices"],
+    );
+    // The transversal gains: one per held component (four with the spin free).
+    let t = edit_of(
+        "Panda-glue",
+        "kp = [10800.0, 10800.0, 10800.0, 10800.0]",
+        "kp = [10800.0, 10800.0, 10800.0, 10800.0, 10800.0]",
+    );
+    refuses(
+        &t,
+        None,
+        "controller.transversal",
+        &["4 transversal axes", "the free tool axis has none"],
+    );
+    // A pose path on a robot without an orientation output.
+    let t = edit_of("S3", "[path]", "[path]");
+    let at = t.find("[controller]").expect("S3's controller");
+    let t = format!(
+        "{}[path.orientation]\nmatrices = [{}]\n\n{}",
+        &t[..at],
+        vec![rows(identity); 14].join(", "),
+        &t[at..]
+    );
+    refuses(&t, None, "path.orientation", &["URDF arm"]);
+}
