@@ -55,6 +55,7 @@ builtins! {
     "UR5" => "ur5.toml",
     "UR5-voltage" => "ur5-voltage.toml",
     "UR5-velocity" => "ur5-velocity.toml",
+    "UR5-glue" => "ur5-glue.toml",
     "Kinova" => "kinova.toml",
     "UR5-husky" => "ur5-husky.toml",
 }

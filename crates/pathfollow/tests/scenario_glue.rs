@@ -1,11 +1,11 @@
-//! `Panda-glue` (issue 17): the torque-driven Panda's tool frame on the figure-eight bead
+//! `Panda-glue` and `UR5-glue` (issue 17): a torque-driven arm's tool frame on the figure-eight bead
 //! over the cylinder (±20 % inertia error, friction and a torque lag the model lacks).
 //! From the plant's time series: the steady cross-track RMS within 0.05 mm; the tool axis
 //! within 1 mrad RMS of the commanded axis after convergence (`measures.orientation_error`)
 //! and, at every step after convergence, within 5 mrad of the cylinder's exact inward
 //! normal at the nearest path point (which includes the keyframes' interpolation); no
 //! joint-limit violation; torques within the URDF's efforts; the spin about the nozzle
-//! left free.
+//! left free. The same for the UR5 (six joints, one redundant: the spin).
 
 mod common;
 
@@ -23,7 +23,17 @@ const AXIS_HEIGHT: f64 = 0.20;
 
 #[test]
 fn panda_glue_holds_the_bead_and_the_nozzle_axis() {
-    let s = common::scenario("Panda-glue");
+    holds_the_bead("Panda-glue");
+}
+
+/// The UR5 on the same bead: six joints, five held components.
+#[test]
+fn ur5_glue_holds_the_bead_and_the_tool_axis() {
+    holds_the_bead("UR5-glue");
+}
+
+fn holds_the_bead(name: &str) {
+    let s = common::scenario(name);
     let sim = common::sim(&s);
     let SimPath::Frame(loaded) = &sim.path else {
         panic!("a framed path")
@@ -32,7 +42,8 @@ fn panda_glue_holds_the_bead_and_the_nozzle_axis() {
         panic!("a path in R³")
     };
     let limits = common::urdf(&s).model.limits().clone();
-    let o = pathfollow::experiment::run(&s, Default::default()).expect("Panda-glue runs");
+    let o =
+        pathfollow::experiment::run(&s, Default::default()).unwrap_or_else(|e| panic!("{name} runs: {e}"));
     let m = o.measures.as_ref().expect("measures");
     let orientation = m.orientation_error.expect("the orientation error is measured");
     let log = &o.log;
@@ -60,7 +71,7 @@ fn panda_glue_holds_the_bead_and_the_nozzle_axis() {
         spin_max = spin_max.max(a);
     }
     println!(
-        "Panda-glue: cross-track RMS after {} s = {:.4} mm (max {:.4} mm); tool axis vs commanded RMS {:.4} mrad \
+        "{name}: cross-track RMS after {} s = {:.4} mm (max {:.4} mm); tool axis vs commanded RMS {:.4} mrad \
          (max {:.4}); vs the cylinder's normal, max {:.4} mrad; largest |τ|/effort {:.3}; the free spin ranged \
          over [{:.3}, {:.3}] rad; joint-limit steps {}",
         m.settle_time,
