@@ -8,9 +8,10 @@ use anyhow::{Context, Result, bail};
 use pathfollow::path::any::AnyCurve;
 use pathfollow::path::file::{AnyPath, LoadedPath, PathVisitor, load};
 use pathfollow::path::info::{PathInfo, path_info, projection_samples};
+use pathfollow::path::orientation::OrientationPath;
 use pathfollow::path::projection::try_global_search;
 use pathfollow::path::{Curve, FramedPath, Vector};
-use pathfollow_report::run_files::sample_csv;
+use pathfollow_report::run_files::sample_pose_csv;
 use serde::Serialize;
 
 fn load_path(file: &Path) -> Result<LoadedPath> {
@@ -30,13 +31,13 @@ impl PathVisitor for InfoOf<'_> {
     }
 }
 
-/// `sample_csv` at the path's dimension.
-struct SampleOf(usize);
+/// `sample_pose_csv` at the path's dimension, with the orientation of a pose path.
+struct SampleOf<'a>(usize, Option<&'a OrientationPath>);
 
-impl PathVisitor for SampleOf {
+impl PathVisitor for SampleOf<'_> {
     type Output = String;
     fn visit<const P: usize>(self, path: &AnyPath<P>) -> String {
-        sample_csv(path, self.0)
+        sample_pose_csv(path, self.1, self.0)
     }
 }
 
@@ -159,7 +160,8 @@ pub fn sample(file: &Path, n: usize) -> Result<()> {
     }
     let loaded = load_path(file)?;
     check_sample_rows(&loaded, n).map_err(|e| anyhow::anyhow!("--n {n}: {e}"))?;
-    let csv = loaded.path.visit(SampleOf(n));
+    let orientation = loaded.orientation.as_ref().map(|o| &o.path);
+    let csv = loaded.path.visit(SampleOf(n, orientation));
     std::io::stdout().write_all(csv.as_bytes())?;
     Ok(())
 }

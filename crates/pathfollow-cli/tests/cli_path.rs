@@ -236,3 +236,87 @@ fn project_finds_the_global_nearest_point() {
     assert!(!out.status.success() && out.stdout.is_empty());
     assert!(String::from_utf8_lossy(&out.stderr).contains("bad.csv:1: 2 values but the path is in R^3"));
 }
+
+/// `path sample` of a pose path (Panda-glue's [path] and [path.orientation] tables as a
+/// path file): the orientation columns — a unit quaternion with w ≥ 0, the rotation matrix
+/// it is, the keyframes at the waypoints (the tool's z-axis into the cylinder), and the
+/// angular velocity and acceleration per arclength against finite differences of the
+/// sampled rotations and rates.
+#[test]
+fn sample_adds_the_orientation_of_a_pose_path() {
+    let shown = run(&["scenario", "show", "Panda-glue"]);
+    assert!(shown.status.success());
+    let text = String::from_utf8(shown.stdout).expect("utf-8");
+    let (a, b) = (
+        text.find("\n[path]\n").expect("[path]"),
+        text.find("\n[controller]\n").expect("[controller]"),
+    );
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = write(dir.path(), "bead.toml", &text[a + 1..b]);
+    let n = 400;
+    let out = run(&[
+        "path",
+        "sample",
+        file.to_str().expect("utf-8"),
+        "--n",
+        &n.to_string(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = String::from_utf8(out.stdout).expect("utf-8");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("no column {name}"))
+    };
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
+        .collect();
+    assert_eq!(rows.len(), 28 * n);
+    let (qw, r00, om, al, s) = (col("qw"), col("r00"), col("omega0"), col("alpha0"), col("s"));
+    let matrix = |r: &[f64]| nalgebra::Matrix3::from_fn(|i, j| r[r00 + 3 * i + j]);
+    for (i, r) in rows.iter().enumerate() {
+        let q = nalgebra::Quaternion::new(r[qw], r[qw + 1], r[qw + 2], r[qw + 3]);
+        assert!((q.norm() - 1.0).abs() < 1e-14 && q.w >= 0.0, "row {i}: {q:?}");
+        let from_q = nalgebra::UnitQuaternion::from_quaternion(q)
+            .to_rotation_matrix()
+            .into_inner();
+        assert!(
+            (from_q - matrix(r)).amax() < 1e-14,
+            "row {i}: the matrix is not the quaternion's"
+        );
+        if i % n == 0 {
+            // A waypoint: φ_k = 0.3 sin(2πk/28), the tool's z-axis −(0, sin φ, cos φ).
+            let phi = 0.3 * (2.0 * std::f64::consts::PI * (i / n) as f64 / 28.0).sin();
+            let z = matrix(r).column(2).into_owned();
+            let expected = -nalgebra::Vector3::new(0.0, phi.sin(), phi.cos());
+            assert!((z - expected).amax() < 1e-14, "waypoint {}: z = {z:?}", i / n);
+        }
+    }
+    // Rates per arclength against central differences inside each segment.
+    let (mut worst_omega, mut worst_alpha) = (0.0_f64, 0.0_f64);
+    for k in 0..28 {
+        for j in k * n + 1..(k + 1) * n - 1 {
+            let (p, c, f) = (&rows[j - 1], &rows[j], &rows[j + 1]);
+            let ds = f[s] - p[s];
+            let dr = (matrix(f) - matrix(p)) / ds * matrix(c).transpose();
+            let fd = nalgebra::Vector3::new(
+                dr[(2, 1)] - dr[(1, 2)],
+                dr[(0, 2)] - dr[(2, 0)],
+                dr[(1, 0)] - dr[(0, 1)],
+            ) / 2.0;
+            let omega = nalgebra::Vector3::new(c[om], c[om + 1], c[om + 2]);
+            worst_omega = worst_omega.max((fd - omega).amax());
+            let fd_alpha = nalgebra::Vector3::from_fn(|i, _| (f[om + i] - p[om + i]) / ds);
+            let alpha = nalgebra::Vector3::new(c[al], c[al + 1], c[al + 2]);
+            worst_alpha = worst_alpha.max((fd_alpha - alpha).amax());
+        }
+    }
+    println!(
+        "pose path sample: ω_s against differences {worst_omega:.2e} rad/m, α_s {worst_alpha:.2e} rad/m²"
+    );
+    assert!(worst_omega < 1e-4, "ω_s off by {worst_omega}");
+    assert!(worst_alpha < 1e-2, "α_s off by {worst_alpha}");
+}

@@ -68,6 +68,19 @@ pub fn path_csv(loaded: &LoadedPath, n: usize) -> String {
 /// The path sampled `n` times per segment (and at the end of an open path): segment,
 /// λ, arclength s, the point, its derivatives, the frame e_1..e_P and the curvatures χ.
 pub fn sample_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, n: usize) -> String {
+    sample_pose_csv(path, None, n)
+}
+
+/// [`sample_csv`] with, for a pose path, the orientation along it after the curvatures:
+/// the unit quaternion `qw, qx, qy, qz` (w ≥ 0), the rotation matrix `r00 … r22` by rows,
+/// and the world-frame angular velocity `omega0..2` (rad/m) and acceleration
+/// `alpha0..2` (rad/m²) with respect to the arclength s: ω_s = w/‖σ'‖ and
+/// dω_s/ds = (w' − w⟨σ',σ''⟩/‖σ'‖²)/‖σ'‖², w = (dR/dλ)Rᵀ the interpolant's own rate.
+pub fn sample_pose_csv<const P: usize>(
+    path: &FramedPath<P, AnyCurve<P>>,
+    orientation: Option<&pathfollow::path::orientation::OrientationPath>,
+    n: usize,
+) -> String {
     let curve = path.curve();
     let orders = curve.sample_orders().min(MAX_DERIVATIVE);
     let needed = orders.max(path.frame().derivatives_needed()).min(MAX_DERIVATIVE);
@@ -81,6 +94,12 @@ pub fn sample_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, n: usize) -
         header.extend((0..P).map(|i| format!("e{j}_{i}")));
     }
     header.extend((1..P).map(|i| format!("chi{i}")));
+    if orientation.is_some() {
+        header.extend(["qw", "qx", "qy", "qz"].map(String::from));
+        header.extend((0..9).map(|i| format!("r{}{}", i / 3, i % 3)));
+        header.extend((0..3).map(|i| format!("omega{i}")));
+        header.extend((0..3).map(|i| format!("alpha{i}")));
+    }
     out.push_str(&header.join(","));
     out.push('\n');
     // Cells are written straight into `out` (no String per cell: 10⁵ segments give
@@ -102,6 +121,23 @@ pub fn sample_csv<const P: usize>(path: &FramedPath<P, AnyCurve<P>>, n: usize) -
             .chain(frame.curvature.iter().take(P - 1));
         for x in cells {
             let _ = write!(out, ",{x:.16e}");
+        }
+        if let Some(o) = orientation {
+            let jet = o.eval(k, lambda);
+            let r = jet.rotation;
+            let q = pathfollow::path::so3::quaternion(&r);
+            let speed = d[1].norm();
+            let (w, w_prime) = (jet.spatial_velocity(), jet.spatial_acceleration());
+            let omega = w / speed;
+            let alpha = (w_prime - w * (d[1].dot(&d[2]) / (speed * speed))) / (speed * speed);
+            let cells = [q.w, q.i, q.j, q.k]
+                .into_iter()
+                .chain((0..9).map(|i| r[(i / 3, i % 3)]))
+                .chain(omega.iter().copied())
+                .chain(alpha.iter().copied());
+            for x in cells {
+                let _ = write!(out, ",{x:.16e}");
+            }
         }
         out.push('\n');
     };

@@ -107,6 +107,14 @@ pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
     log_quaternion(q.quaternion())
 }
 
+/// The unit quaternion of a rotation matrix, with w ≥ 0 (of the two, the one a file
+/// would write): nalgebra's branch-on-the-largest-diagonal conversion, as [`log`].
+#[must_use]
+pub fn quaternion(r: &Matrix3<f64>) -> Quaternion<f64> {
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r)).into_inner();
+    if q.w < 0.0 { -q } else { q }
+}
+
 /// The logarithm of the rotation of a non-zero quaternion q = (w, v), of any norm and
 /// either sign: with (w, v) replaced by (−w, −v) when w < 0 (the same rotation, so the
 /// result has θ ≤ π),
