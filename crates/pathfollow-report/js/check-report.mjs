@@ -92,7 +92,7 @@ try {
     };
     const all = grab();
     const res = {};
-    for (const name of ['path', 'trace', 'arm']) {
+    for (const name of ['path', 'trace', 'arm', 'axes']) {
       const o = r.objects[name];
       if (!o) continue;
       o.visible = false;

@@ -5,7 +5,7 @@
 use pathfollow::path::Curve;
 use pathfollow::sim::Log;
 use pathfollow::system::mobile::MobileSettings;
-use pathfollow::system::{ArmModel, Limits, MechanicalModel, SystemError};
+use pathfollow::system::{ArmModel, Limits, MechanicalModel, OutputComponent, SystemError};
 
 use crate::{BasePose, LimitedChannel, RunRecord, Scene, SceneFrame, TimeSeries};
 
@@ -108,13 +108,27 @@ pub fn limit_channels(
 /// steps of `log`, evenly spaced, first and last included; fixed base.
 pub fn arm_scene(model: &ArmModel, log: &Log, max_frames: usize) -> Result<Scene, SystemError> {
     let mut ws = model.workspace();
+    // A pose output (p, log R): the tool frame from the plant's own output.
+    let pose = matches!(
+        model.outputs(),
+        [
+            OutputComponent::Position { .. },
+            OutputComponent::Orientation { .. }
+        ]
+    );
     let frames = crate::plots::decimate(log.len(), max_frames)
         .into_iter()
         .map(|k| {
+            let tool = pose.then(|| {
+                let y = log.output(k);
+                let r = pathfollow::path::so3::exp(&pathfollow::path::Vector::<3>::new(y[3], y[4], y[5]));
+                [0, 1, 2].map(|c| [r[(0, c)], r[(1, c)], r[(2, c)]])
+            });
             Ok(SceneFrame {
                 t: log.time[k],
                 arm: model.joint_points(&mut ws, &log.state(k)[..log.dof])?,
                 base: None,
+                tool,
             })
         })
         .collect::<Result<Vec<_>, SystemError>>()?;
@@ -170,6 +184,7 @@ pub fn mobile_scene(
             Ok(SceneFrame {
                 t: log.time[k],
                 arm: mounted_points(settings, &local, pose),
+                tool: None,
                 base: Some(BasePose {
                     x: pose[0],
                     y: pose[1],
@@ -203,6 +218,7 @@ pub fn record_from_log(
         joints,
         inputs,
         scene,
+        held_orientation_components: 0,
     }
 }
 

@@ -100,7 +100,7 @@ pub fn record(
         }
     };
     let meta = &scenario.spec.scenario;
-    Ok(Some(record_from_log(
+    let mut record = record_from_log(
         &meta.name,
         &meta.description,
         summary.clone(),
@@ -109,5 +109,15 @@ pub fn record(
         joints,
         inputs,
         Some(scene),
-    )))
+    );
+    // A pose path: the tool's orientation error at the nearest path point, per step.
+    if let Some(tube) = path.pose_tube() {
+        let tube = tube.map_err(|e| invalid("the pose tube", e))?;
+        record.series.push(
+            "orientation_error",
+            pathfollow::sim::metrics::orientation_errors(&outcome.log, &tube),
+        );
+        record.held_orientation_components = 3 - usize::from(tube.free_axis().is_some());
+    }
+    Ok(Some(record))
 }

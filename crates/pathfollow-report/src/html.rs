@@ -77,6 +77,9 @@ struct SceneData {
     base: Option<Vec<Compact>>,
     /// The base's footprint polygon in its own frame (m).
     footprint: Vec<[Compact; 2]>,
+    /// A pose output's tool frame per frame: its x- and z-axes (3 + 3, unit vectors);
+    /// `null` for a position output.
+    tool_axes: Option<Vec<Compact>>,
 }
 
 /// The playback data: frame times, the output at those times, the path, the arm's
@@ -126,6 +129,15 @@ fn scene_data(r: &RunRecord, o: &ReportOptions) -> SceneData {
         )
     });
     let footprint = r.scene.as_ref().map_or(&[][..], |sc| sc.footprint.as_slice());
+    let tool_axes = scene_frames.iter().any(|f| f.tool.is_some()).then(|| {
+        rounded(
+            scene_frames.iter().flat_map(|f| {
+                let a = f.tool.unwrap_or([[0.0; 3]; 3]);
+                [a[0], a[2]].into_iter().flatten()
+            }),
+            4,
+        )
+    });
     SceneData {
         t: rounded(times, 3),
         trace: rounded(
@@ -146,6 +158,7 @@ fn scene_data(r: &RunRecord, o: &ReportOptions) -> SceneData {
             .iter()
             .map(|p| [round(p[0], 5), round(p[1], 5)])
             .collect(),
+        tool_axes,
     }
 }
 
@@ -269,7 +282,7 @@ footer {{ margin-top: 2em; font-size: 0.8em; color: #666; }}
 <input id="slider" type="range" min="0" max="0" step="1" value="0" aria-label="time">
 <span id="time">t = 0.00 s</span>
 <label>speed <select id="speed"><option value="0.5">0.5×</option><option value="1" selected>1×</option><option value="2">2×</option><option value="5">5×</option></select></label></div>
-<p class="legend"><span style="color:#282828">━ path</span><span style="color:#1f77b4">━ output trace</span><span style="color:#555">━ arm</span><span style="color:#ff7f0e">● joints</span><span style="color:#2ca02c">━ base</span> Drag to rotate, scroll to zoom, right-drag to pan.</p>
+<p class="legend"><span style="color:#282828">━ path</span><span style="color:#1f77b4">━ output trace</span><span style="color:#555">━ arm</span><span style="color:#ff7f0e">● joints</span><span style="color:#2ca02c">━ base</span><span style="color:#d62728">━ tool x</span><span style="color:#141478">━ tool z</span> Drag to rotate, scroll to zoom, right-drag to pan.</p>
 <h2>Summary</h2>
 <table id="summary">
 "#,
@@ -344,11 +357,12 @@ mod tests {
             joints: Vec::new(),
             inputs: Vec::new(),
             scene: None,
+            held_orientation_components: 0,
         };
         assert_eq!(
             scene_json(&r, &ReportOptions::default()),
             "{\"t\":[0,0.02,0.04],\"trace\":[0.1,0,0,0.2,0,0,0.3,0,0],\"path\":[0,0,0,1,0.5,0],\
-             \"closed\":false,\"npts\":0,\"arm\":[],\"base\":null,\"footprint\":[]}"
+             \"closed\":false,\"npts\":0,\"arm\":[],\"base\":null,\"footprint\":[],\"tool_axes\":null}"
         );
     }
 

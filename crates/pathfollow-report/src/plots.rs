@@ -23,6 +23,10 @@ pub enum Figure {
     Inputs,
     /// k*, λ* and the iterations of Algorithm 1 (Figure 4.10).
     Algorithm1,
+    /// A pose path's orientation error (issue 17): the tool's angle from the commanded
+    /// orientation (or axis) at the nearest path point, and the held orientation
+    /// components of ξ1.
+    OrientationError,
 }
 
 impl Figure {
@@ -34,6 +38,7 @@ impl Figure {
         Figure::JointAngles,
         Figure::Inputs,
         Figure::Algorithm1,
+        Figure::OrientationError,
     ];
 
     /// The file stem (`output_3d` → `output_3d.png`, `output_3d.svg`).
@@ -45,6 +50,7 @@ impl Figure {
             Figure::JointAngles => "joint_angles",
             Figure::Inputs => "inputs",
             Figure::Algorithm1 => "algorithm1",
+            Figure::OrientationError => "orientation_error",
         }
     }
 
@@ -57,6 +63,7 @@ impl Figure {
             Figure::JointAngles => "Joint angles with their limits (cf. Fig. 4.12)",
             Figure::Inputs => "Control effort with its limits (cf. Fig. 4.13)",
             Figure::Algorithm1 => "Algorithm 1: k*, λ* and iterations (cf. Fig. 4.10)",
+            Figure::OrientationError => "Orientation error of the tool (pose paths)",
         }
     }
 
@@ -69,6 +76,7 @@ impl Figure {
             Figure::JointAngles => !r.joints.is_empty(),
             Figure::Inputs => !r.inputs.is_empty(),
             Figure::Algorithm1 => s.get_any(&["segment", "k_star"]).is_some(),
+            Figure::OrientationError => s.get("orientation_error").is_some(),
         }
     }
 
@@ -82,6 +90,7 @@ impl Figure {
             Figure::JointAngles => panels(r.joints.len()),
             Figure::Inputs => panels(r.inputs.len()),
             Figure::Algorithm1 => panels(3),
+            Figure::OrientationError => panels(2),
         }
     }
 }
@@ -159,6 +168,10 @@ where
         Figure::Algorithm1 => {
             let p = algorithm1_panels(r, o);
             draw_panels(root, &format!("{}: Algorithm 1", r.scenario), &p)
+        }
+        Figure::OrientationError => {
+            let p = orientation_panels(r, o);
+            draw_panels(root, &format!("{}: orientation error", r.scenario), &p)
         }
     }
 }
@@ -384,6 +397,53 @@ fn algorithm1_panels(r: &RunRecord, o: &ReportOptions) -> Vec<Panel> {
                 band: None,
             });
         }
+    }
+    panels
+}
+
+/// The orientation error (mrad) and the held orientation components of ξ1 (mrad): the
+/// pose tube's ŷ rows after the position's (`xi1_3` on; the free one, the last, left out).
+fn orientation_panels(r: &RunRecord, o: &ReportOptions) -> Vec<Panel> {
+    let s = &r.series;
+    let mut panels = Vec::new();
+    if let Some(c) = s.get("orientation_error")
+        && let Some(t) = series_trace(
+            r,
+            o,
+            c,
+            1e3,
+            "angle to the commanded orientation".into(),
+            PALETTE[0],
+        )
+    {
+        panels.push(Panel {
+            y_label: "error (mrad)".into(),
+            traces: vec![t],
+            limits: None,
+            band: None,
+        });
+    }
+    let held = r.held_orientation_components;
+    let traces: Vec<Trace> = (0..held)
+        .filter_map(|i| {
+            let c = s.get(&format!("xi1_{}", i + 3))?;
+            series_trace(
+                r,
+                o,
+                c,
+                1e3,
+                format!("ξ₁{}", superscript(i + 3)),
+                PALETTE[i % PALETTE.len()],
+            )
+        })
+        .collect();
+    if !traces.is_empty() {
+        panels.push(Panel {
+            y_label: "held components (mrad)".into(),
+            traces,
+            limits: None,
+            band: None,
+        });
     }
     panels
 }
@@ -660,6 +720,29 @@ where
         .draw_series(LineSeries::new(trace.iter().map(w), TRACE_COLOR.stroke_width(2)))?
         .label("output y")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TRACE_COLOR.stroke_width(2)));
+    // A pose output: the tool's x (red) and z (navy; the trace is blue) axes at about 24
+    // instants along the trace, from the plant's own orientation.
+    if let Some(scene) = &r.scene {
+        let with_tool: Vec<&SceneFrame> = scene.frames.iter().filter(|f| f.tool.is_some()).collect();
+        let length = 0.08 * half;
+        let red = RGBColor(214, 39, 40);
+        let navy = RGBColor(20, 20, 120);
+        for (i, k) in decimate(with_tool.len(), 24).into_iter().enumerate() {
+            let f = with_tool[k];
+            let (Some(axes), Some(p)) = (f.tool, f.arm.last()) else {
+                continue;
+            };
+            for (axis, color, name) in [(0, red, "tool x-axis"), (2, navy, "tool z-axis")] {
+                let tip = [0, 1, 2].map(|a| p[a] + length * axes[axis][a]);
+                let s = chart.draw_series(LineSeries::new([w(p), w(&tip)], color.stroke_width(2)))?;
+                if i == 0 {
+                    s.label(name).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+                }
+            }
+        }
+    }
     if let Some(p) = trace.first() {
         let green = RGBColor(44, 160, 44);
         chart

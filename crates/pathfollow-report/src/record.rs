@@ -115,6 +115,10 @@ pub struct SceneFrame {
     pub arm: Vec<[f64; 3]>,
     /// The base pose for mobile manipulators.
     pub base: Option<BasePose>,
+    /// A pose output's tool frame: its axes x, y, z (world, unit) at the tool point, the
+    /// last of `arm` (from the plant's output log R); None for a position output.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tool: Option<[[f64; 3]; 3]>,
 }
 
 /// The per-step scene of a run.
@@ -148,6 +152,10 @@ pub struct RunRecord {
     pub inputs: Vec<LimitedChannel>,
     /// The robot per step, if known.
     pub scene: Option<Scene>,
+    /// A pose path: how many orientation components of ξ1 the controller holds
+    /// (`xi1_3` on; 3, or 2 with a free tool axis); 0 for a position path.
+    #[serde(default)]
+    pub held_orientation_components: usize,
 }
 
 impl RunRecord {

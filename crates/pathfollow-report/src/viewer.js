@@ -109,6 +109,19 @@
   tool.frustumCulled = false;
   scene.add(tool);
 
+  // A pose output: the tool's x- (red) and z-axis (navy) at the tool point.
+  let toolAxes = null;
+  const axisLength = 0.06 * size;
+  if (D.tool_axes) {
+    toolAxes = new THREE.Group();
+    for (const color of [0xd62728, 0x141478]) {
+      const line = new THREE.Line(geometry(new Array(6).fill(0)), new THREE.LineBasicMaterial({ color }));
+      line.frustumCulled = false;
+      toolAxes.add(line);
+    }
+    scene.add(toolAxes);
+  }
+
   const npts = D.npts;
   let arm = null;
   let joints = null;
@@ -155,6 +168,17 @@
         }
         a.needsUpdate = true;
       }
+    }
+    if (toolAxes) {
+      const p = [D.trace[3 * k], D.trace[3 * k + 1], D.trace[3 * k + 2]];
+      toolAxes.children.forEach((line, j) => {
+        const a = line.geometry.attributes.position;
+        const o = 6 * k + 3 * j;
+        a.setXYZ(0, p[0], p[1], p[2]);
+        a.setXYZ(1, p[0] + axisLength * D.tool_axes[o], p[1] + axisLength * D.tool_axes[o + 1],
+          p[2] + axisLength * D.tool_axes[o + 2]);
+        a.needsUpdate = true;
+      });
     }
     if (base) {
       base.position.x = D.base[3 * k];
@@ -219,5 +243,5 @@
   });
 
   setFrame(n - 1);
-  Object.assign(report, { ready: true, setFrame, play, pause, render, renderer, objects: { path, trace, arm, base } });
+  Object.assign(report, { ready: true, setFrame, play, pause, render, renderer, objects: { path, trace, arm, base, axes: toolAxes } });
 })();

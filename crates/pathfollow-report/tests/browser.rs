@@ -78,7 +78,7 @@ fn n(v: &serde_json::Value, path: &str) -> f64 {
         .unwrap_or_else(|| panic!("{path} missing in {v}"))
 }
 
-fn assert_report_works(v: &serde_json::Value, frames: usize) {
+fn assert_report_works(v: &serde_json::Value, record: &RunRecord, frames: usize) {
     assert_eq!(v["errors"], serde_json::json!([]), "console errors");
     assert_eq!(v["external"], serde_json::json!([]), "network requests");
     assert_eq!(v["ready"], true);
@@ -87,7 +87,11 @@ fn assert_report_works(v: &serde_json::Value, frames: usize) {
     assert!(n(v, "/summaryRows") >= 3.0);
     let figures = v["figures"].as_array().unwrap();
     let ids: Vec<&str> = figures.iter().map(|f| f["id"].as_str().unwrap()).collect();
-    let want: Vec<String> = Figure::ALL.iter().map(|f| format!("fig-{}", f.stem())).collect();
+    let want: Vec<String> = Figure::ALL
+        .iter()
+        .filter(|f| f.applies(record))
+        .map(|f| format!("fig-{}", f.stem()))
+        .collect();
     assert_eq!(ids, want);
     for f in figures {
         assert_eq!(f["svg"], true);
@@ -126,7 +130,7 @@ fn report_of_a_real_s3_run_works_in_headless_chromium() {
     let record = common::s3_record(8.0);
     let frames = record.scene.as_ref().unwrap().frames.len();
     if let Some(v) = check(&record, "s3") {
-        assert_report_works(&v, frames);
+        assert_report_works(&v, &record, frames);
     }
 }
 
@@ -134,7 +138,36 @@ fn report_of_a_real_s3_run_works_in_headless_chromium() {
 fn report_of_a_mobile_manipulator_works_in_headless_chromium() {
     let record = common::synthetic_mobile();
     if let Some(v) = check(&record, "mobile") {
-        assert_report_works(&v, common::STEPS);
+        assert_report_works(&v, &record, common::STEPS);
+    }
+}
+
+/// A pose path (issue 17): the built-in Panda-glue (6 s) as `pathfollow run` writes it —
+/// the orientation-error figure among the figures, and the tool's axes drawn in the 3D
+/// playback (hiding them changes the picture).
+#[test]
+fn report_of_a_pose_path_draws_the_tool_frame_in_headless_chromium() {
+    let s = pathfollow::scenario::builtin::load("Panda-glue")
+        .expect("Panda-glue")
+        .edited(|spec| spec.simulation.as_mut().expect("simulation").duration = 6.0)
+        .expect("edited");
+    let o = pathfollow::experiment::run(&s, Default::default()).expect("Panda-glue runs");
+    let summary = serde_json::json!({ "measures": o.measures, "control_steps": o.log.len() });
+    let record =
+        pathfollow_report::from_scenario::record(&s, &o, &summary, ReportOptions::default().max_frames)
+            .expect("record")
+            .expect("an arm and a path");
+    assert!(Figure::OrientationError.applies(&record));
+    assert_eq!(record.held_orientation_components, 2);
+    let frames = record.scene.as_ref().expect("a scene").frames.len();
+    if let Some(v) = check(&record, "glue") {
+        assert_report_works(&v, &record, frames);
+        for at in ["/early", "/late"] {
+            assert!(
+                n(&v, &format!("{at}/contribution/axes")) > 20.0,
+                "{at}: the tool's axes draw nothing"
+            );
+        }
     }
 }
 
@@ -174,6 +207,6 @@ fn report_of_a_real_s7_run_works_in_headless_chromium() {
     assert!((a.x - b.x).hypot(a.y - b.y) > 0.2, "{a:?} → {b:?}");
     let frames = scene.frames.len();
     if let Some(v) = check(&record, "s7") {
-        assert_report_works(&v, frames);
+        assert_report_works(&v, &record, frames);
     }
 }

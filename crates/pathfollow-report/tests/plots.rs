@@ -94,11 +94,12 @@ fn expected_labels(f: Figure) -> &'static [&'static str] {
         ],
         Figure::Inputs => &["u1 (% duty)", "u2 (% duty)", "applied", "commanded", "limit"],
         Figure::Algorithm1 => &["k*", "λ*", "iterations", "t (s)"],
+        Figure::OrientationError => &["error (mrad)", "held components (mrad)", "t (s)"],
     }
 }
 
 fn check_dir(dir: &Path, record: &RunRecord, labels: bool) {
-    for &f in Figure::ALL {
+    for &f in Figure::ALL.iter().filter(|f| f.applies(record)) {
         let png = std::fs::read(dir.join(format!("{}.png", f.stem()))).expect("PNG exists");
         let p = decode_png(&png);
         assert_eq!((p.width, p.height), f.size(record), "{}", f.stem());
@@ -153,7 +154,15 @@ fn every_figure_of_a_mobile_manipulator_is_written_and_complete() {
     let record = common::synthetic_mobile();
     let dir = tempfile::tempdir().unwrap();
     let files = write_report(&record, dir.path(), &ReportOptions::default()).unwrap();
-    assert_eq!(files.plots.len(), 2 * Figure::ALL.len());
+    // Every figure but the pose paths' orientation error.
+    let applying: Vec<Figure> = Figure::ALL
+        .iter()
+        .copied()
+        .filter(|f| f.applies(&record))
+        .collect();
+    assert_eq!(applying.len(), Figure::ALL.len() - 1);
+    assert!(!Figure::OrientationError.applies(&record));
+    assert_eq!(files.plots.len(), 2 * applying.len());
     check_dir(dir.path(), &record, true);
 
     // The series are in the SVGs with every step (400 < the 2000-point decimation).
@@ -189,14 +198,14 @@ fn every_figure_of_a_mobile_manipulator_is_written_and_complete() {
 
     let html = std::fs::read_to_string(&files.html).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>"));
-    for f in Figure::ALL {
+    for f in &applying {
         assert!(
             html.contains(&format!("id=\"fig-{}\"", f.stem())),
             "{} missing",
             f.stem()
         );
     }
-    assert_eq!(html.matches("<svg").count(), Figure::ALL.len());
+    assert_eq!(html.matches("<svg").count(), applying.len());
     // Self-contained: nothing fetched from elsewhere.
     assert!(!html.contains("src=\"http"), "external script");
     assert!(!html.contains("href=\"http"), "external link");

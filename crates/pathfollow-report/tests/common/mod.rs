@@ -78,6 +78,7 @@ pub fn synthetic_mobile() -> RunRecord {
                     y: by,
                     theta: a + std::f64::consts::FRAC_PI_2,
                 }),
+                tool: None,
             }
         })
         .collect();
@@ -117,6 +118,7 @@ pub fn synthetic_mobile() -> RunRecord {
             frames,
             footprint: vec![[0.25, 0.15], [-0.25, 0.15], [-0.25, -0.15], [0.25, -0.15]],
         }),
+        held_orientation_components: 0,
     }
 }
 

@@ -186,7 +186,7 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         settings.tangential.validate()?;
         // One transversal loop per held component (a free one has none).
         let free = path.free_components();
-        if free + 1 >= P {
+        if free > 0 && free + 1 >= P {
             return Err(ControlError::InvalidSetting {
                 name: "free components",
                 reason: format!("{free} of the path's {P} components free leaves no transversal one to hold"),
