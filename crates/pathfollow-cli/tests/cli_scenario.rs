@@ -44,9 +44,12 @@ const BUILTINS: &[&str] = &[
     "Panda-reach",
     "Panda-voltage",
     "Panda-osc",
+    "Panda-fast",
+    "Panda-glue",
     "UR5",
     "UR5-voltage",
     "UR5-velocity",
+    "UR5-glue",
     "Kinova",
     "UR5-husky",
 ];
@@ -74,6 +77,11 @@ fn every_builtin_round_trips_through_its_shown_file() {
     assert!(is_mobile("S7") && !is_mobile("S3"), "the [vehicle] test");
     let tmp = tempfile::tempdir().expect("tempdir");
     for name in BUILTINS {
+        // Panda-fast plans its speed on pilot laps of the model before any run (minutes in
+        // the debug build, whatever the duration); tests/scenario_panda_fast.rs runs it.
+        if *name == "Panda-fast" {
+            continue;
+        }
         let shown = ok(&["scenario", "show", name]).stdout;
         let file = tmp.path().join(format!("{name}.toml"));
         std::fs::write(&file, &shown).expect("write");
@@ -86,7 +94,14 @@ fn every_builtin_round_trips_through_its_shown_file() {
         // S7-S9 and UR5-husky at 20 s, the URDF arms (1–2 ms periods) at 3 s.
         let duration = match *name {
             "S5" => "21",
-            n if n.starts_with("Panda") || n.starts_with("UR5-v") || n == "UR5" || n == "Kinova" => "4",
+            n if n.starts_with("Panda")
+                || n.starts_with("UR5-v")
+                || n == "UR5"
+                || n == "UR5-glue"
+                || n == "Kinova" =>
+            {
+                "4"
+            }
             n if is_mobile(n) => "22",
             _ => "10",
         };
@@ -175,8 +190,10 @@ fn list_names_every_builtin_with_its_figure() {
     assert_eq!(lines.len(), BUILTINS.len(), "{text}");
     for (line, name) in lines.iter().zip(BUILTINS) {
         assert!(line.starts_with(name), "{line}");
+        // The thesis's figure or example it reproduces, or the issue whose targets it
+        // measures (the scenarios beyond the thesis).
         assert!(
-            line.contains("Fig") || line.contains("Example"),
+            line.contains("Fig") || line.contains("Example") || line.to_lowercase().contains("issue"),
             "no figure: {line}"
         );
     }
