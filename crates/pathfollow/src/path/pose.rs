@@ -242,29 +242,16 @@ impl<C: Curve<3>> TubeMap<6> for PoseTube<C> {
                 );
             }
         }
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        for (what, ok) in [
-            ("ŷ", finite(yhat.as_slice())),
-            ("dŷ/dt", finite(yhat_dot.as_slice())),
-            ("Dŷ", finite(jacobian.as_slice())),
-            ("ẏᵀD²ŷẏ", finite(second_order.as_slice())),
-        ] {
-            if !ok {
-                return Err(PathError::NonFiniteResult {
-                    segment: k,
-                    lambda,
-                    what,
-                });
-            }
-        }
-        Ok(TubeCoordinates {
+        let tube = TubeCoordinates {
             yhat,
             yhat_dot,
             jacobian,
             second_order,
             margin: position.margin,
             projection: position.projection,
-        })
+        };
+        tube.check_finite()?;
+        Ok(tube)
     }
 
     fn length(&self) -> f64 {

@@ -45,6 +45,28 @@ pub struct TubeCoordinates<const P: usize> {
 }
 
 impl<const P: usize> TubeCoordinates<P> {
+    /// Errors when some entry is not finite: finite inputs can still overflow in the
+    /// products (a point ~1e150 out with a fast motion), and the controller must get a
+    /// [`PathError::NonFiniteResult`] naming the place, not an infinity.
+    pub(crate) fn check_finite(&self) -> Result<(), PathError> {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        for (what, ok) in [
+            ("ŷ", finite(self.yhat.as_slice())),
+            ("dŷ/dt", finite(self.yhat_dot.as_slice())),
+            ("Dŷ", finite(self.jacobian.as_slice())),
+            ("ẏᵀD²ŷẏ", finite(self.second_order.as_slice())),
+        ] {
+            if !ok {
+                return Err(PathError::NonFiniteResult {
+                    segment: self.projection.segment,
+                    lambda: self.projection.lambda,
+                    what,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// η1, the arclength along the path (4.4).
     pub fn eta1(&self) -> f64 {
         self.yhat[0]
@@ -227,32 +249,17 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
                 + lambda_dot.powi(2) * (dde.dot(&d) - de.dot(&s1))
                 + 2.0 * lambda_dot * de.dot(ydot);
         }
-        // Finite inputs can still overflow in the products (a point ~1e150 out with a
-        // fast motion): report that rather than hand the controller an infinity.
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        for (what, ok) in [
-            ("ŷ", finite(yhat.as_slice())),
-            ("dŷ/dt", finite(yhat_dot.as_slice())),
-            ("Dŷ", finite(jacobian.as_slice())),
-            ("ẏᵀD²ŷẏ", finite(second_order.as_slice())),
-        ] {
-            if !ok {
-                return Err(PathError::NonFiniteResult {
-                    segment: k,
-                    lambda,
-                    what,
-                });
-            }
-        }
+        let tube = TubeCoordinates {
+            yhat,
+            yhat_dot,
+            jacobian,
+            second_order,
+            margin,
+            projection,
+        };
+        tube.check_finite()?;
         Ok((
-            TubeCoordinates {
-                yhat,
-                yhat_dot,
-                jacobian,
-                second_order,
-                margin,
-                projection,
-            },
+            tube,
             ProjectionRates {
                 dlambda,
                 lambda_dot,
