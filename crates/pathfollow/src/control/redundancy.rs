@@ -41,7 +41,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::ControlError;
 use super::qp::{ConstrainedOutcome, ConstrainedQp};
-use super::spectrum::min_eigenvalue;
+use super::spectrum::WarmEigen;
 use crate::path::Vector;
 use crate::system::{BiasCoordinate, KineticTerms, Limits};
 
@@ -161,6 +161,8 @@ pub struct Redundancy {
     holding: bool,
     /// Rows of β from this one on are free (not held; [`Redundancy::prepare_free`]).
     held_rows: usize,
+    /// σ_min² of ββᵀ, warm-started from the last step's eigenvectors (P > 3).
+    spectrum: WarmEigen,
 }
 
 /// What one resolution reports.
@@ -370,6 +372,7 @@ impl Redundancy {
             held: vec![0.0; m],
             holding: false,
             held_rows: usize::MAX,
+            spectrum: WarmEigen::default(),
         })
     }
 
@@ -398,6 +401,7 @@ impl Redundancy {
     pub fn prepare(&mut self, outputs: usize) {
         self.wbt = DMatrix::zeros(self.w_inv.len(), outputs);
         self.held = vec![0.0; self.w_inv.len()];
+        self.spectrum = WarmEigen::with_size(outputs);
     }
 
     /// Leaves the last `free` of the P rows out of every solve: βu = v − α is asked only
@@ -518,7 +522,7 @@ impl Redundancy {
                 bbt[(i, i)] = top.max(f64::MIN_POSITIVE);
             }
         }
-        let sigma_min = min_eigenvalue(bbt).max(0.0).sqrt();
+        let sigma_min = self.spectrum.min_eigenvalue(bbt).max(0.0).sqrt();
         let mut damped = sigma_min.is_nan() || sigma_min < self.singular_threshold;
         if let Some(qp) = &mut self.constrained {
             let outcome = qp.solve(beta, alpha, v, &r, &self.frozen, u);

@@ -51,14 +51,15 @@ fn min_eigenvalue_3<const P: usize>(a: &SMatrix<f64, P, P>) -> f64 {
 }
 
 /// Smallest eigenvalue of the symmetric `a` by cyclic Jacobi rotations.
-fn min_eigenvalue_jacobi<const P: usize>(mut a: SMatrix<f64, P, P>) -> f64 {
+fn min_eigenvalue_jacobi<const P: usize>(a: SMatrix<f64, P, P>) -> f64 {
+    jacobi(a, None)
+}
+
+/// Cyclic Jacobi on the symmetric `a` until its off-diagonal part is rounding, the
+/// rotations accumulated into `vectors` (V ← V G) when given; the smallest diagonal.
+fn jacobi<const P: usize>(mut a: SMatrix<f64, P, P>, mut vectors: Option<&mut SMatrix<f64, P, P>>) -> f64 {
     for _sweep in 0..50 {
-        let off: f64 = (0..P)
-            .flat_map(|i| (0..P).filter(move |&j| j != i).map(move |j| (i, j)))
-            .map(|(i, j)| a[(i, j)].powi(2))
-            .sum();
-        let diag: f64 = (0..P).map(|i| a[(i, i)].powi(2)).sum();
-        if off <= 1e-30 * diag.max(f64::MIN_POSITIVE) {
+        if converged(&a) {
             break;
         }
         for p in 0..P {
@@ -67,26 +68,139 @@ fn min_eigenvalue_jacobi<const P: usize>(mut a: SMatrix<f64, P, P>) -> f64 {
                 if apq == 0.0 {
                     continue;
                 }
-                // Rotation that zeroes a[p][q] (Golub & Van Loan, Alg. 8.4.1).
+                // Rotation that zeroes a[p][q] (Golub & Van Loan, Alg. 8.4.1), applied as
+                // AᵀGA on the symmetric A: the pivot pair from t alone, the other rows
+                // of columns p and q rotated and mirrored (a third of the full product).
                 let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
                 let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
                 let t = if theta == 0.0 { 1.0 } else { t };
                 let c = 1.0 / (t * t + 1.0).sqrt();
                 let s = t * c;
-                for k in 0..P {
-                    let (akp, akq) = (a[(k, p)], a[(k, q)]);
-                    a[(k, p)] = c * akp - s * akq;
-                    a[(k, q)] = s * akp + c * akq;
+                a[(p, p)] -= t * apq;
+                a[(q, q)] += t * apq;
+                a[(p, q)] = 0.0;
+                a[(q, p)] = 0.0;
+                for r in 0..P {
+                    if r != p && r != q {
+                        let (arp, arq) = (a[(r, p)], a[(r, q)]);
+                        let (np, nq) = (c * arp - s * arq, s * arp + c * arq);
+                        a[(r, p)] = np;
+                        a[(p, r)] = np;
+                        a[(r, q)] = nq;
+                        a[(q, r)] = nq;
+                    }
                 }
-                for k in 0..P {
-                    let (apk, aqk) = (a[(p, k)], a[(q, k)]);
-                    a[(p, k)] = c * apk - s * aqk;
-                    a[(q, k)] = s * apk + c * aqk;
+                if let Some(v) = vectors.as_deref_mut() {
+                    rotate_columns(v, p, q, c, s);
                 }
             }
         }
     }
+    // f64::min passes over a NaN; the caller's check for one must see it.
+    if a.iter().any(|x| x.is_nan()) {
+        return f64::NAN;
+    }
     (0..P).map(|i| a[(i, i)]).fold(f64::INFINITY, f64::min)
+}
+
+/// Whether the smallest diagonal of `a` is its smallest eigenvalue to rounding: the
+/// off-diagonal part is rounding, or (second order, which a warm start reaches a sweep
+/// or two sooner) with d_p the smallest diagonal, r² the squares of its row off the
+/// diagonal, g the gap to the next diagonal and ‖E‖_F the off-diagonal part,
+/// |λ_min − d_p| ≤ r²/(g − 2‖E‖_F) (the secular equation λ − d_p = eᵀ(λI − B)⁻¹e with
+/// B's spectrum moved by at most ‖E‖ from its diagonal) is below 10⁻¹⁵ max |d|.
+fn converged<const P: usize>(a: &SMatrix<f64, P, P>) -> bool {
+    let (mut off, mut diag) = (0.0, 0.0);
+    let mut p = 0;
+    for j in 0..P {
+        for i in 0..P {
+            let x = a[(i, j)] * a[(i, j)];
+            if i == j {
+                diag += x;
+            } else {
+                off += x;
+            }
+        }
+        if a[(j, j)] < a[(p, p)] {
+            p = j;
+        }
+    }
+    if off <= 1e-30 * f64::max(diag, f64::MIN_POSITIVE) {
+        return true;
+    }
+    let (mut row, mut gap, mut largest) = (0.0, f64::INFINITY, 0.0_f64);
+    for q in 0..P {
+        largest = largest.max(a[(q, q)].abs());
+        if q != p {
+            row += a[(p, q)] * a[(p, q)];
+            gap = gap.min(a[(q, q)] - a[(p, p)]);
+        }
+    }
+    let separation = gap - 2.0 * off.sqrt();
+    separation > 0.0 && row <= 1e-15 * largest * separation
+}
+
+/// Columns p and q of `a` times the rotation [[c, s], [−s, c]].
+fn rotate_columns<const P: usize>(a: &mut SMatrix<f64, P, P>, p: usize, q: usize, c: f64, s: f64) {
+    for k in 0..P {
+        let (akp, akq) = (a[(k, p)], a[(k, q)]);
+        a[(k, p)] = c * akp - s * akq;
+        a[(k, q)] = s * akp + c * akq;
+    }
+}
+
+/// The smallest eigenvalue of a symmetric matrix that drifts from call to call, by Jacobi
+/// warm-started from the last call's eigenvectors (module docs). Holds P × P numbers,
+/// sized by [`WarmEigen::with_size`]; a call at another size is answered cold. Allocates
+/// nothing after `with_size`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct WarmEigen {
+    /// The last eigenvectors, column-major P × P (empty: none yet).
+    basis: Vec<f64>,
+    size: usize,
+}
+
+impl WarmEigen {
+    /// Room for P × P matrices, started at V = I.
+    pub fn with_size(size: usize) -> Self {
+        let mut basis = vec![0.0; size * size];
+        (0..size).for_each(|i| basis[i * size + i] = 1.0);
+        Self { basis, size }
+    }
+
+    /// Smallest eigenvalue of the symmetric `a`: the closed forms for P ≤ 3, else Jacobi
+    /// on VᵀAV with V re-orthonormalized (modified Gram–Schmidt) so that rounding cannot
+    /// accumulate over a run, and V kept for the next call.
+    pub fn min_eigenvalue<const P: usize>(&mut self, a: SMatrix<f64, P, P>) -> f64 {
+        if P <= 3 || self.size != P {
+            return min_eigenvalue(a);
+        }
+        let mut v = SMatrix::<f64, P, P>::from_column_slice(&self.basis);
+        for j in 0..P {
+            for i in 0..j {
+                let d = v.column(i).dot(&v.column(j));
+                for k in 0..P {
+                    v[(k, j)] -= d * v[(k, i)];
+                }
+            }
+            let norm = v.column(j).norm();
+            if !(norm > 1e-8) {
+                // Lost (a NaN came through): start again from I.
+                v = SMatrix::identity();
+                break;
+            }
+            v.column_mut(j).unscale_mut(norm);
+        }
+        let rotated = v.transpose() * a * v;
+        let smallest = jacobi(rotated, Some(&mut v));
+        if v.iter().all(|x| x.is_finite()) {
+            self.basis.copy_from_slice(v.as_slice());
+        } else {
+            self.basis.fill(0.0);
+            (0..P).for_each(|i| self.basis[i * P + i] = 1.0);
+        }
+        smallest
+    }
 }
 
 #[cfg(test)]
@@ -140,5 +254,33 @@ mod tests {
             .symmetric_eigenvalues()
             .min();
         assert!((min_eigenvalue(a4) - e4).abs() < 1e-13 * a4.norm());
+    }
+
+    /// A 6 × 6 matrix drifting along a path of rotations and spectra, and jumps: the warm
+    /// answer is the cold one's to rounding at every call, and its basis stays orthonormal.
+    #[test]
+    fn the_warm_start_agrees_with_the_cold_solve_along_a_drift_and_after_jumps() {
+        type M6 = nalgebra::SMatrix<f64, 6, 6>;
+        let b = M6::from_fn(|i, j| ((i * 5 + j * 11) as f64 * 0.7).sin());
+        let mut warm = WarmEigen::with_size(6);
+        for step in 0..3000 {
+            let t = step as f64 * 1e-3;
+            let jump = if step % 997 == 0 { step as f64 } else { 0.0 };
+            let c = M6::from_fn(|i, j| (t * (1.0 + i as f64) + jump + j as f64).cos());
+            let a = (b + 0.3 * c) * (b + 0.3 * c).transpose() + M6::identity() * 1e-6;
+            let reference = DMatrix::from_column_slice(6, 6, a.as_slice())
+                .symmetric_eigenvalues()
+                .min();
+            let got = warm.min_eigenvalue(a);
+            assert!((got - reference).abs() < 1e-13 * a.norm(), "step {step}: {got} vs {reference}");
+        }
+        let v = M6::from_column_slice(&warm.basis);
+        assert!((v.transpose() * v - M6::identity()).norm() < 1e-13);
+        // A NaN answers NaN and does not poison the next call.
+        let mut bad = M6::identity();
+        bad[(0, 1)] = f64::NAN;
+        bad[(1, 0)] = f64::NAN;
+        assert!(warm.min_eigenvalue(bad).is_nan());
+        assert_eq!(warm.min_eigenvalue(M6::identity() * 2.0), 2.0);
     }
 }

@@ -45,7 +45,7 @@ use super::curve::{Curve, Vector};
 use super::error::PathError;
 use super::orientation::OrientationPath;
 use super::projection::WarmStart;
-use super::so3::{exp, log, right_jacobian_inverse, right_jacobian_inverse_derivative};
+use super::so3::{RightJacobianInverse, exp, log};
 use super::tube::{FramedPath, TubeCoordinates, TubeMap};
 
 /// A position path with an orientation along it, and the tool axis left free or not.
@@ -187,10 +187,11 @@ impl<C: Curve<3>> TubeMap<6> for PoseTube<C> {
         let e = log(&(rd.transpose() * r));
         let rt = r.transpose();
         let omega_e = rt * (omega - w * lambda_dot);
-        let jinv = right_jacobian_inverse(&e);
+        let jr_inverse = RightJacobianInverse::new(&e);
+        let jinv = jr_inverse.matrix;
         let e_dot = jinv * omega_e;
         let omega_b = rt * omega;
-        let e_second = right_jacobian_inverse_derivative(&e, &e_dot) * omega_e
+        let e_second = jr_inverse.derivative(&e_dot) * omega_e
             + jinv * (-omega_b.cross(&omega_e) - rt * (w_prime * lambda_dot.powi(2) + w * lambda_ddot0));
         let e_dv = -(jinv * rt * w) * dlambda;
         let e_domega = jinv * rt;

@@ -211,6 +211,46 @@ pub fn right_jacobian_inverse_derivative(phi: &Vector3<f64>, phi_dot: &Vector3<f
     q * 0.5 + (q * p + p * q) * c.d + p * p * (c.d1 * rate)
 }
 
+/// J_r⁻¹ at one φ with what its time derivative needs, from one evaluation of the angle's
+/// coefficients: the pose tube needs the matrix, then its derivative along a rate that
+/// the matrix itself gives ([`right_jacobian_inverse`],
+/// [`right_jacobian_inverse_derivative`] in one).
+#[derive(Debug, Clone, Copy)]
+pub struct RightJacobianInverse {
+    phi: Vector3<f64>,
+    hat: Matrix3<f64>,
+    hat2: Matrix3<f64>,
+    d: f64,
+    d1: f64,
+    /// J_r⁻¹(φ).
+    pub matrix: Matrix3<f64>,
+}
+
+impl RightJacobianInverse {
+    /// J_r⁻¹ at `phi`.
+    #[must_use]
+    pub fn new(phi: &Vector3<f64>) -> Self {
+        let c = Coefficients::new(phi.norm());
+        let p = hat(phi);
+        let p2 = p * p;
+        Self {
+            phi: *phi,
+            hat: p,
+            hat2: p2,
+            d: c.d,
+            d1: c.d1,
+            matrix: Matrix3::identity() + p * 0.5 + p2 * c.d,
+        }
+    }
+
+    /// d/dt J_r⁻¹(φ) along φ̇ = `phi_dot`.
+    #[must_use]
+    pub fn derivative(&self, phi_dot: &Vector3<f64>) -> Matrix3<f64> {
+        let (p, q) = (&self.hat, hat(phi_dot));
+        q * 0.5 + (q * p + p * q) * self.d + self.hat2 * (self.d1 * self.phi.dot(phi_dot))
+    }
+}
+
 /// R = exp(φ) with its body angular velocity and acceleration along a curve φ(t) with
 /// φ̇ = `phi_dot`, φ̈ = `phi_ddot`: returns (R, ω, ω̇) with
 ///
@@ -344,27 +384,66 @@ const TERMS: usize = 12;
 /// Σ_(n≥0) (−1)ⁿ xⁿ/(2n+m)! for x ≤ 1, by Horner in x.
 fn alternating(x: f64, m: u32) -> f64 {
     // Each term is the next one times −x/((2n+m+1)(2n+m+2)); nesting from the innermost
-    // keeps every rounding relative to a partial sum of the size of the result.
-    (0..TERMS).rev().fold(0.0, |acc, n| {
-        let k = f64::from(2 * n as u32 + m);
-        1.0 - acc * x / ((k + 1.0) * (k + 2.0))
-    }) / factorial(m)
+    // keeps every rounding relative to a partial sum of the size of the result. The
+    // ratios are tabled at compile time: the step evaluates these series four times, and
+    // their divisions were most of the cost.
+    let (ratios, scale) = &ALTERNATING[m as usize];
+    ratios.iter().rev().fold(0.0, |acc, r| 1.0 - acc * x * r) * scale
 }
 
 /// Σ_(n≥1) (−1)ⁿ 2n xⁿ⁻¹/(2n+m)! for x ≤ 1: the θ-derivative of [`alternating`] over θ.
 fn alternating_derivative(x: f64, m: u32) -> f64 {
     // Term n+1 over term n is −x (n+1)/(n (2n+m+1)(2n+m+2)); Horner from the innermost.
-    let nested = (1..TERMS).rev().fold(0.0, |acc, n| {
-        let k = f64::from(2 * n as u32 + m);
-        let ratio = (n as f64 + 1.0) / (n as f64 * (k + 1.0) * (k + 2.0));
-        1.0 - acc * x * ratio
-    });
-    -2.0 * nested / factorial(m + 2)
+    let (ratios, scale) = &ALTERNATING_DERIVATIVE[m as usize];
+    -2.0 * ratios.iter().rev().fold(0.0, |acc, r| 1.0 - acc * x * r) * scale
+}
+
+/// For m = 0…3: the term ratios 1/((2n+m+1)(2n+m+2)), n < [`TERMS`], and 1/m!.
+const ALTERNATING: [([f64; TERMS], f64); 4] = [
+    alternating_table(0),
+    alternating_table(1),
+    alternating_table(2),
+    alternating_table(3),
+];
+
+/// For m = 0…3: the ratios (n+1)/(n (2n+m+1)(2n+m+2)), 1 ≤ n < [`TERMS`], and 1/(m+2)!.
+const ALTERNATING_DERIVATIVE: [([f64; TERMS - 1], f64); 4] = [
+    derivative_table(0),
+    derivative_table(1),
+    derivative_table(2),
+    derivative_table(3),
+];
+
+const fn alternating_table(m: u32) -> ([f64; TERMS], f64) {
+    let mut ratios = [0.0; TERMS];
+    let mut n = 0;
+    while n < TERMS {
+        let k = (2 * n as u32 + m) as f64;
+        ratios[n] = 1.0 / ((k + 1.0) * (k + 2.0));
+        n += 1;
+    }
+    (ratios, 1.0 / factorial(m))
+}
+
+const fn derivative_table(m: u32) -> ([f64; TERMS - 1], f64) {
+    let mut ratios = [0.0; TERMS - 1];
+    let mut n = 1;
+    while n < TERMS {
+        let k = (2 * n as u32 + m) as f64;
+        ratios[n - 1] = (n as f64 + 1.0) / (n as f64 * (k + 1.0) * (k + 2.0));
+        n += 1;
+    }
+    (ratios, 1.0 / factorial(m + 2))
 }
 
 /// m! as f64 (exact for the small m used).
-fn factorial(m: u32) -> f64 {
-    (1..=m).map(f64::from).product()
+const fn factorial(m: u32) -> f64 {
+    let (mut product, mut i) = (1.0, 2);
+    while i <= m {
+        product *= i as f64;
+        i += 1;
+    }
+    product
 }
 
 #[cfg(test)]
@@ -609,6 +688,17 @@ mod tests {
             assert!((omega - right_jacobian(&phi) * v).norm() <= 1e-14);
             let expected = right_jacobian(&phi) * a + right_jacobian_derivative(&phi, &v) * v;
             assert!((alpha - expected).norm() <= 1e-14, "{alpha} vs {expected}");
+        }
+    }
+
+    #[test]
+    fn the_inverse_jacobian_in_one_agrees_with_its_two_functions() {
+        let mut rng = ChaCha8Rng::seed_from_u64(14);
+        for phi in rotation_vectors(15) {
+            let v = unit(&mut rng);
+            let both = RightJacobianInverse::new(&phi);
+            assert_eq!(both.matrix, right_jacobian_inverse(&phi));
+            assert!(max_abs(&(both.derivative(&v) - right_jacobian_inverse_derivative(&phi, &v))) <= 1e-15);
         }
     }
 
