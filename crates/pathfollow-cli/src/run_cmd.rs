@@ -237,6 +237,10 @@ fn simulate(
 }
 
 fn print_summary(name: &str, o: &Outcome) {
+    // The plan's warnings come after the run (the scenario's were printed before it).
+    for w in o.extras.speed_plan.iter().flat_map(|p| &p.warnings) {
+        eprintln!("warning: {name}: {w}");
+    }
     if let Some(m) = &o.measures {
         // The headline that opens report.html, read from the measures as summary.json
         // holds them (one table for both, pathfollow_report::headline).

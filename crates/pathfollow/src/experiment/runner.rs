@@ -315,6 +315,9 @@ impl Follow<'_> {
             summary.measure_speed(&log, &*profile.0, sim.measures.settle_time);
         }
         let mut out = finish(sim, log, Some(&times), path.curve(), length, limits);
+        if let Some(plan) = &plan_summary {
+            out.extras.warnings.extend(plan.warnings.iter().cloned());
+        }
         out.extras.speed_plan = plan_summary;
         Ok(out)
     }

@@ -49,6 +49,7 @@ use super::runner::{Monitored, RunHooks};
 use crate::control::outer::{AlongPath, SpeedAlongPath, SpeedProfile, TangentialLaw};
 use crate::control::{ControllerSettings, PathFollower};
 use crate::path::TubeMap;
+use crate::path::any::AnyCurve;
 use crate::path::file::AnyPath;
 use crate::planning::{
     Ends, JointPath, Limits as PlanLimits, LinearConstraint, PathSpeed, SampledJointPath, plan,
@@ -68,6 +69,9 @@ pub enum PlanObjective {
     /// A constant process speed (`process_speed`) wherever the limits allow it, slower
     /// only where one forces it.
     ProcessSpeed,
+    /// A G-code path's feeds: each move at its `F` wherever the limits allow it, slower
+    /// only where one forces it, changing feed at the corners ([`crate::path::feed`]).
+    Feed,
 }
 
 /// `[controller.speed_plan]`: how the speed profile along the path is planned.
@@ -225,6 +229,9 @@ pub struct PlanSummary {
     pub speed_error_max: f64,
     /// The planned time of one lap with the time-optimal profile before smoothing (s).
     pub optimal_time: f64,
+    /// A speed asked for that the limits do not allow (a cap above what they allow, a
+    /// process speed or feed held on only part of the path), with the achievable speed.
+    pub warnings: Vec<String>,
 }
 
 impl PlanSummary {
@@ -315,7 +322,7 @@ pub fn plan_speed<const P: usize, M: Perturbable + Clone>(
             SpeedPlanError::Pilot("needs the speed PI (tangential.law = \"speed_pi\")".into()).into(),
         );
     };
-    let limits = plan_settings.plan_limits(velocity);
+    let mut limits = plan_settings.plan_limits(velocity);
     let length = path.length();
     let closed = crate::path::Curve::is_closed(path.curve());
     let mut pilot_settings = settings.clone();
@@ -341,6 +348,9 @@ pub fn plan_speed<const P: usize, M: Perturbable + Clone>(
             Vec::new()
         };
         let ends = if closed { Ends::Periodic } else { Ends::Rest };
+        if plan_settings.objective == PlanObjective::Feed {
+            limits.speed_along = Some(feeds_on_grid(sim, path, grid)?);
+        }
         let optimal = plan(&joint_path, &limits, &rows, ends).map_err(SpeedPlanError::Plan)?;
         optimal_time = optimal.traversal_time();
         let profile = Arc::new(optimal.smoothed(plan_settings.smoothing));
@@ -349,6 +359,7 @@ pub fn plan_speed<const P: usize, M: Perturbable + Clone>(
         planned = Some((profile, lap, joint_path));
     }
     let (profile, lap, joint_path) = planned.expect("the loop runs at least once");
+    let warnings = unreachable_speeds(plan_settings, &limits, &profile);
     let joint_path =
         Arc::new(SampledJointPath::new(&lap.q, &joint_path, closed).map_err(SpeedPlanError::Plan)?);
     let speeds = profile.squared_speeds();
@@ -366,11 +377,94 @@ pub fn plan_speed<const P: usize, M: Perturbable + Clone>(
             speed_error_rms: f64::NAN,
             speed_error_max: f64::NAN,
             optimal_time,
+            warnings,
         },
         profile,
         start: closed.then(|| lap.q_at(lap.s0)),
         joint_path,
     })
+}
+
+/// The program's feed at every grid arclength (`objective = "feed"`; the scenario's
+/// check made sure the path is a program with a feed on every move).
+fn feeds_on_grid<const P: usize>(
+    sim: &Simulation,
+    path: &AnyPath<P>,
+    grid: &[f64],
+) -> Result<Vec<f64>, ScenarioError> {
+    let missing = || SpeedPlanError::Pilot("objective = \"feed\" needs a G-code path with its feeds".into());
+    let feeds = sim.path.loaded().and_then(|l| l.feeds.as_ref()).ok_or_else(missing)?;
+    let AnyCurve::Blended(curve) = path.curve() else {
+        return Err(missing().into());
+    };
+    grid.iter()
+        .map(|&s| {
+            let (k, lambda) = path.arclength().locate(path.curve(), s);
+            feeds.cap_at(curve, k, lambda).ok_or_else(|| missing().into())
+        })
+        .collect()
+}
+
+/// What of the speeds asked for the planned `profile` does not reach (issue 18): a tool
+/// speed cap it never reaches; a process speed or a program's feeds it holds on less
+/// than [`HELD_SHARE`] of the path (slowing down into a bend or a slower move is what
+/// they ask for; most of the path below them is a speed the robot does not have), each
+/// with what the limits allow. An open path's rest ends are not counted against it.
+fn unreachable_speeds(settings: &SpeedPlanSettings, limits: &PlanLimits, profile: &PathSpeed) -> Vec<String> {
+    let speeds: Vec<f64> = profile.squared_speeds().iter().map(|x| x.max(0.0).sqrt()).collect();
+    let grid = profile.grid();
+    let fastest = speeds.iter().fold(0.0_f64, |m, &v| m.max(v));
+    let mut warnings = Vec::new();
+    // Below the cap by more than the planner's rounding.
+    let below = |v: f64, cap: f64| v < cap * (1.0 - 1e-3);
+    if let Some(cap) = settings.tool_speed.filter(|&c| below(fastest, c)) {
+        warnings.push(format!(
+            "controller.speed_plan.tool_speed = {cap} m/s is above what the limits allow along this path: \
+             the plan's fastest is {fastest:.4} m/s"
+        ));
+    }
+    let asked: Option<(&str, Vec<f64>)> = match settings.objective {
+        PlanObjective::ProcessSpeed => limits.process_speed.map(|v| ("process_speed", vec![v; speeds.len()])),
+        PlanObjective::Feed => limits.speed_along.clone().map(|v| ("the program's feeds", v)),
+        PlanObjective::TimeOptimal => None,
+    };
+    if let Some((what, asked)) = asked {
+        let length = profile.length();
+        // An open path's profile starts and ends at rest: its ramps are not a shortfall.
+        let interior = |i: usize| profile.is_periodic() || (i > 0 && i + 1 < speeds.len());
+        let short: Vec<usize> = (0..speeds.len())
+            .filter(|&i| interior(i) && below(speeds[i], asked[i]))
+            .collect();
+        let shortfall = short.iter().map(|&i| cell(grid, i)).sum::<f64>() / length;
+        if !short.is_empty() && 1.0 - shortfall < HELD_SHARE {
+            let held = 1.0 - shortfall;
+            // What the limits do allow where they fall short: the fastest speed there.
+            let &best = short
+                .iter()
+                .max_by(|&&a, &&b| speeds[a].total_cmp(&speeds[b]))
+                .expect("not empty");
+            warnings.push(format!(
+                "{what}: the limits allow {} on {:.1} % of the path; where they do not, the plan reaches at most \
+                 {:.4} m/s (at s = {:.4} m, {:.4} m/s asked)",
+                if what == "process_speed" { "it" } else { "them" },
+                100.0 * held.max(0.0),
+                speeds[best],
+                grid[best],
+                asked[best]
+            ));
+        }
+    }
+    warnings
+}
+
+/// Below this share of the path at a process speed or feed, the plan warns.
+pub const HELD_SHARE: f64 = 0.9;
+
+/// The arclength grid point `i` stands for: half of each neighbouring interval.
+fn cell(grid: &[f64], i: usize) -> f64 {
+    let left = if i > 0 { grid[i] - grid[i - 1] } else { 0.0 };
+    let right = grid.get(i + 1).map_or(0.0, |g| g - grid[i]);
+    0.5 * (left + right)
 }
 
 /// A pilot's joint path: for a closed path, pilots of 2, 4, 8, … laps of `lap_time`
@@ -663,4 +757,73 @@ fn input_rows<M: MechanicalModel>(
         }
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A one-joint "arm" whose joint is the arclength (q = s over 1 m), its velocity
+    /// limited to 0.5 m/s and its acceleration to 2 m/s², with `settings`' caps.
+    fn profile(settings: &SpeedPlanSettings, ends: Ends) -> (PlanLimits, PathSpeed) {
+        let grid: Vec<f64> = (0..=200).map(|i| i as f64 / 200.0).collect();
+        let q: Vec<[f64; 1]> = grid.iter().map(|&s| [s]).collect();
+        let path = JointPath::from_positions(&grid, &q).expect("a joint path");
+        let limits = settings.plan_limits(&[0.5]);
+        let speed = plan(&path, &limits, &[], ends).expect("a profile");
+        (limits, speed)
+    }
+
+    fn settings(objective: PlanObjective) -> SpeedPlanSettings {
+        SpeedPlanSettings {
+            objective,
+            process_speed: None,
+            joint_velocity: None,
+            joint_acceleration: vec![2.0],
+            input_bounds: false,
+            margin: 1.0,
+            tool_speed: None,
+            grid: 201,
+            refine: 0,
+            closure_tolerance: 1e-3,
+            max_laps: 2,
+            start_on_plan: false,
+            hold_joint_path: false,
+            smoothing: 0.0,
+            hold_bandwidth: 30.0,
+        }
+    }
+
+    #[test]
+    fn a_cap_above_what_the_limits_allow_warns_with_the_achievable_speed() {
+        let mut s = settings(PlanObjective::TimeOptimal);
+        s.tool_speed = Some(2.0);
+        let (limits, speed) = profile(&s, Ends::Rest);
+        let w = unreachable_speeds(&s, &limits, &speed);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].contains("tool_speed = 2 m/s") && w[0].contains("fastest is 0.5000 m/s"), "{w:?}");
+        // A cap the plan reaches, and a process speed it holds but at the rest ends: none.
+        s.tool_speed = Some(0.4);
+        let (limits, speed) = profile(&s, Ends::Rest);
+        assert!(unreachable_speeds(&s, &limits, &speed).is_empty());
+        let mut s = settings(PlanObjective::ProcessSpeed);
+        s.process_speed = Some(0.3);
+        let (limits, speed) = profile(&s, Ends::Rest);
+        assert!(unreachable_speeds(&s, &limits, &speed).is_empty());
+    }
+
+    #[test]
+    fn a_process_speed_held_on_little_of_the_path_warns_with_where_and_how_slow() {
+        let mut s = settings(PlanObjective::ProcessSpeed);
+        s.process_speed = Some(0.8);
+        let (limits, speed) = profile(&s, Ends::Periodic);
+        let w = unreachable_speeds(&s, &limits, &speed);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].contains("process_speed: the limits allow it on 0.0 % of the path")
+                && w[0].contains("reaches at most 0.5000 m/s")
+                && w[0].contains("0.8000 m/s asked"),
+            "{w:?}"
+        );
+    }
 }

@@ -43,6 +43,7 @@ use super::any::AnyCurve;
 use super::blend::{BlendedPolyline, DEFAULT_CORNER_TOLERANCE};
 use super::curve::Vector;
 use super::error::PathError;
+use super::feed::ProgramFeeds;
 use super::frame::FrameChoice;
 use super::gcode;
 use super::orientation_spec::{OrientationSpec, PathOrientation};
@@ -280,6 +281,9 @@ pub struct LoadedPath {
     /// The tool's orientation along the path (`[path.orientation]`), if given: then the
     /// path is in R³ and a pose path ([`super::pose::PoseTube`]).
     pub orientation: Option<PathOrientation>,
+    /// A G-code program's feeds along its path (`kind = "gcode"` with `F` words), for
+    /// a speed plan that follows them ([`super::feed`]).
+    pub feeds: Option<ProgramFeeds>,
 }
 
 impl LoadedPath {
@@ -414,12 +418,18 @@ impl PathSpec {
             }
             _ => ("start", required("start", "line", &self.start)?.len()),
         };
+        // A program is read once: its points make the curve, its feeds go along.
+        let program = match kind {
+            CurveKind::Gcode => Some(self.read_program(base)?),
+            _ => None,
+        };
+        let program = program.as_ref();
         let path = match dimension {
-            2 => PathByDimension::P2(self.framed::<2>(kind, key, base)?),
-            3 => PathByDimension::P3(self.framed::<3>(kind, key, base)?),
-            4 => PathByDimension::P4(self.framed::<4>(kind, key, base)?),
-            5 => PathByDimension::P5(self.framed::<5>(kind, key, base)?),
-            6 => PathByDimension::P6(self.framed::<6>(kind, key, base)?),
+            2 => PathByDimension::P2(self.framed::<2>(kind, key, base, program)?),
+            3 => PathByDimension::P3(self.framed::<3>(kind, key, base, program)?),
+            4 => PathByDimension::P4(self.framed::<4>(kind, key, base, program)?),
+            5 => PathByDimension::P5(self.framed::<5>(kind, key, base, program)?),
+            6 => PathByDimension::P6(self.framed::<6>(kind, key, base, program)?),
             d => {
                 let first = if key == "waypoints" { "waypoints[0]" } else { key };
                 return Err(issue(
@@ -442,10 +452,20 @@ impl PathSpec {
                 ));
             }
         };
+        let feeds = match (program, &path) {
+            (Some(program), PathByDimension::P3(p)) => match p.curve() {
+                AnyCurve::Blended(b) => {
+                    Some(ProgramFeeds::new(&program.toolpath, b.polyline().legs().len())).filter(ProgramFeeds::any)
+                }
+                _ => None,
+            },
+            _ => None,
+        };
         Ok(LoadedPath {
             path,
             frame: self.frame.unwrap_or_default(),
             orientation,
+            feeds,
         })
     }
 
@@ -456,8 +476,9 @@ impl PathSpec {
         kind: CurveKind,
         key: &str,
         base: Option<&Path>,
+        program: Option<&Program>,
     ) -> Result<AnyPath<P>, Issue> {
-        let curve = self.curve::<P>(kind, base)?;
+        let curve = self.curve::<P>(kind, base, program)?;
         FramedPath::new(
             curve,
             self.frame.unwrap_or_default(),
@@ -474,7 +495,12 @@ impl PathSpec {
         })
     }
 
-    fn curve<const P: usize>(&self, kind: CurveKind, base: Option<&Path>) -> Result<AnyCurve<P>, Issue> {
+    fn curve<const P: usize>(
+        &self,
+        kind: CurveKind,
+        base: Option<&Path>,
+        program: Option<&Program>,
+    ) -> Result<AnyCurve<P>, Issue> {
         let at = |key: &str, e: PathError| issue(format!("path.{key}"), e.to_string());
         match kind {
             CurveKind::Polyline => {
@@ -497,7 +523,10 @@ impl PathSpec {
                     _ => issue("path.waypoints", e.to_string()),
                 })
             }
-            CurveKind::Gcode => self.gcode::<P>(base),
+            CurveKind::Gcode => match program {
+                Some(program) => self.gcode::<P>(program),
+                None => self.gcode::<P>(&self.read_program(base)?),
+            },
             CurveKind::Spline => self.spline::<P>().map(AnyCurve::Spline),
             CurveKind::Circle => {
                 let c = vector::<P>("center", required("center", "circle", &self.center)?)?;
@@ -616,14 +645,11 @@ impl PathSpec {
         }
     }
 
-    /// `kind = "gcode"`: the program read, parsed, made a polyline in R³ and blended.
-    fn gcode<const P: usize>(&self, base: Option<&Path>) -> Result<AnyCurve<P>, Issue> {
+    /// `program`, read and parsed, relative to `base`.
+    fn read_program(&self, base: Option<&Path>) -> Result<Program, Issue> {
         let name = required("program", "G-code path", &self.program)?;
-        if P != 3 {
-            return Err(issue("path.program", "a G-code path is in R^3"));
-        }
         let file: PathBuf = base.map_or_else(|| PathBuf::from(name), |b| b.join(name));
-        let shown = file.display();
+        let shown = file.display().to_string();
         let text = std::fs::read_to_string(&file).map_err(|e| {
             let problem = match e.kind() {
                 std::io::ErrorKind::NotFound => "not found".to_string(),
@@ -635,6 +661,15 @@ impl PathSpec {
             )
         })?;
         let toolpath = gcode::parse(&text).map_err(|e| issue("path.program", format!("{shown}: {e}")))?;
+        Ok(Program { toolpath, shown })
+    }
+
+    /// `kind = "gcode"`: the program's moves made a polyline in R³ and blended.
+    fn gcode<const P: usize>(&self, program: &Program) -> Result<AnyCurve<P>, Issue> {
+        if P != 3 {
+            return Err(issue("path.program", "a G-code path is in R^3"));
+        }
+        let (toolpath, shown) = (&program.toolpath, &program.shown);
         let line_of = |waypoint: usize| toolpath.lines.get(waypoint).copied().unwrap_or(0);
         let closed = self.closed.unwrap_or_else(|| toolpath.returns_to_start());
         let points: Vec<Vector<P>> = toolpath
@@ -661,6 +696,12 @@ impl PathSpec {
             _ => issue("path.program", format!("{shown}: {e}")),
         })
     }
+}
+
+/// A G-code program read from its file: its toolpath and the file's name as shown.
+struct Program {
+    toolpath: gcode::Toolpath,
+    shown: String,
 }
 
 fn required<'s, T>(key: &str, kind: &str, v: &'s Option<T>) -> Result<&'s T, Issue> {

@@ -31,6 +31,7 @@ pub mod bspline;
 pub mod convexity;
 pub mod curve;
 pub mod error;
+pub mod feed;
 pub mod file;
 pub mod frame;
 pub mod gcode;

@@ -18,7 +18,9 @@ use super::error::PlanError;
 /// the constant speed a process asks for. The time-optimal profile under a cap is the
 /// largest feasible one below it, so it equals the process speed wherever the other
 /// limits let it and drops below only where one forces it (near the ends, in tight
-/// bends). When both are set the smaller one binds.
+/// bends). When both are set the smaller one binds. [`Limits::speed_along`] is a cap
+/// that varies along the path, one per grid point (a program's feed of each move): the
+/// same row, with its own value at each point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Limits {
     /// v_j > 0 (rad/s or m/s), one per joint.
@@ -29,6 +31,8 @@ pub struct Limits {
     pub tool_speed: Option<f64>,
     /// The constant speed (m/s) to hold wherever the limits allow, if set.
     pub process_speed: Option<f64>,
+    /// ṡ ≤ this at each grid point (m/s), if set: one per grid point of the joint path.
+    pub speed_along: Option<Vec<f64>>,
 }
 
 impl Limits {
@@ -40,6 +44,7 @@ impl Limits {
             acceleration,
             tool_speed: None,
             process_speed: None,
+            speed_along: None,
         }
     }
 
@@ -48,6 +53,15 @@ impl Limits {
     pub fn with_tool_speed(self, cap: f64) -> Self {
         Self {
             tool_speed: Some(cap),
+            ..self
+        }
+    }
+
+    /// The same limits with a speed cap at each grid point (m/s).
+    #[must_use]
+    pub fn with_speed_along(self, caps: Vec<f64>) -> Self {
+        Self {
+            speed_along: Some(caps),
             ..self
         }
     }
@@ -61,14 +75,32 @@ impl Limits {
         }
     }
 
-    /// Checks the limits for a path of `joints` joints.
+    /// Checks the limits for a path of `joints` joints and `points` grid points.
     ///
     /// # Errors
     ///
-    /// [`PlanError::DimensionMismatch`] (not one limit per joint),
+    /// [`PlanError::DimensionMismatch`] (not one limit per joint, or not one
+    /// [`Limits::speed_along`] cap per grid point),
     /// [`PlanError::BadLimit`] naming the joint and the limit (≤ 0, NaN or infinite),
     /// [`PlanError::BadSpeed`] (a cap ≤ 0, NaN or infinite).
-    pub fn validate(&self, joints: usize) -> Result<(), PlanError> {
+    pub fn validate(&self, joints: usize, points: usize) -> Result<(), PlanError> {
+        if let Some(caps) = &self.speed_along {
+            if caps.len() != points {
+                return Err(PlanError::DimensionMismatch {
+                    what: "speed caps along the path",
+                    index: None,
+                    expected: points,
+                    found: caps.len(),
+                });
+            }
+            if let Some(&value) = caps.iter().find(|&&v| !is_positive(v)) {
+                return Err(PlanError::BadSpeed {
+                    what: "a speed cap along the path",
+                    need: "positive and finite",
+                    value,
+                });
+            }
+        }
         for (what, list) in [("velocity", &self.velocity), ("acceleration", &self.acceleration)] {
             if list.len() != joints {
                 return Err(PlanError::DimensionMismatch {

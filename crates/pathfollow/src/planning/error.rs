@@ -30,6 +30,8 @@ pub enum Bound {
     ToolSpeed,
     /// ṡ ≤ [`Limits::process_speed`](super::Limits::process_speed).
     ProcessSpeed,
+    /// ṡ ≤ [`Limits::speed_along`](super::Limits::speed_along) at the grid point.
+    SpeedAlong,
     /// The start speed of [`Ends::Given`](super::Ends::Given).
     StartSpeed,
     /// The end speed: [`Ends::Given`](super::Ends::Given)'s, or rest.
@@ -57,6 +59,7 @@ impl fmt::Display for Bound {
             Self::Linear { row } => write!(f, "linear constraint {row}"),
             Self::ToolSpeed => f.write_str("the tool speed cap"),
             Self::ProcessSpeed => f.write_str("the process speed"),
+            Self::SpeedAlong => f.write_str("the speed cap along the path (a program's feed)"),
             Self::StartSpeed => f.write_str("the start speed"),
             Self::EndSpeed => f.write_str("the end speed"),
             Self::NextSet => f.write_str("the speeds the rest of the path allows at the next grid point"),

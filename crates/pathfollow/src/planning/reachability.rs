@@ -42,7 +42,7 @@ pub fn plan(
     linear: &[LinearConstraint],
     ends: Ends,
 ) -> Result<PathSpeed, PlanError> {
-    limits.validate(path.joints())?;
+    limits.validate(path.joints(), path.len())?;
     for (row, constraint) in linear.iter().enumerate() {
         constraint.validate(row, path.len())?;
     }

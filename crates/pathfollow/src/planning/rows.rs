@@ -81,7 +81,9 @@ pub(super) struct Canonical<'a> {
 impl<'a> Canonical<'a> {
     /// The constraints of validated inputs (see [`super::plan`]).
     pub fn new(path: &'a JointPath, limits: &'a Limits, linear: &'a [LinearConstraint]) -> Self {
-        let cap = (0..path.len()).map(|i| speed_cap(path.dq(i), limits)).collect();
+        let cap = (0..path.len())
+            .map(|i| speed_cap(path.dq(i), limits, limits.speed_along.as_ref().map(|c| c[i])))
+            .collect();
         Self {
             path,
             acceleration: &limits.acceleration,
@@ -142,9 +144,9 @@ impl<'a> Canonical<'a> {
 }
 
 /// min over the joints of (v_j / |q'_j|)² and the squared speed caps: the maximum
-/// velocity curve. A joint with q'_j = 0 (or so small that the ratio overflows) does not
-/// bound the speed.
-fn speed_cap(dq: &[f64], limits: &Limits) -> Option<(f64, Bound)> {
+/// velocity curve, with `along` the cap of [`Limits::speed_along`] at this grid point. A
+/// joint with q'_j = 0 (or so small that the ratio overflows) does not bound the speed.
+fn speed_cap(dq: &[f64], limits: &Limits, along: Option<f64>) -> Option<(f64, Bound)> {
     let mut best: Option<(f64, Bound)> = None;
     let mut take = |x: f64, bound: Bound| {
         if x.is_finite() && best.is_none_or(|(b, _)| x < b) {
@@ -160,6 +162,9 @@ fn speed_cap(dq: &[f64], limits: &Limits) -> Option<(f64, Bound)> {
     }
     if let Some(c) = limits.process_speed {
         take(c * c, Bound::ProcessSpeed);
+    }
+    if let Some(c) = along {
+        take(c * c, Bound::SpeedAlong);
     }
     best
 }
@@ -182,11 +187,13 @@ mod tests {
     fn the_cap_is_the_tightest_limit() {
         let limits = Limits::new(vec![1.0, 2.0], vec![1.0, 1.0]).with_tool_speed(0.9);
         assert_eq!(
-            speed_cap(&[0.5, 4.0], &limits),
+            speed_cap(&[0.5, 4.0], &limits, None),
             Some((0.25, Bound::Velocity { joint: 1 }))
         );
-        assert_eq!(speed_cap(&[0.0, 0.0], &limits), Some((0.81, Bound::ToolSpeed)));
+        assert_eq!(speed_cap(&[0.0, 0.0], &limits, None), Some((0.81, Bound::ToolSpeed)));
         let free = Limits::new(vec![1.0], vec![1.0]);
-        assert_eq!(speed_cap(&[0.0], &free), None);
+        assert_eq!(speed_cap(&[0.0], &free, None), None);
+        assert_eq!(speed_cap(&[0.0, 0.0], &limits, Some(0.5)), Some((0.25, Bound::SpeedAlong)));
+        assert_eq!(speed_cap(&[0.0, 0.0], &limits, Some(1.0)), Some((0.81, Bound::ToolSpeed)));
     }
 }

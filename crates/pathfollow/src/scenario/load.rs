@@ -18,6 +18,7 @@ use super::spec::ScenarioSpec;
 use super::{checks, controller, initial, path, plant, robot, simulation, speed_plan};
 use crate::control::baseline::PidSettings;
 use crate::control::redundancy::Metric;
+use crate::experiment::speed_plan::PlanObjective;
 use crate::source::{Issue, Source, SpecError, issue};
 
 /// Reads and builds a scenario file (paths in it are relative to its directory).
@@ -120,7 +121,8 @@ fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
         default_pid(&robot, &x0)
     })?;
     let closed = path.loaded().is_some_and(|p| p.path.is_closed());
-    let speed_plan = speed_plan::build(spec.controller.as_ref(), &robot, &controller, closed)?;
+    let feeds = path.loaded().and_then(|p| p.feeds.as_ref());
+    let speed_plan = speed_plan::build(spec.controller.as_ref(), &robot, &controller, closed, feeds)?;
     // A velocity-commanded arm is a kinematic plant under the velocity-level law, and has
     // no torque drives.
     let kinematic = matches!(plant.departure, super::built::Departure::Kinematic(_));
@@ -155,6 +157,13 @@ fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
         }
     }
     let mut warnings = warnings;
+    if feeds.is_some() && speed_plan.as_ref().is_none_or(|p| p.objective != PlanObjective::Feed) {
+        warnings.push(
+            "the program's feeds (F) set the speed only under [controller.speed_plan] objective = \"feed\"; \
+             this run follows [controller.tangential]'s reference"
+                .to_string(),
+        );
+    }
     if let super::built::ControllerChoice::PathFollowing(s) = &controller
         && robot.torque_driven()
         && s.redundancy.metric == Metric::Weights

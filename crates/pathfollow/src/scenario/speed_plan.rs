@@ -7,6 +7,7 @@ use super::controller::{ControllerChoice, ControllerSpec};
 use super::robot::Robot;
 use crate::control::outer::TangentialLaw;
 use crate::experiment::speed_plan::{PlanObjective, SpeedPlanSettings};
+use crate::path::feed::ProgramFeeds;
 use crate::source::{Issue, issue};
 use crate::system::kinematic::urdf_velocity_limits;
 
@@ -20,6 +21,7 @@ pub(super) fn build(
     robot: &Robot,
     choice: &ControllerChoice,
     closed_path: bool,
+    feeds: Option<&ProgramFeeds>,
 ) -> Result<Option<SpeedPlanSettings>, Issue> {
     let Some(plan) = controller.and_then(|c| c.speed_plan.as_ref()) else {
         return Ok(None);
@@ -129,13 +131,30 @@ pub(super) fn build(
             ));
         }
         (PlanObjective::ProcessSpeed, Some(v)) => positive(&format!("{KEY}.process_speed"), v)?,
-        (PlanObjective::TimeOptimal, Some(_)) => {
+        (PlanObjective::TimeOptimal | PlanObjective::Feed, Some(_)) => {
             return Err(issue(
                 format!("{KEY}.process_speed"),
                 "applies to objective = \"process_speed\" only",
             ));
         }
         (PlanObjective::TimeOptimal, None) => {}
+        (PlanObjective::Feed, None) => match feeds.map(ProgramFeeds::complete) {
+            None => {
+                return Err(issue(
+                    format!("{KEY}.objective"),
+                    "\"feed\" follows the F words of a G-code path (path.kind = \"gcode\"); this path has none",
+                ));
+            }
+            Some(Err(line)) => {
+                return Err(issue(
+                    "path.program",
+                    format!(
+                        "line {line}: a move without a feed (no F word before it), which objective = \"feed\" needs on every move"
+                    ),
+                ));
+            }
+            Some(Ok(_)) => {}
+        },
     }
     if plan.input_bounds && !robot.torque_driven() {
         return Err(issue(
