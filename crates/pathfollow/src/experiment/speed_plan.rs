@@ -78,7 +78,7 @@ pub enum PlanObjective {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SpeedPlanSettings {
-    /// Time-optimal, or a constant process speed.
+    /// Time-optimal, a constant process speed, or a G-code path's feeds.
     #[serde(default)]
     pub objective: PlanObjective,
     /// The constant speed of `objective = "process_speed"` (m/s).
