@@ -26,7 +26,10 @@ fn scenario(dir: &Path, name: &str, text: &str) -> PathBuf {
     std::fs::write(dir.join(name), text).expect("the program");
     let builtin = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/panda-fast.toml");
     let src = std::fs::read_to_string(builtin).expect("panda-fast.toml");
-    let (start, end) = (src.find("[path]").expect("[path]"), src.find("[controller]").expect("[controller]"));
+    let (start, end) = (
+        src.find("[path]").expect("[path]"),
+        src.find("[controller]").expect("[controller]"),
+    );
     let src = format!(
         "{}[path]\nkind = \"gcode\"\nprogram = \"{name}\"\n\n{}",
         &src[..start],
@@ -57,7 +60,10 @@ fn speeds_mid_side(o: &pathfollow::experiment::Outcome, settle: f64) -> (Vec<f64
         if log.time[k] < settle {
             continue;
         }
-        let d: f64 = (0..3).map(|i| (y[i][k] - y[i][k - 1]).powi(2)).sum::<f64>().sqrt();
+        let d: f64 = (0..3)
+            .map(|i| (y[i][k] - y[i][k - 1]).powi(2))
+            .sum::<f64>()
+            .sqrt();
         let v = d / (log.time[k] - log.time[k - 1]);
         let (x, yy) = (y[0][k], y[1][k]);
         if (yy.abs() - 0.03).abs() < 1e-3 && (x - 0.5).abs() < 0.015 {
@@ -80,7 +86,12 @@ fn the_tool_runs_each_move_at_its_feed() {
     let (slow, fast) = speeds_mid_side(&o, m.settle_time);
     let stats = |v: &[f64]| {
         let mean = v.iter().sum::<f64>() / v.len() as f64;
-        (v.len(), mean, v.iter().copied().fold(f64::INFINITY, f64::min), v.iter().copied().fold(0.0, f64::max))
+        (
+            v.len(),
+            mean,
+            v.iter().copied().fold(f64::INFINITY, f64::min),
+            v.iter().copied().fold(0.0, f64::max),
+        )
     };
     println!(
         "F3000 sides: (samples, mean, min, max) {:?} m/s; F6000 sides: {:?} m/s; planned lap {:.4} s; \
@@ -95,11 +106,21 @@ fn the_tool_runs_each_move_at_its_feed() {
     for (samples, feed) in [(&slow, 0.05), (&fast, 0.1)] {
         assert!(samples.len() > 200, "{} samples mid-side", samples.len());
         let (_, mean, min, max) = stats(samples);
-        assert!((mean / feed - 1.0).abs() <= 0.02, "mean {mean} m/s at a {feed} m/s feed");
-        assert!(min >= 0.96 * feed && max <= 1.04 * feed, "{min}..{max} m/s at a {feed} m/s feed");
+        assert!(
+            (mean / feed - 1.0).abs() <= 0.02,
+            "mean {mean} m/s at a {feed} m/s feed"
+        );
+        assert!(
+            min >= 0.96 * feed && max <= 1.04 * feed,
+            "{min}..{max} m/s at a {feed} m/s feed"
+        );
     }
     assert!(plan.warnings.is_empty(), "{:?}", plan.warnings);
-    assert!(m.cross_track.rms_after <= 0.5e-3, "cross-track RMS {} m", m.cross_track.rms_after);
+    assert!(
+        m.cross_track.rms_after <= 0.5e-3,
+        "cross-track RMS {} m",
+        m.cross_track.rms_after
+    );
     assert_eq!(m.joint_limit_violations, 0);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -119,7 +140,11 @@ fn a_feed_the_limits_do_not_allow_is_a_warning_with_the_speed_they_do() {
         w.starts_with("the program's feeds: the limits allow them on") && w.contains(", 1.0000 m/s asked)"),
         "{w}"
     );
-    assert!(o.extras.warnings.contains(w), "the run's warnings carry it: {:?}", o.extras.warnings);
+    assert!(
+        o.extras.warnings.contains(w),
+        "the run's warnings carry it: {:?}",
+        o.extras.warnings
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -127,7 +152,11 @@ fn a_feed_the_limits_do_not_allow_is_a_warning_with_the_speed_they_do() {
 fn a_feed_objective_needs_a_program_with_a_feed_on_every_move() {
     let dir = temp("bad");
     // A move before the first F: named by its line.
-    let file = scenario(&dir, "nofeed.nc", "G0 X470 Y-30 Z450\nG1 X530\nY30 F600\nX470\nY-30\n");
+    let file = scenario(
+        &dir,
+        "nofeed.nc",
+        "G0 X470 Y-30 Z450\nG1 X530\nY30 F600\nX470\nY-30\n",
+    );
     let e = load_file(&file).expect_err("a move without a feed");
     println!("{e}");
     assert_eq!(e.key, "path.program", "{e}");

@@ -69,8 +69,15 @@ fn panda_fast_stays_within_its_limits_at_the_planned_speed() {
         "η2 − v(η1) RMS {} m/s",
         plan.speed_error_rms
     );
-    // Smoothing never makes the profile faster than the time-optimal one.
+    // Smoothing never makes the profile faster than the time-optimal one, and the
+    // re-check left it within the plan's limits in the plan's own kinematics.
     assert!(plan.traversal_time >= plan.optimal_time);
+    assert!(
+        plan.recheck_plans >= 1 && plan.row_use <= 1.0 + pathfollow::planning::recheck::RECHECK_TOLERANCE,
+        "re-check: {} plans, row use {}",
+        plan.recheck_plans,
+        plan.row_use
+    );
     // The pilot's lap closed onto a periodic joint path.
     assert!(plan.closure <= 1e-3);
     for k in 0..o.log.len() {

@@ -272,7 +272,10 @@ mod tests {
                 .symmetric_eigenvalues()
                 .min();
             let got = warm.min_eigenvalue(a);
-            assert!((got - reference).abs() < 1e-13 * a.norm(), "step {step}: {got} vs {reference}");
+            assert!(
+                (got - reference).abs() < 1e-13 * a.norm(),
+                "step {step}: {got} vs {reference}"
+            );
         }
         let v = M6::from_column_slice(&warm.basis);
         assert!((v.transpose() * v - M6::identity()).norm() < 1e-13);

@@ -52,7 +52,8 @@ use crate::path::TubeMap;
 use crate::path::any::AnyCurve;
 use crate::path::file::AnyPath;
 use crate::planning::{
-    Ends, JointPath, Limits as PlanLimits, LinearConstraint, PathSpeed, SampledJointPath, plan,
+    Ends, JointPath, Limits as PlanLimits, LinearConstraint, PathSpeed, SampledJointPath,
+    smoothed_within_limits,
 };
 use crate::scenario::ScenarioError;
 use crate::scenario::built::Simulation;
@@ -132,6 +133,11 @@ pub struct SpeedPlanSettings {
     /// anywhere), m; 0 keeps the bang-bang profile.
     #[serde(default)]
     pub smoothing: f64,
+    /// Re-check the smoothed profile against the limits and plan again, tighter where
+    /// the smoothing went past one ([`crate::planning::recheck`]), up to
+    /// [`RECHECK_PLANS`] plans; false keeps the first smoothed profile.
+    #[serde(default = "yes")]
+    pub recheck: bool,
     /// The bandwidth ω of that tracking (rad/s).
     #[serde(default = "default_hold_bandwidth")]
     pub hold_bandwidth: f64,
@@ -140,6 +146,9 @@ pub struct SpeedPlanSettings {
 fn yes() -> bool {
     true
 }
+
+/// The most plans the re-check of a smoothed profile makes.
+pub const RECHECK_PLANS: usize = 12;
 fn default_margin() -> f64 {
     0.9
 }
@@ -229,6 +238,11 @@ pub struct PlanSummary {
     pub speed_error_max: f64,
     /// The planned time of one lap with the time-optimal profile before smoothing (s).
     pub optimal_time: f64,
+    /// Plans the re-check of the smoothed profile made (1: it was within the limits).
+    pub recheck_plans: usize,
+    /// The largest use of any limit by the smoothed profile the run follows, in the
+    /// plan's own kinematics (1: at a limit times the margin).
+    pub row_use: f64,
     /// A speed asked for that the limits do not allow (a cap above what they allow, a
     /// process speed or feed held on only part of the path), with the achievable speed.
     pub warnings: Vec<String>,
@@ -329,6 +343,7 @@ pub fn plan_speed<const P: usize, M: Perturbable + Clone>(
     pilot_settings.along_path = None;
     let mut history = Vec::new();
     let mut optimal_time = f64::NAN;
+    let mut recheck = (0, f64::NAN);
     let mut planned: Option<(Arc<PathSpeed>, Lap, JointPath)> = None;
     for _ in 0..=plan_settings.refine {
         let lap_time = planned
@@ -351,9 +366,13 @@ pub fn plan_speed<const P: usize, M: Perturbable + Clone>(
         if plan_settings.objective == PlanObjective::Feed {
             limits.speed_along = Some(feeds_on_grid(sim, path, grid)?);
         }
-        let optimal = plan(&joint_path, &limits, &rows, ends).map_err(SpeedPlanError::Plan)?;
-        optimal_time = optimal.traversal_time();
-        let profile = Arc::new(optimal.smoothed(plan_settings.smoothing));
+        let checks = if plan_settings.recheck { RECHECK_PLANS } else { 1 };
+        let smoothed =
+            smoothed_within_limits(&joint_path, &limits, &rows, ends, plan_settings.smoothing, checks)
+                .map_err(SpeedPlanError::Plan)?;
+        optimal_time = smoothed.optimal.traversal_time();
+        recheck = (smoothed.plans, smoothed.worst);
+        let profile = Arc::new(smoothed.profile);
         history.push(profile.traversal_time());
         pilot_settings.along_path = Some(AlongPath(profile.clone()));
         planned = Some((profile, lap, joint_path));
@@ -377,6 +396,8 @@ pub fn plan_speed<const P: usize, M: Perturbable + Clone>(
             speed_error_rms: f64::NAN,
             speed_error_max: f64::NAN,
             optimal_time,
+            recheck_plans: recheck.0,
+            row_use: recheck.1,
             warnings,
         },
         profile,
@@ -393,7 +414,11 @@ fn feeds_on_grid<const P: usize>(
     grid: &[f64],
 ) -> Result<Vec<f64>, ScenarioError> {
     let missing = || SpeedPlanError::Pilot("objective = \"feed\" needs a G-code path with its feeds".into());
-    let feeds = sim.path.loaded().and_then(|l| l.feeds.as_ref()).ok_or_else(missing)?;
+    let feeds = sim
+        .path
+        .loaded()
+        .and_then(|l| l.feeds.as_ref())
+        .ok_or_else(missing)?;
     let AnyCurve::Blended(curve) = path.curve() else {
         return Err(missing().into());
     };
@@ -411,7 +436,11 @@ fn feeds_on_grid<const P: usize>(
 /// they ask for; most of the path below them is a speed the robot does not have), each
 /// with what the limits allow. An open path's rest ends are not counted against it.
 fn unreachable_speeds(settings: &SpeedPlanSettings, limits: &PlanLimits, profile: &PathSpeed) -> Vec<String> {
-    let speeds: Vec<f64> = profile.squared_speeds().iter().map(|x| x.max(0.0).sqrt()).collect();
+    let speeds: Vec<f64> = profile
+        .squared_speeds()
+        .iter()
+        .map(|x| x.max(0.0).sqrt())
+        .collect();
     let grid = profile.grid();
     let fastest = speeds.iter().fold(0.0_f64, |m, &v| m.max(v));
     let mut warnings = Vec::new();
@@ -424,7 +453,9 @@ fn unreachable_speeds(settings: &SpeedPlanSettings, limits: &PlanLimits, profile
         ));
     }
     let asked: Option<(&str, Vec<f64>)> = match settings.objective {
-        PlanObjective::ProcessSpeed => limits.process_speed.map(|v| ("process_speed", vec![v; speeds.len()])),
+        PlanObjective::ProcessSpeed => limits
+            .process_speed
+            .map(|v| ("process_speed", vec![v; speeds.len()])),
         PlanObjective::Feed => limits.speed_along.clone().map(|v| ("the program's feeds", v)),
         PlanObjective::TimeOptimal => None,
     };
@@ -762,6 +793,7 @@ fn input_rows<M: MechanicalModel>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planning::plan;
 
     /// A one-joint "arm" whose joint is the arclength (q = s over 1 m), its velocity
     /// limited to 0.5 m/s and its acceleration to 2 m/s², with `settings`' caps.
@@ -790,6 +822,7 @@ mod tests {
             start_on_plan: false,
             hold_joint_path: false,
             smoothing: 0.0,
+            recheck: true,
             hold_bandwidth: 30.0,
         }
     }
@@ -801,7 +834,10 @@ mod tests {
         let (limits, speed) = profile(&s, Ends::Rest);
         let w = unreachable_speeds(&s, &limits, &speed);
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].contains("tool_speed = 2 m/s") && w[0].contains("fastest is 0.5000 m/s"), "{w:?}");
+        assert!(
+            w[0].contains("tool_speed = 2 m/s") && w[0].contains("fastest is 0.5000 m/s"),
+            "{w:?}"
+        );
         // A cap the plan reaches, and a process speed it holds but at the rest ends: none.
         s.tool_speed = Some(0.4);
         let (limits, speed) = profile(&s, Ends::Rest);

@@ -454,9 +454,8 @@ impl PathSpec {
         };
         let feeds = match (program, &path) {
             (Some(program), PathByDimension::P3(p)) => match p.curve() {
-                AnyCurve::Blended(b) => {
-                    Some(ProgramFeeds::new(&program.toolpath, b.polyline().legs().len())).filter(ProgramFeeds::any)
-                }
+                AnyCurve::Blended(b) => Some(ProgramFeeds::new(&program.toolpath, b.polyline().legs().len()))
+                    .filter(ProgramFeeds::any),
                 _ => None,
             },
             _ => None,

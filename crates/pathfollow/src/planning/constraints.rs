@@ -33,6 +33,11 @@ pub struct Limits {
     pub process_speed: Option<f64>,
     /// ṡ ≤ this at each grid point (m/s), if set: one per grid point of the joint path.
     pub speed_along: Option<Vec<f64>>,
+    /// A factor in (0, 1] at each grid point on every acceleration limit and on the room
+    /// each linear row leaves around its offset c, if set (the re-check of a smoothed
+    /// profile tightens the limits where the smoothing went past them,
+    /// [`super::smoothed_within_limits`]).
+    pub limit_scale: Option<Vec<f64>>,
 }
 
 impl Limits {
@@ -45,6 +50,7 @@ impl Limits {
             tool_speed: None,
             process_speed: None,
             speed_along: None,
+            limit_scale: None,
         }
     }
 
@@ -97,6 +103,23 @@ impl Limits {
                 return Err(PlanError::BadSpeed {
                     what: "a speed cap along the path",
                     need: "positive and finite",
+                    value,
+                });
+            }
+        }
+        if let Some(scale) = &self.limit_scale {
+            if scale.len() != points {
+                return Err(PlanError::DimensionMismatch {
+                    what: "limit scales along the path",
+                    index: None,
+                    expected: points,
+                    found: scale.len(),
+                });
+            }
+            if let Some(&value) = scale.iter().find(|&&v| !(is_positive(v) && v <= 1.0)) {
+                return Err(PlanError::BadSpeed {
+                    what: "a limit scale along the path",
+                    need: "in (0, 1]",
                     value,
                 });
             }

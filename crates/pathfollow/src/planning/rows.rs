@@ -73,6 +73,8 @@ impl Row {
 pub(super) struct Canonical<'a> {
     path: &'a JointPath,
     acceleration: &'a [f64],
+    /// The factor on every acceleration limit and linear row's room at each grid point.
+    limit_scale: Option<&'a [f64]>,
     linear: &'a [LinearConstraint],
     /// x ≤ cap_i and the limit it comes from (`None`: nothing caps x at i).
     cap: Vec<Option<(f64, Bound)>>,
@@ -87,6 +89,7 @@ impl<'a> Canonical<'a> {
         Self {
             path,
             acceleration: &limits.acceleration,
+            limit_scale: limits.limit_scale.as_deref(),
             linear,
             cap,
         }
@@ -109,9 +112,10 @@ impl<'a> Canonical<'a> {
     #[inline(always)]
     pub fn for_each_row(&self, i: usize, mut f: impl FnMut(Row)) {
         let (dq, ddq) = (self.path.dq(i), self.path.ddq(i));
+        let scale = self.limit_scale.map_or(1.0, |s| s[i]);
         for (joint, ((&d, &dd), &a)) in dq.iter().zip(ddq).zip(self.acceleration).enumerate() {
             let bound = Bound::Acceleration { joint };
-            if let Some(row) = Row::scaled(d, dd, a, bound) {
+            if let Some(row) = Row::scaled(d, dd, a * scale, bound) {
                 // The lower side is the upper one negated (same scale).
                 f(row);
                 f(Row {
@@ -124,13 +128,15 @@ impl<'a> Canonical<'a> {
         for (row, c) in self.linear.iter().enumerate() {
             let bound = Bound::Linear { row };
             let (a, b, offset) = (c.a[i], c.b[i], c.c[i]);
+            // The room around c shrinks with the scale (a row c alone breaks stays as it is).
+            let room = |r: f64| if r > 0.0 { r * scale } else { r };
             if c.upper.is_finite() {
-                if let Some(row) = Row::scaled(a, b, c.upper - offset, bound) {
+                if let Some(row) = Row::scaled(a, b, room(c.upper - offset), bound) {
                     f(row);
                 }
             }
             if c.lower.is_finite() {
-                if let Some(row) = Row::scaled(-a, -b, offset - c.lower, bound) {
+                if let Some(row) = Row::scaled(-a, -b, room(offset - c.lower), bound) {
                     f(row);
                 }
             }
@@ -190,10 +196,19 @@ mod tests {
             speed_cap(&[0.5, 4.0], &limits, None),
             Some((0.25, Bound::Velocity { joint: 1 }))
         );
-        assert_eq!(speed_cap(&[0.0, 0.0], &limits, None), Some((0.81, Bound::ToolSpeed)));
+        assert_eq!(
+            speed_cap(&[0.0, 0.0], &limits, None),
+            Some((0.81, Bound::ToolSpeed))
+        );
         let free = Limits::new(vec![1.0], vec![1.0]);
         assert_eq!(speed_cap(&[0.0], &free, None), None);
-        assert_eq!(speed_cap(&[0.0, 0.0], &limits, Some(0.5)), Some((0.25, Bound::SpeedAlong)));
-        assert_eq!(speed_cap(&[0.0, 0.0], &limits, Some(1.0)), Some((0.81, Bound::ToolSpeed)));
+        assert_eq!(
+            speed_cap(&[0.0, 0.0], &limits, Some(0.5)),
+            Some((0.25, Bound::SpeedAlong))
+        );
+        assert_eq!(
+            speed_cap(&[0.0, 0.0], &limits, Some(1.0)),
+            Some((0.81, Bound::ToolSpeed))
+        );
     }
 }

@@ -157,7 +157,11 @@ fn build(spec: &ScenarioSpec, base: Option<&Path>) -> Result<Content, Issue> {
         }
     }
     let mut warnings = warnings;
-    if feeds.is_some() && speed_plan.as_ref().is_none_or(|p| p.objective != PlanObjective::Feed) {
+    if feeds.is_some()
+        && speed_plan
+            .as_ref()
+            .is_none_or(|p| p.objective != PlanObjective::Feed)
+    {
         warnings.push(
             "the program's feeds (F) set the speed only under [controller.speed_plan] objective = \"feed\"; \
              this run follows [controller.tangential]'s reference"
