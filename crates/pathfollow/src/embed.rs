@@ -43,12 +43,16 @@
 //! included), v the cruise speed and a = [`StatusOptions::deceleration`]. The speed
 //! reference is scaled, through [`crate::control::PathFollower::set_speed_scale`], by
 //!
-//! s = min(1, √(2·a·max(d, 0)) / v),
+//! s = sign(d)·min(1, √(2·a·|d|) / v, ω·|d| / v),
 //!
-//! the speed of a constant deceleration a that stops exactly at d = 0; the transversal
+//! the speed of a constant deceleration a that stops exactly at d = 0, ending in an
+//! exponential approach at ω = [`STOP_BANDWIDTH`] within 2a/ω² of the end; past the
+//! end (d < 0, which the tube coordinates of an open end show: they go on along the
+//! end's tangent) the reference turns back. The transversal
 //! loops are untouched, so the tool stays on the path while it slows. The follower is
-//! [`Status::Finished`] from the first step with d ≤ [`StatusOptions::arrival`] and
-//! |η2| ≤ [`StatusOptions::rest_speed`]; s stays 0 from then on. The scale is computed
+//! [`Status::Finished`] from the first step with |d| ≤ [`StatusOptions::arrival`] and
+//! |η2| ≤ [`StatusOptions::rest_speed`]; s keeps holding the end after that (the same law,
+//! which is 0 at d = 0). The scale is computed
 //! from the step's own η1 and applies from the next step.
 //!
 //! # The first step
@@ -691,15 +695,27 @@ impl Progress {
             return 1.0;
         }
         let o = &self.options;
-        if remaining <= o.arrival && eta2.abs() <= o.rest_speed {
+        if remaining.abs() <= o.arrival && eta2.abs() <= o.rest_speed {
             self.finished = true;
         }
-        if self.finished || self.cruise == 0.0 {
-            return if self.finished { 0.0 } else { 1.0 };
+        if self.cruise == 0.0 {
+            return 1.0;
         }
-        ((2.0 * o.deceleration * remaining.max(0.0)).sqrt() / self.cruise.abs()).min(1.0)
+        // Signed: past the end (d < 0) the reference turns back. Within 2a/ω² of the end
+        // it is ω·d, an exponential final approach, where √(2a·d) alone would have an
+        // unbounded gain at d = 0.
+        let d = remaining;
+        let speed = (2.0 * o.deceleration * d.abs())
+            .sqrt()
+            .min(STOP_BANDWIDTH * d.abs());
+        (d.signum() * speed / self.cruise.abs()).clamp(-1.0, 1.0)
     }
 }
+
+/// ω (1/s): the final approach to the end of a stop is exponential with this rate
+/// (time constant 0.2 s), well inside the speed loop's bandwidth so that it does not
+/// overshoot.
+pub const STOP_BANDWIDTH: f64 = 5.0;
 
 /// The cruise speed of a tangential law (None for the position PD).
 fn cruise_speed(law: &TangentialLaw) -> Option<f64> {

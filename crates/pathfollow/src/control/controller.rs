@@ -401,11 +401,13 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         )
     }
 
-    /// Multiplies the speed reference by `scale` ≥ 0 from the next step on (on top of the
+    /// Multiplies the speed reference by `scale` from the next step on (on top of the
     /// singularity slow-down): the user's own speed override, e.g. to bring the tool to
-    /// rest at the end of an open path. Non-finite or negative values are taken as 0.
+    /// rest at the end of an open path. A negative factor (down to −1) runs the reference
+    /// backwards along the path, as the stop at an open end does to come back after
+    /// passing it; non-finite values are taken as 0.
     pub fn set_speed_scale(&mut self, scale: f64) {
-        self.user_scale = if scale.is_finite() { scale.max(0.0) } else { 0.0 };
+        self.user_scale = if scale.is_finite() { scale.max(-1.0) } else { 0.0 };
     }
 
     /// The user's speed factor ([`PathFollower::set_speed_scale`]).

@@ -205,6 +205,9 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
         let frame = self.frame.eval(&self.curve, k, lambda, sigma);
         let (s1, s2, s3) = (sigma[1], sigma[2], sigma[3]);
         let d = y - sigma[0];
+        if projection.at_end {
+            return self.beyond_end(projection, &frame.e, &s1, &d, ydot);
+        }
         let margin = s1.norm_squared() - d.dot(&s2);
         // A margin that is zero to rounding (e.g. at a circle's centre) is outside too:
         // there dλ*/dy = σ'ᵀ/m is unbounded.
@@ -264,6 +267,51 @@ impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
                 dlambda,
                 lambda_dot,
                 lambda_ddot0,
+            },
+        ))
+    }
+}
+
+impl<const P: usize, C: Curve<P>> FramedPath<P, C> {
+    /// The tube coordinates past an open end (issue 18: stop at the end), where the
+    /// projection is clamped to the end point σ_e and does not move: those of the
+    /// tangent line there, with the end's frame e_j fixed. η1 = s_e + ⟨e_1, d⟩ (e_1 the
+    /// unit tangent, d = y − σ_e), ξ^(j−1) = ⟨e_j, d⟩, so every rate is ⟨e_j, ẏ⟩, the
+    /// Jacobian is the frame and the second-order terms vanish; λ̇* = 0. At the end point
+    /// itself they equal the curve's; past it η1 goes on growing, so the tangential loop
+    /// sees the tool pass the end and can bring it back (on the curve side the
+    /// projection would never report more than s_e).
+    fn beyond_end(
+        &self,
+        projection: Projection,
+        frame: &[Vector<P>; P],
+        s1: &Vector<P>,
+        d: &Vector<P>,
+        ydot: &Vector<P>,
+    ) -> Result<(TubeCoordinates<P>, ProjectionRates<P>), PathError> {
+        let mut tube = TubeCoordinates {
+            yhat: Vector::<P>::zeros(),
+            yhat_dot: Vector::<P>::zeros(),
+            jacobian: SMatrix::<f64, P, P>::zeros(),
+            second_order: Vector::<P>::zeros(),
+            margin: s1.norm_squared(),
+            projection,
+        };
+        for (j, e) in frame.iter().enumerate() {
+            tube.yhat[j] = e.dot(d);
+            tube.yhat_dot[j] = e.dot(ydot);
+            tube.jacobian.set_row(j, &e.transpose());
+        }
+        tube.yhat[0] += self
+            .arclength
+            .along(&self.curve, projection.segment, projection.lambda);
+        tube.check_finite()?;
+        Ok((
+            tube,
+            ProjectionRates {
+                dlambda: nalgebra::SMatrix::<f64, 1, P>::zeros(),
+                lambda_dot: 0.0,
+                lambda_ddot0: 0.0,
             },
         ))
     }
