@@ -8,19 +8,7 @@
 use pathfollow::path::file::PathByDimension;
 use pathfollow::path::{Curve, TubeMap, Vector};
 
-const SPLINE: &str = r#"
-[path]
-kind = "spline"
-closed = false
-degree = 5
-waypoints = [
-    [0.45, -0.10, 0.45],
-    [0.52, -0.04, 0.50],
-    [0.55, 0.03, 0.44],
-    [0.50, 0.09, 0.40],
-    [0.44, 0.12, 0.46],
-]
-"#;
+const SPLINE: &str = include_str!("../data/open_spline.toml");
 
 #[test]
 fn past_the_end_the_tube_is_the_end_tangent_lines() {

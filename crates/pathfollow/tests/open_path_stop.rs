@@ -22,19 +22,7 @@ use pathfollow::system::{
     DynamicalSystem, KinematicsTerms, MechanicalModel, Perturbable, Plant, PlantEffects, Scaling,
 };
 
-const SPLINE: &str = r#"
-[path]
-kind = "spline"
-closed = false
-degree = 5
-waypoints = [
-    [0.45, -0.10, 0.45],
-    [0.52, -0.04, 0.50],
-    [0.55, 0.03, 0.44],
-    [0.50, 0.09, 0.40],
-    [0.44, 0.12, 0.46],
-]
-"#;
+const SPLINE: &str = include_str!("../data/open_spline.toml");
 
 const PERIOD: f64 = 1e-3;
 
