@@ -184,7 +184,7 @@ impl WarmEigen {
                 }
             }
             let norm = v.column(j).norm();
-            if !(norm > 1e-8) {
+            if norm.is_nan() || norm <= 1e-8 {
                 // Lost (a NaN came through): start again from I.
                 v = SMatrix::identity();
                 break;
