@@ -969,7 +969,7 @@ fn speed_plans_name_the_key_at_fault() {
     );
     refuses(&t, None, "controller.speed_plan.joint_velocity[1]", &["> 0"]);
     // The margin is a fraction.
-    let t = edit_of("Panda-fast", "margin = 0.85", "margin = 1.5");
+    let t = edit_of("Panda-fast", "margin = 0.9\n", "margin = 1.5\n");
     refuses(
         &t,
         Some("margin = 1.5"),
