@@ -157,22 +157,29 @@ fn rotate_columns<const P: usize>(a: &mut SMatrix<f64, P, P>, p: usize, q: usize
 pub struct WarmEigen {
     /// The last eigenvectors, column-major P × P (empty: none yet).
     basis: Vec<f64>,
-    size: usize,
 }
 
 impl WarmEigen {
     /// Room for P × P matrices, started at V = I.
     pub fn with_size(size: usize) -> Self {
-        let mut basis = vec![0.0; size * size];
-        (0..size).for_each(|i| basis[i * size + i] = 1.0);
-        Self { basis, size }
+        let mut warm = Self {
+            basis: vec![0.0; size * size],
+        };
+        warm.reset(size);
+        warm
+    }
+
+    /// V = I (P × P, in the room there is).
+    fn reset(&mut self, size: usize) {
+        self.basis.fill(0.0);
+        (0..size).for_each(|i| self.basis[i * size + i] = 1.0);
     }
 
     /// Smallest eigenvalue of the symmetric `a`: the closed forms for P ≤ 3, else Jacobi
     /// on VᵀAV with V re-orthonormalized (modified Gram–Schmidt) so that rounding cannot
     /// accumulate over a run, and V kept for the next call.
     pub fn min_eigenvalue<const P: usize>(&mut self, a: SMatrix<f64, P, P>) -> f64 {
-        if P <= 3 || self.size != P {
+        if P <= 3 || self.basis.len() != P * P {
             return min_eigenvalue(a);
         }
         let mut v = SMatrix::<f64, P, P>::from_column_slice(&self.basis);
@@ -196,8 +203,7 @@ impl WarmEigen {
         if v.iter().all(|x| x.is_finite()) {
             self.basis.copy_from_slice(v.as_slice());
         } else {
-            self.basis.fill(0.0);
-            (0..P).for_each(|i| self.basis[i * P + i] = 1.0);
+            self.reset(P);
         }
         smallest
     }
