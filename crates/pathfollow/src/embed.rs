@@ -68,6 +68,7 @@
 //! the speed reference starts there). A step whose time does not increase is refused.
 
 mod kinematic_follower;
+mod legs;
 mod torque_follower;
 
 use std::any::Any;
@@ -75,6 +76,7 @@ use std::any::Any;
 use thiserror::Error;
 
 pub use kinematic_follower::{Interface, KinematicFollower};
+pub use legs::PathLegs;
 pub use torque_follower::TorqueFollower;
 
 use crate::control::ControlError;
@@ -84,7 +86,8 @@ use crate::control::slowdown::SingularitySlowdown;
 use crate::control::velocity::{VelocityBias, VelocitySettings, VelocityTransversal};
 use crate::control::{ControllerSettings, PathFollower};
 use crate::path::TubeMap;
-use crate::path::file::{AnyPath, LoadedPath, PathSpec, PathVisitor};
+use crate::path::file::{AnyPath, LoadedPath, LoadedStops, PathSpec, PathVisitor};
+use crate::path::stops::CornerStops;
 use crate::scenario::ScenarioError;
 use crate::source::SpecError;
 use crate::system::urdf::UrdfError;
@@ -148,19 +151,26 @@ pub struct StatusOptions {
     pub deceleration: f64,
     /// Arclength still to go (m) at or below which the tool may be finished, ≥ 0.
     pub arrival: f64,
+    /// A path with corner stops ([`crate::path::stops`]): the arclength still to go to a
+    /// corner (m, ≥ 0) at or below which the tool, at rest, turns onto the next leg. The
+    /// turn starts the next leg from where the tool rests, so this is how far it may cut
+    /// the corner.
+    pub corner_arrival: f64,
     /// |η2| (m/s) at or below which the tool is at rest, ≥ 0.
     pub rest_speed: f64,
 }
 
 impl Default for StatusOptions {
     /// On the path within 1 mm; the end of an open path; a stop at 0.25 m/s² (2 cm from
-    /// 0.1 m/s); finished within 1 mm of the end, below 1 mm/s.
+    /// 0.1 m/s); finished within 1 mm of the end, below 1 mm/s; a turn at a corner
+    /// within 0.1 mm of it.
     fn default() -> Self {
         StatusOptions {
             on_path: 1e-3,
             finish: Finish::PathEnd,
             deceleration: 0.25,
             arrival: 1e-3,
+            corner_arrival: 1e-4,
             rest_speed: 1e-3,
         }
     }
@@ -184,11 +194,16 @@ pub struct TorqueGains {
 }
 
 impl Default for TorqueGains {
-    /// (s + 30)² on the speed, (s + 60)³ across, ρ = 1 m/s² in a 10 mm layer, d = 10 /s:
-    /// the tuning of the torque-driven Panda at 1 kHz (built-in `Panda`).
+    /// (s + 60)² on the speed, (s + 60)³ across, ρ = 1 m/s² in a 10 mm layer, d = 10 /s:
+    /// the tuning of the torque-driven Panda at 1 kHz (built-in `Panda`), with the speed
+    /// loop of `Panda-fast`. The built-in `Panda`'s (s + 30)² speed loop lags its
+    /// reference as the tool comes to rest: the friction the model lacks fades below
+    /// about 0.01 rad/s while the PI's integral still holds its compensation, and a stop
+    /// at an open end passed the end by 0.17 mm; at (s + 60)² by 0.016 mm
+    /// (`tests/open_path_stop.rs`).
     fn default() -> Self {
         TorqueGains {
-            speed_pole: 30.0,
+            speed_pole: 60.0,
             transversal_pole: 60.0,
             rho: 1.0,
             mu: 0.01,
@@ -434,6 +449,15 @@ pub enum StepError {
 pub trait IntoPath<const P: usize> {
     /// The framed path, or why not.
     fn into_path(self) -> Result<AnyPath<P>, BuildError>;
+
+    /// The path as the legs a follower runs: one path, or the legs of a polyline with
+    /// `corners = "stop"` ([`crate::path::stops`]), which [`IntoPath::into_path`] refuses.
+    fn into_legs(self) -> Result<PathLegs<P>, BuildError>
+    where
+        Self: Sized,
+    {
+        Ok(PathLegs::single(self.into_path()?))
+    }
 }
 
 impl<const P: usize> IntoPath<P> for AnyPath<P> {
@@ -456,17 +480,67 @@ impl<const P: usize> IntoPath<P> for &LoadedPath {
 
 impl<const P: usize> IntoPath<P> for &PathSpec {
     fn into_path(self) -> Result<AnyPath<P>, BuildError> {
-        let loaded = self.build().map_err(|i| BuildError::PathSpec {
-            key: i.key,
-            message: i.message,
-        })?;
+        let loaded = self.build().map_err(spec_issue)?;
         (&loaded).into_path()
+    }
+
+    fn into_legs(self) -> Result<PathLegs<P>, BuildError> {
+        match self.corner_stops_in(None).map_err(spec_issue)? {
+            Some(stops) => (&stops).into_legs(),
+            None => Ok(PathLegs::single(self.into_path()?)),
+        }
+    }
+}
+
+fn spec_issue(i: crate::source::Issue) -> BuildError {
+    BuildError::PathSpec {
+        key: i.key,
+        message: i.message,
     }
 }
 
 impl<const P: usize> IntoPath<P> for &std::path::Path {
     fn into_path(self) -> Result<AnyPath<P>, BuildError> {
         (&crate::path::file::load(self)?).into_path()
+    }
+
+    fn into_legs(self) -> Result<PathLegs<P>, BuildError> {
+        match crate::path::file::load_corner_stops(self)? {
+            Some(stops) => (&stops).into_legs(),
+            None => Ok(PathLegs::single(self.into_path()?)),
+        }
+    }
+}
+
+impl<const P: usize> IntoPath<P> for &LoadedStops {
+    /// Refused: the legs are not one path ([`IntoPath::into_legs`] takes them).
+    fn into_path(self) -> Result<AnyPath<P>, BuildError> {
+        Err(BuildError::Unsupported {
+            what: "a path with corner stops is followed leg by leg (IntoPath::into_legs), not as one path",
+        })
+    }
+
+    fn into_legs(self) -> Result<PathLegs<P>, BuildError> {
+        let legs = self
+            .legs
+            .iter()
+            .map(|leg| leg.visit(AtDimension::<P>))
+            .collect::<Result<Vec<_>, _>>()?;
+        PathLegs::corner_stops(legs, self.closed)
+    }
+}
+
+impl<const P: usize> IntoPath<P> for CornerStops<P> {
+    /// Refused: the legs are not one path ([`IntoPath::into_legs`] takes them).
+    fn into_path(self) -> Result<AnyPath<P>, BuildError> {
+        Err(BuildError::Unsupported {
+            what: "a path with corner stops is followed leg by leg (IntoPath::into_legs), not as one path",
+        })
+    }
+
+    fn into_legs(self) -> Result<PathLegs<P>, BuildError> {
+        let closed = self.is_closed();
+        PathLegs::corner_stops(CornerStops::into_legs(self), closed)
     }
 }
 
@@ -592,7 +666,11 @@ impl Progress {
                 format!("must be finite and > 0 m/s², got {}", o.deceleration),
             );
         }
-        for (name, v) in [("status.arrival", o.arrival), ("status.rest_speed", o.rest_speed)] {
+        for (name, v) in [
+            ("status.arrival", o.arrival),
+            ("status.corner_arrival", o.corner_arrival),
+            ("status.rest_speed", o.rest_speed),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(name, format!("must be finite and ≥ 0, got {v}"));
             }
@@ -639,6 +717,14 @@ impl Progress {
             target: f64::INFINITY,
             finished: false,
         })
+    }
+
+    /// Starts the next leg of a path with corner stops: an open path of `length`, ending
+    /// within `arrival` (the corner's, or the run's at the last leg).
+    fn start_leg(&mut self, length: f64, arrival: f64) {
+        self.length = length;
+        self.options.arrival = arrival;
+        self.reset();
     }
 
     /// Forgets the run: the next step starts it again.
@@ -709,6 +795,23 @@ impl Progress {
             .sqrt()
             .min(STOP_BANDWIDTH * d.abs());
         (d.signum() * speed / self.cruise.abs()).clamp(-1.0, 1.0)
+    }
+}
+
+/// The status options of the leg in use: with corner stops each leg ends at its end,
+/// within the corner's arrival (the run's at the last leg).
+fn leg_status<const P: usize>(options: &StatusOptions, legs: &legs::Legs<P>) -> StatusOptions {
+    if !legs.stops_at_corners() {
+        return *options;
+    }
+    StatusOptions {
+        finish: Finish::PathEnd,
+        arrival: if legs.on_last() {
+            options.arrival
+        } else {
+            options.corner_arrival
+        },
+        ..*options
     }
 }
 

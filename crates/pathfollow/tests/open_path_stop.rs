@@ -6,12 +6,12 @@
 //! never passes the end: (y − σ(L))·σ'(L)/|σ'(L)| ≤ 0.1 mm at every step (the
 //! projection itself cannot show it: on an open path it stops at the end point).
 //!
-//! Open (issue 18), so ignored. The tube coordinates of an open end now go on along its
-//! tangent (the controller sees the tool pass it) and the stop's speed reference is
-//! signed with an exponential final approach, so the tool comes back: it ended 0.069 mm
-//! from the last waypoint, but passed the end by 0.168 mm on the way (1.82 mm before),
-//! the speed PI's integral still pushing against the friction the model lacks when the
-//! reference reaches 0.
+//! The tube coordinates of an open end go on along its tangent (the controller sees the
+//! tool pass it) and the stop's speed reference is signed with an exponential final
+//! approach, so the tool comes back. With the built-in `Panda`'s (s + 30)² speed loop it
+//! still passed the end by 0.168 mm: the friction the model lacks fades as the joints
+//! stop while the PI's integral holds its compensation. The follower's default speed
+//! loop is (s + 60)² ([`TorqueGains::default`]); this test runs the defaults.
 
 use pathfollow::path::Curve;
 use pathfollow::prelude::*;
@@ -27,7 +27,6 @@ const SPLINE: &str = include_str!("../data/open_spline.toml");
 const PERIOD: f64 = 1e-3;
 
 #[test]
-#[ignore = "issue 18, open: the stop passes the end by 0.17 mm under the friction the model lacks"]
 fn an_open_spline_stops_at_its_last_waypoint_at_rest_without_overshoot() {
     let urdf = UrdfOptions {
         output_link: Some("panda_hand_tcp".into()),

@@ -6,7 +6,7 @@
 //! Built once from (model, path, gains); everything a step computes lives in buffers
 //! allocated at construction, so [`PathFollower::compute`] allocates nothing.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};
 
 use super::decoupling::Decoupling;
@@ -346,6 +346,62 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
     /// Finds the first warm start by a global search (Assumption 4.2.1) at state `x0` and
     /// checks that the output is inside the tube there.
     pub fn initialize(&mut self, x0: &[f64]) -> Result<Projection, ControlError> {
+        let tube = self.start_on_path(x0)?;
+        self.events = Events::default();
+        Ok(tube.projection)
+    }
+
+    /// Follows `path` from now on, handing the old one back in its place (a swap: no
+    /// allocation): the corner stops of [`crate::path::stops`], where the tool rests at
+    /// the end of one leg and turns onto the next. The warm start is found anew at `x`;
+    /// the next step's time starts a new integration; the events go on counting.
+    ///
+    /// The integrals carry over. At rest they hold the steady disturbance the model
+    /// misses (its gravity error) as an acceleration of ŷ: a = (k_i ∫(η2_ref − η2),
+    /// −k_i^j ∫ξ1_j). The same acceleration of y, Dŷ_old⁻¹ a, is what the new path's
+    /// integrals must hold, Dŷ_new Dŷ_old⁻¹ a (exact at rest, where ŷ̈ = Dŷ ÿ). Started
+    /// from 0 instead, the Panda's tool sagged 0.35 mm after each turn while the
+    /// integrals built up again.
+    pub fn switch_path(&mut self, path: &mut T, x: &[f64]) -> Result<Projection, ControlError> {
+        let held = self.held_acceleration();
+        std::mem::swap(&mut self.path, path);
+        let tube = self.start_on_path(x)?;
+        if let Some(a) = held {
+            self.hold_acceleration(&(tube.jacobian * a));
+        }
+        Ok(tube.projection)
+    }
+
+    /// The acceleration of y the integrals hold at the last step, Dŷ⁻¹ a (None before a
+    /// step, or with a singular Dŷ).
+    fn held_acceleration(&self) -> Option<Vector<P>> {
+        let jacobian = self.last.as_ref()?.tube.jacobian;
+        let mut a = Vector::<P>::zeros();
+        if let Some(ki) = self.tangential.integral_gain() {
+            a[0] = ki * self.tangential_state.integral;
+        }
+        for j in 0..P - 1 - self.free {
+            a[j + 1] = -self.transversal.integral_gain(j) * self.xi_integral[j];
+        }
+        solve_small(jacobian, a)
+    }
+
+    /// Sets the integrals to hold the acceleration `a` of ŷ (where their gains are > 0).
+    fn hold_acceleration(&mut self, a: &Vector<P>) {
+        if let Some(ki) = self.tangential.integral_gain().filter(|k| *k > 0.0) {
+            self.tangential_state.integral = a[0] / ki;
+        }
+        for j in 0..P - 1 - self.free {
+            let ki = self.transversal.integral_gain(j);
+            if ki > 0.0 {
+                self.xi_integral[j] = -a[j + 1] / ki;
+            }
+        }
+    }
+
+    /// Algorithm 1's first warm start at `x0` (global search, Assumption 4.2.1), the
+    /// integrators at 0; the tube coordinates there.
+    fn start_on_path(&mut self, x0: &[f64]) -> Result<TubeCoordinates<P>, ControlError> {
         self.model.output_split(&mut self.ws, x0, &mut self.split)?;
         let y = Vector::<P>::from_fn(|i, _| self.split.y[i]);
         let mut warm = self.path.start(&y);
@@ -360,8 +416,7 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> PathFollower<P, S, T
         self.tangential_state = TangentialState::default();
         self.xi_integral = [0.0; 8];
         self.previous_time = None;
-        self.events = Events::default();
-        Ok(tube.projection)
+        Ok(tube)
     }
 
     /// One control step at time `t` and state estimate `x`: writes u and returns the
@@ -690,5 +745,66 @@ impl<const P: usize, S: ControlAffineSystem, T: TubeMap<P>> Controller for PathF
         out[i] = r.speed_scale;
         i += 1;
         out[i..i + P].copy_from_slice(r.v.as_slice());
+    }
+}
+
+/// x with m x = b by Gaussian elimination with partial pivoting, on the stack (None when
+/// m is singular). nalgebra's LU of a const-generic `SMatrix<P, P>` would put typenum
+/// bounds on every generic caller of the controller.
+fn solve_small<const P: usize>(mut m: SMatrix<f64, P, P>, mut b: Vector<P>) -> Option<Vector<P>> {
+    let scale = m.amax();
+    for c in 0..P {
+        let pivot = (c..P).max_by(|&i, &j| m[(i, c)].abs().total_cmp(&m[(j, c)].abs()))?;
+        // A NaN pivot fails the test too.
+        if m[(pivot, c)].abs().is_nan() || m[(pivot, c)].abs() <= 1e-12 * scale {
+            return None;
+        }
+        m.swap_rows(c, pivot);
+        b.swap_rows(c, pivot);
+        for r in c + 1..P {
+            let f = m[(r, c)] / m[(c, c)];
+            for k in c..P {
+                m[(r, k)] -= f * m[(c, k)];
+            }
+            b[r] -= f * b[c];
+        }
+    }
+    for c in (0..P).rev() {
+        let mut v = b[c];
+        for k in c + 1..P {
+            v -= m[(c, k)] * b[k];
+        }
+        b[c] = v / m[(c, c)];
+    }
+    Some(b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_small_solve_agrees_with_nalgebra_and_refuses_a_singular_matrix() {
+        // A matrix whose first column has its largest entry last (pivoting needed).
+        let m = SMatrix::<f64, 4, 4>::from_fn(|r, c| {
+            ((r * 7 + c * 3) % 5) as f64 - 1.5 + if r == c { 0.1 } else { 0.0 }
+        });
+        let b = Vector::<4>::new(1.0, -2.0, 0.5, 3.0);
+        let x = solve_small(m, b).expect("regular");
+        let reference = DMatrix::from_column_slice(4, 4, m.as_slice())
+            .lu()
+            .solve(&nalgebra::DVector::from_column_slice(b.as_slice()))
+            .expect("regular");
+        for i in 0..4 {
+            assert!(
+                (x[i] - reference[i]).abs() < 1e-12 * (1.0 + reference[i].abs()),
+                "{x} vs {reference}"
+            );
+        }
+        assert!((m * x - b).norm() < 1e-12);
+        let mut singular = m;
+        singular.set_row(3, &(m.row(0) + m.row(1)));
+        assert!(solve_small(singular, b).is_none());
+        assert!(solve_small(SMatrix::<f64, 3, 3>::zeros(), Vector::<3>::zeros()).is_none());
     }
 }

@@ -127,6 +127,15 @@ pub enum TangentialLaw {
 }
 
 impl TangentialLaw {
+    /// The speed PI's k_i (None for the PD): k_i·∫(η2_ref − η2) is the acceleration
+    /// the integral holds against a steady disturbance along the path.
+    pub fn integral_gain(&self) -> Option<f64> {
+        match *self {
+            TangentialLaw::SpeedPi { ki, .. } => Some(ki),
+            TangentialLaw::PositionPd { .. } => None,
+        }
+    }
+
     /// [`TangentialLaw::SpeedPi`] with the closed speed loop (s + a)²: k_p = 2a, k_i = a².
     pub fn speed_pi_double_pole(a: f64, reference: SpeedProfile) -> Self {
         TangentialLaw::SpeedPi {
@@ -543,6 +552,12 @@ impl TransversalGains {
     /// Number of axes P − 1.
     pub fn axes(&self) -> usize {
         self.kp.len()
+    }
+
+    /// k_i of axis j (0 without integral action): ki·∫ξ1 is the acceleration the
+    /// integral holds against a steady disturbance.
+    pub fn integral_gain(&self, j: usize) -> f64 {
+        self.ki.get(j).copied().unwrap_or(0.0)
     }
 
     /// Whether the integral of ξ1 advances at this ξ1 (conditional integration).

@@ -491,6 +491,21 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
     /// The first warm start by a global search (Assumption 4.2.1) at configuration `q`;
     /// checks that the output is inside the tube there and resets the integrals.
     pub fn initialize(&mut self, q: &[f64]) -> Result<(), ControlError> {
+        self.start_on_path(q)?;
+        self.events = VelocityEvents::default();
+        Ok(())
+    }
+
+    /// Follows `path` from now on, handing the old one back in its place (a swap: no
+    /// allocation), as [`crate::control::PathFollower::switch_path`]: the warm start
+    /// found anew at `q`, ∫ξ1 from 0, the events go on counting.
+    pub fn switch_path(&mut self, path: &mut T, q: &[f64]) -> Result<(), ControlError> {
+        std::mem::swap(&mut self.path, path);
+        self.start_on_path(q)
+    }
+
+    /// Algorithm 1's first warm start at `q` (global search), ∫ξ1 at 0.
+    fn start_on_path(&mut self, q: &[f64]) -> Result<(), ControlError> {
         self.model
             .kinematics_terms(&mut self.ws, q, &self.zeros, &mut self.kin)?;
         let y = Vector::<P>::from_fn(|i, _| self.kin.y[i]);
@@ -504,7 +519,6 @@ impl<const P: usize, M: MechanicalModel, T: TubeMap<P>> VelocityFollower<P, M, T
         self.warm = Some(warm);
         self.xi_integral = [0.0; MAX_OUTPUTS];
         self.previous_time = None;
-        self.events = VelocityEvents::default();
         Ok(())
     }
 

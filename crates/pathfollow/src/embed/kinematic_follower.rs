@@ -1,9 +1,10 @@
 //! [`KinematicFollower`]: the relative-degree-one path follower of a velocity-commanded
 //! arm in the user's loop, commanding joint velocities or streaming position setpoints.
 
+use super::legs::Legs;
 use super::{
     BuildError, IntoPath, Options, Progress, Status, StatusOptions, StepError, check_command,
-    check_measurement, decide, speed_of,
+    check_measurement, decide, leg_status, speed_of,
 };
 use crate::control::slowdown::SingularitySlowdown;
 use crate::control::velocity::{VelocityEvents, VelocityFollower, VelocityReport, VelocitySettings};
@@ -55,6 +56,10 @@ pub struct KinematicFollower<const P: usize = 3> {
     clamped: usize,
     n: usize,
     progress: Progress,
+    /// The legs of a path with corner stops (or the one path).
+    legs: Legs<P>,
+    /// The run's own status options (a leg's progress has its corner's).
+    options: StatusOptions,
     user_scale: f64,
     singularity: Option<SingularitySlowdown>,
     /// The slow-down's scale in effect at the next step.
@@ -94,7 +99,7 @@ impl<const P: usize> KinematicFollower<P> {
         singularity: Option<SingularitySlowdown>,
         status: &StatusOptions,
     ) -> Result<Self, BuildError> {
-        let path: AnyPath<P> = path.into_path()?;
+        let (legs, path) = Legs::new(path.into_legs()?, status.finish)?;
         if model.output_dim() != P {
             return Err(BuildError::PathDimension {
                 expected: model.output_dim(),
@@ -112,7 +117,7 @@ impl<const P: usize> KinematicFollower<P> {
         if let Some(slow) = &singularity {
             slow.validate()?;
         }
-        let progress = Progress::new(status, &path, Some(speed_of(&settings.speed)))?;
+        let progress = Progress::new(&leg_status(status, &legs), &path, Some(speed_of(&settings.speed)))?;
         let n = model.dof();
         let limits = model.limits().clone();
         let inner = VelocityFollower::new(model, path, settings, velocity_limits)?;
@@ -126,6 +131,8 @@ impl<const P: usize> KinematicFollower<P> {
             clamped: 0,
             n,
             progress,
+            legs,
+            options: *status,
             user_scale: 1.0,
             singularity,
             singular_scale: 1.0,
@@ -185,8 +192,12 @@ impl<const P: usize> KinematicFollower<P> {
     /// this step's q. Optional: the first step does it otherwise.
     pub fn initialize(&mut self, q: &[f64], qdot: &[f64]) -> Result<(), StepError> {
         check_measurement(self.n, self.n, 0.0, q, qdot, self.n, None)?;
+        let inner = &mut self.inner;
+        self.legs.rewind(|leg| inner.switch_path(leg, q))?;
         self.inner.initialize(q)?;
-        self.progress.reset();
+        let options = leg_status(&self.options, &self.legs);
+        self.progress
+            .start_leg(self.legs.current_length(), options.arrival);
         self.clock = None;
         self.previous = None;
         self.status = None;
@@ -205,7 +216,8 @@ impl<const P: usize> KinematicFollower<P> {
     /// in `u`. Allocates nothing (but for the errors of the model and the path).
     pub fn step(&mut self, t: f64, q: &[f64], qdot: &[f64], u: &mut [f64]) -> Result<Status, StepError> {
         check_measurement(self.n, self.n, t, q, qdot, u.len(), self.previous)?;
-        let first = self.clock.is_none();
+        // The first step of the run (not of a leg: the stream goes on through a turn).
+        let first = self.previous.is_none();
         let t0 = *self.clock.get_or_insert(t);
         self.previous = Some(t);
         let time = t - t0;
@@ -239,6 +251,19 @@ impl<const P: usize> KinematicFollower<P> {
             .map_or(1.0, |s| s.scale(report.sigma_min));
         self.inner
             .set_speed_scale(self.user_scale * finish_scale * self.singular_scale);
+        if self.progress.finished {
+            // At rest at a corner: onto the next leg, whose smooth start begins at the
+            // next step (its clock starts there).
+            let inner = &mut self.inner;
+            if let Some(turned) = self.legs.turn(|leg| inner.switch_path(leg, q)) {
+                turned?;
+                let options = leg_status(&self.options, &self.legs);
+                self.progress
+                    .start_leg(self.legs.current_length(), options.arrival);
+                self.clock = None;
+                self.inner.set_speed_scale(self.user_scale * self.singular_scale);
+            }
+        }
         let status = decide(
             report.scale < 1.0 || self.clamped > 0,
             self.progress.finished,
@@ -277,14 +302,20 @@ impl<const P: usize> KinematicFollower<P> {
         self.inner.last().map_or(f64::NAN, |r| r.tube.projection.distance)
     }
 
-    /// Arclength travelled along the path since the first step (m).
+    /// Arclength travelled along the path since the first step (m; the legs finished
+    /// and the one in use, with corner stops).
     pub fn travelled(&self) -> f64 {
-        self.progress.travelled
+        self.legs.done() + self.progress.travelled
     }
 
     /// Arclength still to go to the end of the run (m; ∞ when it does not end).
     pub fn remaining(&self) -> f64 {
-        self.progress.remaining()
+        self.progress.remaining() + self.legs.after()
+    }
+
+    /// With corner stops, the number of legs finished in this run (0 for one path).
+    pub fn legs_done(&self) -> usize {
+        self.legs.taken()
     }
 
     /// The singularity slow-down's scale in effect at the last step (1: not slowed).

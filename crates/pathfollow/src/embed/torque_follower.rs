@@ -1,9 +1,10 @@
 //! [`TorqueFollower`]: the path follower of Figure 4.1 for a torque- (or voltage-)
 //! driven arm, in the user's loop.
 
+use super::legs::Legs;
 use super::{
     BuildError, IntoPath, Options, Progress, Status, StatusOptions, StepError, TorqueController,
-    check_command, check_measurement, cruise_speed, decide,
+    check_command, check_measurement, cruise_speed, decide, leg_status,
 };
 use crate::control::{ControllerSettings, Events, PathFollower, StepReport};
 use crate::path::file::AnyPath;
@@ -36,6 +37,10 @@ pub struct TorqueFollower<const P: usize = 3> {
     n: usize,
     m: usize,
     progress: Progress,
+    /// The legs of a path with corner stops (or the one path).
+    legs: Legs<P>,
+    /// The run's own status options (a leg's progress has its corner's).
+    options: StatusOptions,
     user_scale: f64,
     /// The time of the first step and of the previous one.
     clock: Option<f64>,
@@ -65,14 +70,23 @@ impl<const P: usize> TorqueFollower<P> {
         settings: &ControllerSettings,
         status: &StatusOptions,
     ) -> Result<Self, BuildError> {
-        let path: AnyPath<P> = path.into_path()?;
+        let (legs, path) = Legs::new(path.into_legs()?, status.finish)?;
         if model.output_dim() != P {
             return Err(BuildError::PathDimension {
                 expected: model.output_dim(),
                 found: P,
             });
         }
-        let progress = Progress::new(status, &path, cruise_speed(&settings.tangential))?;
+        if legs.stops_at_corners() && (settings.along_path.is_some() || settings.joint_path.is_some()) {
+            return Err(BuildError::Unsupported {
+                what: "a speed plan is made for one path: a path with corner stops takes the speed PI's cruise speed",
+            });
+        }
+        let progress = Progress::new(
+            &leg_status(status, &legs),
+            &path,
+            cruise_speed(&settings.tangential),
+        )?;
         let (n, m) = (model.dof(), model.input_dim());
         let limits = model.limits().clone();
         let system = EulerLagrange::new(model);
@@ -83,6 +97,8 @@ impl<const P: usize> TorqueFollower<P> {
             n,
             m,
             progress,
+            legs,
+            options: *status,
             user_scale: 1.0,
             clock: None,
             previous: None,
@@ -127,13 +143,17 @@ impl<const P: usize> TorqueFollower<P> {
         let (xq, xv) = self.x.split_at_mut(self.n);
         xq.copy_from_slice(q);
         xv.copy_from_slice(qdot);
+        let (inner, x) = (&mut self.inner, &self.x);
+        self.legs.rewind(|leg| inner.switch_path(leg, x).map(drop))?;
         self.inner.initialize(&self.x)?;
         self.restart();
         Ok(())
     }
 
     fn restart(&mut self) {
-        self.progress.reset();
+        let options = leg_status(&self.options, &self.legs);
+        self.progress
+            .start_leg(self.legs.current_length(), options.arrival);
         self.clock = None;
         self.previous = None;
         self.status = None;
@@ -163,6 +183,19 @@ impl<const P: usize> TorqueFollower<P> {
             .progress
             .advance(report.tube.yhat[0], report.tube.yhat_dot[0]);
         self.inner.set_speed_scale(self.user_scale * finish_scale);
+        if self.progress.finished {
+            // At rest at a corner: onto the next leg, whose smooth start begins at the
+            // next step (its clock starts there).
+            let (inner, x) = (&mut self.inner, &self.x);
+            if let Some(turned) = self.legs.turn(|leg| inner.switch_path(leg, x).map(drop)) {
+                turned?;
+                let options = leg_status(&self.options, &self.legs);
+                self.progress
+                    .start_leg(self.legs.current_length(), options.arrival);
+                self.clock = None;
+                self.inner.set_speed_scale(self.user_scale);
+            }
+        }
         let status = decide(
             report.saturated > 0,
             self.progress.finished,
@@ -202,14 +235,20 @@ impl<const P: usize> TorqueFollower<P> {
         self.inner.last().map_or(f64::NAN, |r| r.tube.projection.distance)
     }
 
-    /// Arclength travelled along the path since the first step (m).
+    /// Arclength travelled along the path since the first step (m; the legs finished
+    /// and the one in use, with corner stops).
     pub fn travelled(&self) -> f64 {
-        self.progress.travelled
+        self.legs.done() + self.progress.travelled
     }
 
     /// Arclength still to go to the end of the run (m; ∞ when it does not end).
     pub fn remaining(&self) -> f64 {
-        self.progress.remaining()
+        self.progress.remaining() + self.legs.after()
+    }
+
+    /// With corner stops, the number of legs finished in this run (0 for one path).
+    pub fn legs_done(&self) -> usize {
+        self.legs.taken()
     }
 
     /// Everything the last step computed: (η1, ξ1), (η2, ξ2), the projection (k*, λ*),

@@ -19,8 +19,10 @@
 //! the waypoints, Remark 4.2.4) take `waypoints`, `closed`, `corners` (`"blend"`, the
 //! default: each corner replaced by a C⁴ polynomial blend that passes the corner point at
 //! `corner_tolerance`, default 1 mm, or less where the legs are short; `"stop"`: C⁰
-//! corners, which the tube coordinates cannot follow — the path is refused at
-//! `path.corners`). `kind = "gcode"` reads the straight moves of a G-code-like program
+//! corners, which no tube coordinates go through — one path to follow is refused at
+//! `path.corners`, and the embedded followers take the file as its legs
+//! ([`PathSpec::corner_stops_in`], [`crate::path::stops`]), at rest at each corner).
+//! `kind = "gcode"` reads the straight moves of a G-code-like program
 //! ([`super::gcode`]) from `program` (a file relative to the file holding the table) into
 //! a polyline in R³ (metres) and takes `corners`, `corner_tolerance` and `closed` (default:
 //! closed when the program ends where it starts). The dimension P (2 to 6) is the
@@ -52,6 +54,10 @@ use super::projection::ProjectionSettings;
 use super::spline::{Spline, SplineEnds, SplineOptions};
 use super::tube::FramedPath;
 use crate::source::{Issue, Source, SpecError, issue};
+
+mod corner_stops;
+
+pub use corner_stops::{LoadedStops, load_corner_stops, parse_corner_stops_in};
 
 /// The curve kinds of a `[path]` table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
@@ -126,8 +132,10 @@ pub enum CornerMode {
     /// Replace each corner by a C⁴ polynomial blend within `corner_tolerance`.
     #[default]
     Blend,
-    /// Keep the C⁰ corners (the follower would have to stop there; refused as a path to
-    /// follow, since the tube coordinates need C³).
+    /// Keep the C⁰ corners and stop at each: the embedded followers
+    /// (`TorqueFollower`, `KinematicFollower`) follow the legs one by one, at rest at
+    /// each corner; refused as one path to follow (a scenario's), since the tube
+    /// coordinates need C³.
     Stop,
 }
 
@@ -187,7 +195,8 @@ pub struct PathSpec {
     /// Spline / polyline waypoints (each of dimension P).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub waypoints: Option<Vec<Vec<f64>>>,
-    /// Polyline / G-code: "blend" (default) or "stop" at the corners.
+    /// Polyline / G-code: "blend" (default) or "stop" at the corners (the embedded
+    /// followers only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub corners: Option<CornerMode>,
     /// Polyline / G-code with blended corners: how far the path may pass from a corner
@@ -380,49 +389,31 @@ impl PathSpec {
     /// [`PathSpec::build`] with a G-code `program` relative to `base`, the folder of the
     /// file that holds the table (the current directory when `None`).
     pub fn build_in(&self, base: Option<&Path>) -> Result<LoadedPath, Issue> {
-        let Some(kind) = self.kind else {
-            return Err(issue("path.kind", "missing: give `kind`"));
-        };
-        if kind == CurveKind::Axis {
+        let Prepared {
+            kind,
+            key,
+            dimension,
+            program,
+        } = self.prepare(base)?;
+        if self.stops_at_corners(kind) {
+            // The legs' own errors (a repeated waypoint) first: they name the point.
+            self.stops_of(
+                &Prepared {
+                    kind,
+                    key,
+                    dimension,
+                    program,
+                },
+                base,
+            )?;
             return Err(issue(
-                "path.kind",
-                "the axis is the path of a robot with one output, in a scenario file",
+                "path.corners",
+                "with corners = \"stop\" the path is only C^0 at its corners (Remark 4.2.4): no tube \
+                 coordinates go through them, so it is not one path to follow. The embedded followers \
+                 (`TorqueFollower`, `KinematicFollower`) take such a path file and follow it leg by leg, \
+                 at rest at each corner; to follow it as one path, blend the corners (corners = \"blend\")",
             ));
         }
-        let allowed = kind.keys();
-        if let Some(key) = self.curve_keys().into_iter().find(|k| !allowed.contains(k)) {
-            return Err(issue(
-                format!("path.{key}"),
-                format!(
-                    "does not apply to kind = \"{}\" (its keys: {})",
-                    kind.name(),
-                    allowed.join(", ")
-                ),
-            ));
-        }
-        self.check_corners(kind)?;
-        let (key, dimension) = match kind {
-            CurveKind::Spline | CurveKind::Polyline => {
-                let w = required("waypoints", kind.name(), &self.waypoints)?;
-                let first = w.first().ok_or_else(|| {
-                    issue(
-                        "path.waypoints",
-                        format!("a {} needs at least 2 waypoints, got none", kind.name()),
-                    )
-                })?;
-                ("waypoints", first.len())
-            }
-            CurveKind::Gcode => ("program", 3),
-            CurveKind::Circle | CurveKind::Ellipse => {
-                ("center", required("center", kind.name(), &self.center)?.len())
-            }
-            _ => ("start", required("start", "line", &self.start)?.len()),
-        };
-        // A program is read once: its points make the curve, its feeds go along.
-        let program = match kind {
-            CurveKind::Gcode => Some(self.read_program(base)?),
-            _ => None,
-        };
         let program = program.as_ref();
         let path = match dimension {
             2 => PathByDimension::P2(self.framed::<2>(kind, key, base, program)?),
@@ -466,6 +457,65 @@ impl PathSpec {
             orientation,
             feeds,
         })
+    }
+
+    /// The checks every build makes first: the kind, its keys, the corner keys; the
+    /// dimension, and a G-code program read once (its points make the curve, its feeds
+    /// go along).
+    fn prepare(&self, base: Option<&Path>) -> Result<Prepared, Issue> {
+        let Some(kind) = self.kind else {
+            return Err(issue("path.kind", "missing: give `kind`"));
+        };
+        if kind == CurveKind::Axis {
+            return Err(issue(
+                "path.kind",
+                "the axis is the path of a robot with one output, in a scenario file",
+            ));
+        }
+        let allowed = kind.keys();
+        if let Some(key) = self.curve_keys().into_iter().find(|k| !allowed.contains(k)) {
+            return Err(issue(
+                format!("path.{key}"),
+                format!(
+                    "does not apply to kind = \"{}\" (its keys: {})",
+                    kind.name(),
+                    allowed.join(", ")
+                ),
+            ));
+        }
+        self.check_corners(kind)?;
+        let (key, dimension) = match kind {
+            CurveKind::Spline | CurveKind::Polyline => {
+                let w = required("waypoints", kind.name(), &self.waypoints)?;
+                let first = w.first().ok_or_else(|| {
+                    issue(
+                        "path.waypoints",
+                        format!("a {} needs at least 2 waypoints, got none", kind.name()),
+                    )
+                })?;
+                ("waypoints", first.len())
+            }
+            CurveKind::Gcode => ("program", 3),
+            CurveKind::Circle | CurveKind::Ellipse => {
+                ("center", required("center", kind.name(), &self.center)?.len())
+            }
+            _ => ("start", required("start", "line", &self.start)?.len()),
+        };
+        let program = match kind {
+            CurveKind::Gcode => Some(self.read_program(base)?),
+            _ => None,
+        };
+        Ok(Prepared {
+            kind,
+            key,
+            dimension,
+            program,
+        })
+    }
+
+    /// Whether this is a polyline (or G-code path) with `corners = "stop"`.
+    fn stops_at_corners(&self, kind: CurveKind) -> bool {
+        matches!(kind, CurveKind::Polyline | CurveKind::Gcode) && self.corners == Some(CornerMode::Stop)
     }
 
     /// The curve with its frame; a frame that does not exist on the curve is an issue at
@@ -695,6 +745,15 @@ impl PathSpec {
             _ => issue("path.program", format!("{shown}: {e}")),
         })
     }
+}
+
+/// What [`PathSpec::prepare`] found: the kind, the key that fixes the dimension, the
+/// dimension, the program.
+struct Prepared {
+    kind: CurveKind,
+    key: &'static str,
+    dimension: usize,
+    program: Option<Program>,
 }
 
 /// A G-code program read from its file: its toolpath and the file's name as shown.

@@ -20,6 +20,7 @@
 //! * [`orientation`] — keyframe rotations at the waypoints interpolated C² on SO(3) along
 //!   the segments' λ, with the body angular velocity and acceleration.
 //! * [`so3`] — exp, log, the right Jacobian, its inverse and their derivatives.
+//! * [`stops`] — a polyline as its legs, followed with a stop at each corner (Remark 4.2.4).
 
 pub mod analytic;
 pub mod any;
@@ -45,6 +46,7 @@ pub mod projection;
 pub mod quadrature;
 pub mod so3;
 pub mod spline;
+pub mod stops;
 pub mod tube;
 
 pub use curve::{Curve, MAX_DERIVATIVE, Vector};
