@@ -75,6 +75,31 @@ fn speeds_mid_side(o: &pathfollow::experiment::Outcome, settle: f64) -> (Vec<f64
     (along_x, along_y)
 }
 
+/// After `settle` s, from the plant's output: the largest distance from the square's
+/// sides (the polyline) and, per corner, the closest the tool came to the corner point.
+fn against_the_corners(o: &pathfollow::experiment::Outcome, settle: f64) -> (f64, [f64; 4]) {
+    let corners = [[0.47, -0.03], [0.53, -0.03], [0.53, 0.03], [0.47, 0.03]]
+        .map(|[x, y]| nalgebra::Vector3::new(x, y, 0.45));
+    let log = &o.log;
+    let (mut off, mut closest) = (0.0_f64, [f64::INFINITY; 4]);
+    for k in 0..log.len() {
+        if log.time[k] < settle {
+            continue;
+        }
+        let y = log.output(k);
+        let y = nalgebra::Vector3::new(y[0], y[1], y[2]);
+        let mut to_polyline = f64::INFINITY;
+        for c in 0..4 {
+            let (a, b) = (corners[c], corners[(c + 1) % 4]);
+            let t = ((y - a).dot(&(b - a)) / (b - a).norm_squared()).clamp(0.0, 1.0);
+            to_polyline = to_polyline.min((y - (a + t * (b - a))).norm());
+            closest[c] = closest[c].min((y - a).norm());
+        }
+        off = off.max(to_polyline);
+    }
+    (off, closest)
+}
+
 #[test]
 fn the_tool_runs_each_move_at_its_feed() {
     let dir = temp("run");
@@ -122,6 +147,22 @@ fn the_tool_runs_each_move_at_its_feed() {
         m.cross_track.rms_after
     );
     assert_eq!(m.joint_limit_violations, 0);
+    // The blended corners (default tolerance 1 mm): the tool stays within it of the
+    // polyline, and passes each corner point at it (the blend's deviation) give or take
+    // the cross-track error.
+    let (off, closest) = against_the_corners(&o, m.settle_time);
+    println!(
+        "from the polyline: at most {:.4} mm; closest to each corner point (mm): {:?}",
+        off * 1e3,
+        closest.map(|c| (c * 1e6).round() / 1e3)
+    );
+    assert!(off <= 1e-3, "{off} m from the polyline");
+    for (c, d) in closest.iter().enumerate() {
+        assert!(
+            (d - 1e-3).abs() <= 0.1e-3,
+            "corner {c}: passed {d} m from its point"
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
