@@ -526,7 +526,13 @@ impl<const P: usize> IntoPath<P> for &LoadedStops {
             .iter()
             .map(|leg| leg.visit(AtDimension::<P>))
             .collect::<Result<Vec<_>, _>>()?;
-        PathLegs::corner_stops(legs, self.closed)
+        let route = PathLegs::corner_stops(legs, self.closed)?;
+        // A G-code program's feeds: each move at its own.
+        if self.feeds.is_empty() {
+            Ok(route)
+        } else {
+            route.with_speeds(self.feeds.clone())
+        }
     }
 }
 
@@ -634,6 +640,9 @@ struct Progress {
     closed: bool,
     /// The cruise speed (m/s); its sign is the direction of travel.
     cruise: f64,
+    /// The tangential law's own cruise speed (m/s): `cruise` but on a leg with its own
+    /// speed (a G-code move's feed, with corner stops).
+    law_cruise: f64,
     /// η1 at the first step and at the previous one.
     start: Option<f64>,
     previous: f64,
@@ -711,6 +720,7 @@ impl Progress {
             length: path.length(),
             closed,
             cruise,
+            law_cruise: cruise,
             start: None,
             previous: 0.0,
             travelled: 0.0,
@@ -720,11 +730,26 @@ impl Progress {
     }
 
     /// Starts the next leg of a path with corner stops: an open path of `length`, ending
-    /// within `arrival` (the corner's, or the run's at the last leg).
-    fn start_leg(&mut self, length: f64, arrival: f64) {
+    /// within `arrival` (the corner's, or the run's at the last leg), at its own `speed`
+    /// (m/s, > 0, in the law's direction of travel; None: the law's).
+    fn start_leg(&mut self, length: f64, arrival: f64, speed: Option<f64>) {
         self.length = length;
         self.options.arrival = arrival;
+        self.cruise = match speed {
+            Some(v) if self.law_cruise != 0.0 => v.abs() * self.law_cruise.signum(),
+            _ => self.law_cruise,
+        };
         self.reset();
+    }
+
+    /// The factor from the law's speed reference to this leg's: its speed over the
+    /// law's cruise speed (1 but on a leg with its own speed).
+    fn leg_scale(&self) -> f64 {
+        if self.law_cruise == 0.0 {
+            1.0
+        } else {
+            self.cruise / self.law_cruise
+        }
     }
 
     /// Forgets the run: the next step starts it again.

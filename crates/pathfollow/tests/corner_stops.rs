@@ -144,27 +144,25 @@ fn square_file(name: &str, text: &str) -> std::path::PathBuf {
     file
 }
 
-#[test]
-fn the_torque_panda_stops_at_each_corner_of_a_square_and_ends_where_it_started() {
+/// A torque run round the square: what the plant's tool did.
+struct TorqueRun {
+    measured: Measured,
+    finished_at: f64,
+    end: Vector3<f64>,
+    tool_speed: f64,
+    /// Per leg, the plant's tool speed along the leg (m/s) in its middle 30 mm.
+    mid_leg_speeds: Vec<Vec<f64>>,
+}
+
+/// The torque-driven Panda once round the closed square of `file` (corner stops) from
+/// rest at its first waypoint, on a plant with 20 % heavier links and viscous and Coulomb
+/// friction the model lacks, until half a second after it finishes.
+fn torque_square(file: &std::path::Path, options: &Options) -> TorqueRun {
     const PERIOD: f64 = 1e-3;
     let arm = panda();
-    let file = square_file("torque", SQUARE);
-    let options = Options {
-        speed: 0.1,
-        rise_time: 0.5,
-        status: StatusOptions {
-            finish: Finish::Laps(1.0),
-            deceleration: 0.25,
-            arrival: 1e-4,
-            ..StatusOptions::default()
-        },
-        ..Options::default()
-    };
-    let mut follower: TorqueFollower = TorqueFollower::new(&arm, file.as_path(), &options).expect("follower");
-    std::fs::remove_dir_all(file.parent().expect("dir")).expect("clean up");
+    let mut follower: TorqueFollower = TorqueFollower::new(&arm, file, options).expect("follower");
     let model = &arm.model;
     let n = model.dof();
-    // The plant: links 20 % heavier, viscous and Coulomb friction the model lacks.
     let scaling = Scaling::uniform(model.body_count(), model.transmission_count(), 1.2, 1.0);
     let mut effects = PlantEffects::none(n, n);
     effects.viscous = vec![0.2; n];
@@ -178,8 +176,8 @@ fn the_torque_panda_stops_at_each_corner_of_a_square_and_ends_where_it_started()
         robot.state_dim(),
     )
     .expect("RK4");
-    let start = corners()[0];
-    let q0 = start_configuration(model, start.as_slice(), &arm.mid_configuration()).expect("IK");
+    let corners = corners();
+    let q0 = start_configuration(model, corners[0].as_slice(), &arm.mid_configuration()).expect("IK");
     let mut x = robot.initial_state(&q0, &vec![0.0; n]).expect("x0");
     let mut ws = model.workspace();
     let mut kin = KinematicsTerms::zeros(3, n);
@@ -187,6 +185,8 @@ fn the_torque_panda_stops_at_each_corner_of_a_square_and_ends_where_it_started()
     let mut u = vec![0.0; n];
     follower.initialize(&q0, &vec![0.0; n]).expect("initialize");
     let mut finished_at = None;
+    let mut mid_leg_speeds = vec![Vec::new(); corners.len()];
+    let mut previous: Option<Vector3<f64>> = None;
     for k in 0..40_000 {
         let t = k as f64 * PERIOD;
         let (q, qdot) = (&x.as_slice()[..n], &x.as_slice()[n..2 * n]);
@@ -196,7 +196,17 @@ fn the_torque_panda_stops_at_each_corner_of_a_square_and_ends_where_it_started()
         model
             .kinematics_terms(&mut ws, q, qdot, &mut kin)
             .expect("kinematics");
-        watch.see(&Vector3::new(kin.y[0], kin.y[1], kin.y[2]), follower.legs_done());
+        let y = Vector3::new(kin.y[0], kin.y[1], kin.y[2]);
+        let leg = follower.legs_done();
+        watch.see(&y, leg);
+        if let (Some(p), Some(speeds)) = (previous, mid_leg_speeds.get_mut(leg)) {
+            let (a, b) = (corners[leg], corners[(leg + 1) % corners.len()]);
+            let along = (y - a).dot(&(b - a).normalize());
+            if (along - 0.5 * (b - a).norm()).abs() <= 0.015 {
+                speeds.push((y - p).dot(&(b - a).normalize()) / PERIOD);
+            }
+        }
+        previous = Some(y);
         if follower.is_finished() {
             let f = *finished_at.get_or_insert(t);
             // Held for half a second after finishing.
@@ -209,15 +219,44 @@ fn the_torque_panda_stops_at_each_corner_of_a_square_and_ends_where_it_started()
             .expect("advance");
     }
     watch.measured.legs = follower.legs_done();
-    let finished_at = finished_at.expect("the run never finished");
     let q = &x.as_slice()[..n];
     model
         .kinematics_terms(&mut ws, q, &x.as_slice()[n..2 * n], &mut kin)
         .expect("kinematics");
-    let end = Vector3::new(kin.y[0], kin.y[1], kin.y[2]);
     let qdot = nalgebra::DVector::from_column_slice(&x.as_slice()[n..2 * n]);
-    let tool_speed = (&kin.jacobian * qdot).norm();
-    let m = &watch.measured;
+    TorqueRun {
+        measured: watch.measured,
+        finished_at: finished_at.expect("the run never finished"),
+        end: Vector3::new(kin.y[0], kin.y[1], kin.y[2]),
+        tool_speed: (&kin.jacobian * qdot).norm(),
+        mid_leg_speeds,
+    }
+}
+
+#[test]
+fn the_torque_panda_stops_at_each_corner_of_a_square_and_ends_where_it_started() {
+    let file = square_file("torque", SQUARE);
+    let options = Options {
+        speed: 0.1,
+        rise_time: 0.5,
+        status: StatusOptions {
+            finish: Finish::Laps(1.0),
+            deceleration: 0.25,
+            arrival: 1e-4,
+            ..StatusOptions::default()
+        },
+        ..Options::default()
+    };
+    let run = torque_square(&file, &options);
+    std::fs::remove_dir_all(file.parent().expect("dir")).expect("clean up");
+    let start = corners()[0];
+    let TorqueRun {
+        finished_at,
+        end,
+        tool_speed,
+        ..
+    } = run;
+    let m = &run.measured;
     println!(
         "torque Panda, closed 100 mm square with corner stops: {} legs, finished at {finished_at:.3} s; \
          past each corner (mm): {:?}; largest distance from the polyline per leg (mm): {:?}; ends {:.4} mm from the first \
@@ -251,6 +290,74 @@ fn the_torque_panda_stops_at_each_corner_of_a_square_and_ends_where_it_started()
     for (k, off) in m.off_leg.iter().enumerate().skip(1) {
         assert!(*off <= 0.1e-3, "leg {k}: {off} m off the polyline after the turn");
     }
+    assert_eq!(m.allocations, 0);
+}
+
+#[test]
+fn a_gcode_square_with_corner_stops_runs_each_move_at_its_feed() {
+    // The same square as a program, its sides along x at F3000 (0.05 m/s) and along y
+    // at F6000 (0.1 m/s); the follower's own speed (0.02 m/s) is overridden by them.
+    let program = "G21 G90\nG0 X400 Y-50 Z400\nG1 X500 F3000\nY50 F6000\nX400 F3000\nY-50 F6000\nM2\n";
+    let file = square_file(
+        "gcode",
+        "[path]\nkind = \"gcode\"\nprogram = \"square.nc\"\ncorners = \"stop\"\n",
+    );
+    std::fs::write(file.with_file_name("square.nc"), program).expect("program");
+    let options = Options {
+        speed: 0.02,
+        rise_time: 0.5,
+        status: StatusOptions {
+            finish: Finish::Laps(1.0),
+            arrival: 1e-4,
+            ..StatusOptions::default()
+        },
+        ..Options::default()
+    };
+    let run = torque_square(&file, &options);
+    std::fs::remove_dir_all(file.parent().expect("dir")).expect("clean up");
+    let stats = |v: &[f64]| {
+        (
+            v.len(),
+            v.iter().sum::<f64>() / v.len() as f64,
+            v.iter().copied().fold(f64::INFINITY, f64::min),
+            v.iter().copied().fold(0.0, f64::max),
+        )
+    };
+    let m = &run.measured;
+    println!(
+        "G-code square with corner stops: finished at {:.3} s; mid-leg plant speeds (samples, mean, min, max) {:?}; \
+         past each corner (mm): {:?}; ends {:.4} mm from the start",
+        run.finished_at,
+        run.mid_leg_speeds.iter().map(|v| stats(v)).collect::<Vec<_>>(),
+        m.overshoot
+            .iter()
+            .map(|o| (1e6 * o).round() / 1e3)
+            .collect::<Vec<_>>(),
+        1e3 * (run.end - corners()[0]).norm()
+    );
+    // On the first leg two joints' friction flips sign mid-leg: panda_joint2 and
+    // panda_joint6 cross zero velocity at 0.95 s and 1.21 s while the internal motion
+    // from the start (the joint-limit bias, up to 0.83 rad/s on panda_joint5) goes on.
+    // Each is a 1 N·m step the speed PI takes out within about 0.3 s; the speed was
+    // 6.6 % high at most. The other legs hold their feed within 0.7 %.
+    for (leg, feed) in [0.05, 0.1, 0.05, 0.1].into_iter().enumerate() {
+        let (samples, mean, min, max) = stats(&run.mid_leg_speeds[leg]);
+        assert!(samples > 100, "leg {leg}: {samples} samples");
+        assert!(
+            (mean / feed - 1.0).abs() <= 0.03,
+            "leg {leg}: {mean} m/s at F {feed} m/s"
+        );
+        let band = if leg == 0 { 0.07 } else { 0.01 };
+        assert!(
+            min >= (1.0 - band) * feed && max <= (1.0 + band) * feed,
+            "leg {leg}: {min}..{max} m/s"
+        );
+    }
+    assert_eq!(m.overshoot.len(), 4);
+    for (k, o) in m.overshoot.iter().enumerate() {
+        assert!(*o <= 0.5e-3, "corner {k}: passed by {o} m");
+    }
+    assert!((run.end - corners()[0]).norm() <= 0.1e-3);
     assert_eq!(m.allocations, 0);
 }
 

@@ -117,10 +117,14 @@ impl<const P: usize> KinematicFollower<P> {
         if let Some(slow) = &singularity {
             slow.validate()?;
         }
-        let progress = Progress::new(&leg_status(status, &legs), &path, Some(speed_of(&settings.speed)))?;
+        let mut progress = Progress::new(&leg_status(status, &legs), &path, Some(speed_of(&settings.speed)))?;
+        let first = leg_status(status, &legs);
+        progress.start_leg(legs.current_length(), first.arrival, legs.current_speed());
         let n = model.dof();
         let limits = model.limits().clone();
         let inner = VelocityFollower::new(model, path, settings, velocity_limits)?;
+        let mut inner = inner;
+        inner.set_speed_scale(progress.leg_scale());
         Ok(KinematicFollower {
             inner,
             interface,
@@ -196,14 +200,18 @@ impl<const P: usize> KinematicFollower<P> {
         self.legs.rewind(|leg| inner.switch_path(leg, q))?;
         self.inner.initialize(q)?;
         let options = leg_status(&self.options, &self.legs);
-        self.progress
-            .start_leg(self.legs.current_length(), options.arrival);
+        self.progress.start_leg(
+            self.legs.current_length(),
+            options.arrival,
+            self.legs.current_speed(),
+        );
         self.clock = None;
         self.previous = None;
         self.status = None;
         self.singular_scale = 1.0;
         self.applied_singular_scale = 1.0;
-        self.inner.set_speed_scale(self.user_scale);
+        self.inner
+            .set_speed_scale(self.user_scale * self.progress.leg_scale());
         Ok(())
     }
 
@@ -249,8 +257,9 @@ impl<const P: usize> KinematicFollower<P> {
             .singularity
             .as_ref()
             .map_or(1.0, |s| s.scale(report.sigma_min));
-        self.inner
-            .set_speed_scale(self.user_scale * finish_scale * self.singular_scale);
+        self.inner.set_speed_scale(
+            self.user_scale * self.progress.leg_scale() * finish_scale * self.singular_scale,
+        );
         if self.progress.finished {
             // At rest at a corner: onto the next leg, whose smooth start begins at the
             // next step (its clock starts there).
@@ -258,10 +267,14 @@ impl<const P: usize> KinematicFollower<P> {
             if let Some(turned) = self.legs.turn(|leg| inner.switch_path(leg, q)) {
                 turned?;
                 let options = leg_status(&self.options, &self.legs);
-                self.progress
-                    .start_leg(self.legs.current_length(), options.arrival);
+                self.progress.start_leg(
+                    self.legs.current_length(),
+                    options.arrival,
+                    self.legs.current_speed(),
+                );
                 self.clock = None;
-                self.inner.set_speed_scale(self.user_scale * self.singular_scale);
+                self.inner
+                    .set_speed_scale(self.user_scale * self.progress.leg_scale() * self.singular_scale);
             }
         }
         let status = decide(

@@ -16,6 +16,8 @@ pub(super) struct Legs<const P: usize> {
     /// Leg k in slot k, but for the one in use (a spare there). Empty for one path.
     parked: Vec<AnyPath<P>>,
     lengths: Vec<f64>,
+    /// Each leg's own cruise speed (m/s; None: the tangential law's).
+    speeds: Vec<Option<f64>>,
     /// The slot of the leg in use.
     active: usize,
     /// Legs finished in this run, and their length.
@@ -31,6 +33,8 @@ pub struct PathLegs<const P: usize> {
     pub(super) first: AnyPath<P>,
     pub(super) rest: Vec<AnyPath<P>>,
     pub(super) closed: bool,
+    /// Per leg, its cruise speed (m/s), if it has its own; empty: none has.
+    pub(super) speeds: Vec<Option<f64>>,
 }
 
 impl<const P: usize> PathLegs<P> {
@@ -40,6 +44,7 @@ impl<const P: usize> PathLegs<P> {
             first: path,
             rest: Vec::new(),
             closed: false,
+            speeds: Vec::new(),
         }
     }
 
@@ -55,7 +60,32 @@ impl<const P: usize> PathLegs<P> {
             first,
             rest: legs.collect(),
             closed,
+            speeds: Vec::new(),
         })
+    }
+
+    /// Each leg at its own cruise speed (m/s, finite and > 0; None: the follower's
+    /// `speed`), e.g. a G-code move's feed: one per leg.
+    pub fn with_speeds(mut self, speeds: Vec<Option<f64>>) -> Result<Self, BuildError> {
+        let legs = 1 + self.rest.len();
+        if speeds.len() != legs {
+            return Err(BuildError::InvalidOption {
+                name: "path",
+                reason: format!("{} leg speeds for {legs} legs", speeds.len()),
+            });
+        }
+        if let Some((k, v)) = speeds
+            .iter()
+            .enumerate()
+            .find_map(|(k, v)| v.filter(|v| !(v.is_finite() && *v > 0.0)).map(|v| (k, v)))
+        {
+            return Err(BuildError::InvalidOption {
+                name: "path",
+                reason: format!("leg {k}'s speed must be finite and > 0 m/s, got {v}"),
+            });
+        }
+        self.speeds = speeds;
+        Ok(self)
     }
 
     /// Whether there is more than one leg, or a closed one that repeats.
@@ -71,7 +101,12 @@ impl<const P: usize> Legs<P> {
     /// round for ever, or for `Laps(n)`, ⌈n · legs⌉ legs (it ends at a corner); a
     /// distance is refused (a stop on a leg would not be a corner).
     pub(super) fn new(legs: PathLegs<P>, finish: Finish) -> Result<(Self, AnyPath<P>), BuildError> {
-        let PathLegs { first, rest, closed } = legs;
+        let PathLegs {
+            first,
+            rest,
+            closed,
+            speeds,
+        } = legs;
         let mut lengths = vec![first.length()];
         lengths.extend(rest.iter().map(TubeMap::length));
         let count = lengths.len();
@@ -110,6 +145,11 @@ impl<const P: usize> Legs<P> {
         Ok((
             Legs {
                 parked,
+                speeds: if speeds.is_empty() {
+                    vec![None; lengths.len()]
+                } else {
+                    speeds
+                },
                 lengths,
                 active: 0,
                 taken: 0,
@@ -128,6 +168,11 @@ impl<const P: usize> Legs<P> {
     /// Whether the leg in use is the last of the run (its end is the run's end).
     pub(super) fn on_last(&self) -> bool {
         self.count.is_some_and(|c| self.taken + 1 >= c)
+    }
+
+    /// The cruise speed of the leg in use (m/s; None: the tangential law's).
+    pub(super) fn current_speed(&self) -> Option<f64> {
+        self.speeds[self.active]
     }
 
     /// The length of the leg in use (m).

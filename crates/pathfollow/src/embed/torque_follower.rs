@@ -82,15 +82,19 @@ impl<const P: usize> TorqueFollower<P> {
                 what: "a speed plan is made for one path: a path with corner stops takes the speed PI's cruise speed",
             });
         }
-        let progress = Progress::new(
+        let mut progress = Progress::new(
             &leg_status(status, &legs),
             &path,
             cruise_speed(&settings.tangential),
         )?;
+        let first = leg_status(status, &legs);
+        progress.start_leg(legs.current_length(), first.arrival, legs.current_speed());
         let (n, m) = (model.dof(), model.input_dim());
         let limits = model.limits().clone();
         let system = EulerLagrange::new(model);
         let inner = PathFollower::new(system, path, settings, &limits, n)?;
+        let mut inner = inner;
+        inner.set_speed_scale(progress.leg_scale());
         Ok(TorqueFollower {
             inner,
             x: vec![0.0; 2 * n],
@@ -152,12 +156,16 @@ impl<const P: usize> TorqueFollower<P> {
 
     fn restart(&mut self) {
         let options = leg_status(&self.options, &self.legs);
-        self.progress
-            .start_leg(self.legs.current_length(), options.arrival);
+        self.progress.start_leg(
+            self.legs.current_length(),
+            options.arrival,
+            self.legs.current_speed(),
+        );
         self.clock = None;
         self.previous = None;
         self.status = None;
-        self.inner.set_speed_scale(self.user_scale);
+        self.inner
+            .set_speed_scale(self.user_scale * self.progress.leg_scale());
     }
 
     /// One control step at time `t` (s) with the measured joint positions `q` and
@@ -182,7 +190,8 @@ impl<const P: usize> TorqueFollower<P> {
         let finish_scale = self
             .progress
             .advance(report.tube.yhat[0], report.tube.yhat_dot[0]);
-        self.inner.set_speed_scale(self.user_scale * finish_scale);
+        self.inner
+            .set_speed_scale(self.user_scale * self.progress.leg_scale() * finish_scale);
         if self.progress.finished {
             // At rest at a corner: onto the next leg, whose smooth start begins at the
             // next step (its clock starts there).
@@ -190,10 +199,14 @@ impl<const P: usize> TorqueFollower<P> {
             if let Some(turned) = self.legs.turn(|leg| inner.switch_path(leg, x).map(drop)) {
                 turned?;
                 let options = leg_status(&self.options, &self.legs);
-                self.progress
-                    .start_leg(self.legs.current_length(), options.arrival);
+                self.progress.start_leg(
+                    self.legs.current_length(),
+                    options.arrival,
+                    self.legs.current_speed(),
+                );
                 self.clock = None;
-                self.inner.set_speed_scale(self.user_scale);
+                self.inner
+                    .set_speed_scale(self.user_scale * self.progress.leg_scale());
             }
         }
         let status = decide(

@@ -37,6 +37,12 @@ impl ProgramFeeds {
         Self { feeds, lines }
     }
 
+    /// Each leg's feed (m/s; None before the program's first `F`), in leg order.
+    #[must_use]
+    pub fn per_leg(&self) -> &[Option<f64>] {
+        &self.feeds
+    }
+
     /// Whether the program gives any feed at all.
     #[must_use]
     pub fn any(&self) -> bool {

@@ -4,6 +4,7 @@ use std::path::Path;
 
 use super::{AnyCurve, CurveKind, PathByDimension, PathSpec, Prepared, Program, issue};
 use crate::path::PathError;
+use crate::path::feed::ProgramFeeds;
 use crate::path::stops::CornerStops;
 use crate::source::{Issue, Source, SpecError};
 
@@ -15,6 +16,9 @@ pub struct LoadedStops {
     pub legs: Vec<PathByDimension>,
     /// Whether the last leg returns to the first waypoint.
     pub closed: bool,
+    /// A G-code program's feeds, one per leg (m/s; None for a move before the first
+    /// `F`): each leg's cruise speed. Empty for a polyline.
+    pub feeds: Vec<Option<f64>>,
 }
 
 impl PathSpec {
@@ -53,9 +57,18 @@ impl PathSpec {
                 ));
             }
         };
+        let feeds = program.map_or_else(Vec::new, |p| {
+            let feeds = ProgramFeeds::new(&p.toolpath, legs.len());
+            if feeds.any() {
+                feeds.per_leg().to_vec()
+            } else {
+                Vec::new()
+            }
+        });
         Ok(LoadedStops {
             closed: self.closed.unwrap_or(false) || self.program_returns(program),
             legs,
+            feeds,
         })
     }
 
