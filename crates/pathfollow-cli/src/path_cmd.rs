@@ -6,11 +6,11 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use pathfollow::path::any::AnyCurve;
-use pathfollow::path::file::{AnyPath, LoadedPath, PathVisitor, load};
+use pathfollow::path::file::{AnyPath, LoadedPath, LoadedStops, PathVisitor, load, load_corner_stops};
 use pathfollow::path::info::{PathInfo, path_info, projection_samples};
 use pathfollow::path::orientation::OrientationPath;
 use pathfollow::path::projection::try_global_search;
-use pathfollow::path::{Curve, FramedPath, Vector};
+use pathfollow::path::{Curve, FramedPath, TubeMap, Vector};
 use pathfollow_report::run_files::sample_pose_csv;
 use serde::Serialize;
 
@@ -112,10 +112,131 @@ fn info_text(info: &Info) -> String {
     s
 }
 
+/// One leg of a path with corner stops, as `path info` reports it.
+#[derive(Debug, Serialize)]
+struct LegInfo {
+    start: Vec<f64>,
+    end: Vec<f64>,
+    length: f64,
+    /// The G-code move's feed (m/s), if any.
+    feed: Option<f64>,
+    /// The turn at its end (rad; none at the end of an open path).
+    turn: Option<f64>,
+}
+
+/// What `path info` reports for a path with corner stops.
+#[derive(Debug, Serialize)]
+struct StopsInfo {
+    file: String,
+    kind: &'static str,
+    dimension: usize,
+    closed: bool,
+    length: f64,
+    legs: Vec<LegInfo>,
+}
+
+/// The end points of a leg (a framed line) at its dimension.
+struct Ends;
+
+impl PathVisitor for Ends {
+    type Output = (Vec<f64>, Vec<f64>, f64);
+    fn visit<const P: usize>(self, path: &AnyPath<P>) -> Self::Output {
+        let curve = path.curve();
+        let (a, b) = curve.domain(0);
+        let mut at = [Vector::<P>::zeros(); 1];
+        curve.eval(0, a, &mut at);
+        let start = at[0].iter().copied().collect();
+        curve.eval(0, b, &mut at);
+        (start, at[0].iter().copied().collect(), path.length())
+    }
+}
+
+fn stops_info(file: &Path, stops: &LoadedStops) -> StopsInfo {
+    let ends: Vec<_> = stops.legs.iter().map(|l| l.visit(Ends)).collect();
+    let direction = |(s, e, _): &(Vec<f64>, Vec<f64>, f64)| {
+        let d: Vec<f64> = e.iter().zip(s).map(|(e, s)| e - s).collect();
+        let n = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        d.into_iter().map(|x| x / n).collect::<Vec<f64>>()
+    };
+    let count = ends.len();
+    let legs = ends
+        .iter()
+        .enumerate()
+        .map(|(k, leg)| {
+            let next = if k + 1 < count {
+                Some(&ends[k + 1])
+            } else if stops.closed {
+                Some(&ends[0])
+            } else {
+                None
+            };
+            let turn = next.map(|n| {
+                let c: f64 = direction(leg).iter().zip(direction(n)).map(|(a, b)| a * b).sum();
+                c.clamp(-1.0, 1.0).acos()
+            });
+            LegInfo {
+                start: leg.0.clone(),
+                end: leg.1.clone(),
+                length: leg.2,
+                feed: stops.feeds.get(k).copied().flatten(),
+                turn,
+            }
+        })
+        .collect::<Vec<_>>();
+    StopsInfo {
+        file: file.display().to_string(),
+        kind: "polyline with corner stops",
+        dimension: stops.legs.first().map_or(0, |l| l.dimension()),
+        closed: stops.closed,
+        length: legs.iter().map(|l| l.length).sum(),
+        legs,
+    }
+}
+
+fn stops_text(info: &StopsInfo) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "path {}: {} in R^{}, {}",
+        info.file,
+        info.kind,
+        info.dimension,
+        if info.closed { "closed" } else { "open" }
+    );
+    let _ = writeln!(
+        s,
+        "  legs            {} (each followed to rest at its end)",
+        info.legs.len()
+    );
+    let _ = writeln!(s, "  length          {:.6} m", info.length);
+    for (k, leg) in info.legs.iter().enumerate() {
+        let _ = write!(s, "  leg {k:<4}        {:.6} m", leg.length);
+        if let Some(f) = leg.feed {
+            let _ = write!(s, " at F {:.0} mm/min ({f:.4} m/s)", f * 60e3);
+        }
+        if let Some(t) = leg.turn {
+            let _ = write!(s, ", then turns {:.2}°", t.to_degrees());
+        }
+        s.push('\n');
+    }
+    s
+}
+
 /// `pathfollow path info FILE [--json] [--period T]`.
 pub fn info(file: &Path, json: bool, period: f64) -> Result<()> {
     if !(period.is_finite() && period > 0.0) {
         bail!("--period must be a positive number of seconds, got {period}");
+    }
+    // A path with corner stops is its legs: no one frame, curvature or window to show.
+    if let Some(stops) = load_corner_stops(file)? {
+        let info = stops_info(file, &stops);
+        let text = if json {
+            serde_json::to_string_pretty(&info)? + "\n"
+        } else {
+            stops_text(&info)
+        };
+        std::io::stdout().write_all(text.as_bytes())?;
+        return Ok(());
     }
     let info = load_path(file)?.path.visit(InfoOf { file, period });
     let text = if json {

@@ -320,3 +320,44 @@ fn sample_adds_the_orientation_of_a_pose_path() {
     assert!(worst_omega < 1e-4, "ω_s off by {worst_omega}");
     assert!(worst_alpha < 1e-2, "α_s off by {worst_alpha}");
 }
+
+#[test]
+fn info_on_corner_stops_lists_the_legs_feeds_and_turns_and_sample_refuses_them() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    write(
+        dir.path(),
+        "square.nc",
+        "G21 G90\nG0 X400 Y-50 Z400\nG1 X500 F3000\nY50 F6000\nX400\nM2\n",
+    );
+    let file = write(
+        dir.path(),
+        "stops.toml",
+        "[path]\nkind = \"gcode\"\nprogram = \"square.nc\"\ncorners = \"stop\"\n",
+    );
+    let file = file.to_str().expect("utf-8");
+    let out = run(&["path", "info", file]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    for needle in [
+        "polyline with corner stops in R^3, open",
+        "legs            3",
+        "length          0.300000 m",
+        "leg 0           0.100000 m at F 3000 mm/min (0.0500 m/s), then turns 90.00°",
+        "leg 2           0.100000 m at F 6000 mm/min (0.1000 m/s)\n",
+    ] {
+        assert!(text.contains(needle), "lacks `{needle}`:\n{text}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_slice(&run(&["path", "info", file, "--json"]).stdout).expect("json");
+    assert_eq!(json["legs"].as_array().map(Vec::len), Some(3));
+    assert_eq!(json["legs"][1]["feed"], 0.1);
+    assert!(json["legs"][2]["turn"].is_null(), "no turn at an open end");
+    // No one path to sample: refused at `corners`, naming the file.
+    let out = run(&["path", "sample", file]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && out.stdout.is_empty());
+    assert!(
+        err.contains("path.corners") && err.contains("stops.toml"),
+        "{err}"
+    );
+}
