@@ -55,6 +55,21 @@
 //! which is 0 at d = 0). The scale is computed
 //! from the step's own η1 and applies from the next step.
 //!
+//! # Corner stops
+//!
+//! A polyline or G-code path file with `corners = "stop"` (Remark 4.2.4) is taken as its
+//! legs ([`IntoPath::into_legs`], [`crate::path::stops`]): each leg an open straight
+//! line, followed and stopped at its end by the law above. At rest within
+//! [`StatusOptions::corner_arrival`] of the corner (and below
+//! [`StatusOptions::rest_speed`]) the follower turns onto the next leg: the controller
+//! swaps it in ([`crate::control::PathFollower::switch_path`], no allocation), keeping
+//! what its integrals hold, and the leg starts with the smooth start of
+//! [`Options::rise_time`]. A G-code move's `F` is its leg's cruise speed. An open route
+//! finishes at the end of its last leg; a closed one goes round for ever or for
+//! [`Finish::Laps`] (⌈n · legs⌉ legs, ending at a corner); [`Finish::Distance`] is refused.
+//! [`TorqueFollower::travelled`] and `remaining` count over the legs;
+//! [`TorqueFollower::legs_done`] counts the turns.
+//!
 //! # The first step
 //!
 //! The first step finds the tool's place on the path by a global search (Assumption
