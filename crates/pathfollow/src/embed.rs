@@ -757,6 +757,31 @@ impl Progress {
         self.reset();
     }
 
+    /// Starts the leg of `legs` in use, with the run's `options` (its corner's arrival, its
+    /// speed).
+    fn start_on<const P: usize>(&mut self, legs: &legs::Legs<P>, options: &StatusOptions) {
+        let status = leg_status(options, legs);
+        self.start_leg(legs.current_length(), status.arrival, legs.current_speed());
+    }
+
+    /// At rest at a corner (this leg finished, another to come): turns onto the next leg
+    /// (`swap` swaps it into the controller) and starts it. None when there is no turn.
+    fn turn<const P: usize, E>(
+        &mut self,
+        legs: &mut legs::Legs<P>,
+        options: &StatusOptions,
+        swap: impl FnOnce(&mut AnyPath<P>) -> Result<(), E>,
+    ) -> Option<Result<(), E>> {
+        if !self.finished {
+            return None;
+        }
+        let turned = legs.turn(swap)?;
+        if turned.is_ok() {
+            self.start_on(legs, options);
+        }
+        Some(turned)
+    }
+
     /// The factor from the law's speed reference to this leg's: its speed over the
     /// law's cruise speed (1 but on a leg with its own speed).
     fn leg_scale(&self) -> f64 {

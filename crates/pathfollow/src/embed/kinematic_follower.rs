@@ -118,8 +118,7 @@ impl<const P: usize> KinematicFollower<P> {
             slow.validate()?;
         }
         let mut progress = Progress::new(&leg_status(status, &legs), &path, Some(speed_of(&settings.speed)))?;
-        let first = leg_status(status, &legs);
-        progress.start_leg(legs.current_length(), first.arrival, legs.current_speed());
+        progress.start_on(&legs, status);
         let n = model.dof();
         let limits = model.limits().clone();
         let inner = VelocityFollower::new(model, path, settings, velocity_limits)?;
@@ -199,12 +198,7 @@ impl<const P: usize> KinematicFollower<P> {
         let inner = &mut self.inner;
         self.legs.rewind(|leg| inner.switch_path(leg, q))?;
         self.inner.initialize(q)?;
-        let options = leg_status(&self.options, &self.legs);
-        self.progress.start_leg(
-            self.legs.current_length(),
-            options.arrival,
-            self.legs.current_speed(),
-        );
+        self.progress.start_on(&self.legs, &self.options);
         self.clock = None;
         self.previous = None;
         self.status = None;
@@ -260,22 +254,17 @@ impl<const P: usize> KinematicFollower<P> {
         self.inner.set_speed_scale(
             self.user_scale * self.progress.leg_scale() * finish_scale * self.singular_scale,
         );
-        if self.progress.finished {
-            // At rest at a corner: onto the next leg, whose smooth start begins at the
-            // next step (its clock starts there).
-            let inner = &mut self.inner;
-            if let Some(turned) = self.legs.turn(|leg| inner.switch_path(leg, q)) {
-                turned?;
-                let options = leg_status(&self.options, &self.legs);
-                self.progress.start_leg(
-                    self.legs.current_length(),
-                    options.arrival,
-                    self.legs.current_speed(),
-                );
-                self.clock = None;
-                self.inner
-                    .set_speed_scale(self.user_scale * self.progress.leg_scale() * self.singular_scale);
-            }
+        // At rest at a corner: onto the next leg, whose smooth start begins at the next
+        // step (its clock starts there).
+        let inner = &mut self.inner;
+        if let Some(turned) = self
+            .progress
+            .turn(&mut self.legs, &self.options, |leg| inner.switch_path(leg, q))
+        {
+            turned?;
+            self.clock = None;
+            self.inner
+                .set_speed_scale(self.user_scale * self.progress.leg_scale() * self.singular_scale);
         }
         let status = decide(
             report.scale < 1.0 || self.clamped > 0,

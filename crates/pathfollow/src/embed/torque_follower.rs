@@ -87,8 +87,7 @@ impl<const P: usize> TorqueFollower<P> {
             &path,
             cruise_speed(&settings.tangential),
         )?;
-        let first = leg_status(status, &legs);
-        progress.start_leg(legs.current_length(), first.arrival, legs.current_speed());
+        progress.start_on(&legs, status);
         let (n, m) = (model.dof(), model.input_dim());
         let limits = model.limits().clone();
         let system = EulerLagrange::new(model);
@@ -155,12 +154,7 @@ impl<const P: usize> TorqueFollower<P> {
     }
 
     fn restart(&mut self) {
-        let options = leg_status(&self.options, &self.legs);
-        self.progress.start_leg(
-            self.legs.current_length(),
-            options.arrival,
-            self.legs.current_speed(),
-        );
+        self.progress.start_on(&self.legs, &self.options);
         self.clock = None;
         self.previous = None;
         self.status = None;
@@ -192,22 +186,16 @@ impl<const P: usize> TorqueFollower<P> {
             .advance(report.tube.yhat[0], report.tube.yhat_dot[0]);
         self.inner
             .set_speed_scale(self.user_scale * self.progress.leg_scale() * finish_scale);
-        if self.progress.finished {
-            // At rest at a corner: onto the next leg, whose smooth start begins at the
-            // next step (its clock starts there).
-            let (inner, x) = (&mut self.inner, &self.x);
-            if let Some(turned) = self.legs.turn(|leg| inner.switch_path(leg, x).map(drop)) {
-                turned?;
-                let options = leg_status(&self.options, &self.legs);
-                self.progress.start_leg(
-                    self.legs.current_length(),
-                    options.arrival,
-                    self.legs.current_speed(),
-                );
-                self.clock = None;
-                self.inner
-                    .set_speed_scale(self.user_scale * self.progress.leg_scale());
-            }
+        // At rest at a corner: onto the next leg, whose smooth start begins at the next
+        // step (its clock starts there).
+        let (inner, x) = (&mut self.inner, &self.x);
+        if let Some(turned) = self.progress.turn(&mut self.legs, &self.options, |leg| {
+            inner.switch_path(leg, x).map(drop)
+        }) {
+            turned?;
+            self.clock = None;
+            self.inner
+                .set_speed_scale(self.user_scale * self.progress.leg_scale());
         }
         let status = decide(
             report.saturated > 0,
