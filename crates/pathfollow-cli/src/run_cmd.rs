@@ -106,6 +106,10 @@ fn run_into(scenario: &Scenario, dir: &Path) -> Result<()> {
             files.plots.len() / 2,
             files.html.display()
         );
+    } else if let Ok(sim) = scenario.simulation()
+        && matches!(sim.path, pathfollow::scenario::built::SimPath::Stops(_))
+    {
+        say!("no figures or report.html: a path with corner stops is not drawn yet");
     }
     run_files::write_summary(&summary, &dir)?;
     say!("wrote {}/summary.json", dir.display());

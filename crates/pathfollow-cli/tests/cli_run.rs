@@ -135,3 +135,49 @@ fn a_refused_run_leaves_no_earlier_output_and_keeps_the_users_files() {
         "S4's files only"
     );
 }
+
+#[test]
+fn a_scenario_with_corner_stops_runs_and_says_it_draws_no_figures() {
+    // The built-in Panda with its path made a square with corner stops, 4 s.
+    let builtin = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../pathfollow/scenarios/panda.toml");
+    let src = std::fs::read_to_string(builtin).expect("panda.toml");
+    let (start, end) = (
+        src.find("[path]").expect("[path]"),
+        src.find("[controller]").expect("[controller]"),
+    );
+    let src = format!(
+        "{}[path]\nkind = \"polyline\"\nclosed = true\ncorners = \"stop\"\n\
+         waypoints = [[0.4, -0.05, 0.4], [0.5, -0.05, 0.4], [0.5, 0.05, 0.4], [0.4, 0.05, 0.4]]\n\n{}",
+        &src[..start],
+        &src[end..]
+    )
+    .replace("duration = 12.0", "duration = 4.0");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = dir.path().join("square.toml");
+    std::fs::write(&file, src).expect("write");
+    let out = dir.path().join("out");
+    let o = run(&[
+        "run",
+        file.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("corner stops is not drawn yet"), "{stdout}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("read"))
+            .expect("JSON");
+    let m = &v["measures"];
+    assert!(
+        m["speed_error"].is_null(),
+        "no constant speed to hold: {}",
+        m["speed_error"]
+    );
+    let max = m["cross_track"]["max_after"].as_f64().expect("max");
+    assert!(
+        max > 0.0 && max < 0.5e-3,
+        "cross-track max after settling {max} m"
+    );
+    assert!(out.join("timeseries.csv").is_file());
+}

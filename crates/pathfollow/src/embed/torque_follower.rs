@@ -10,6 +10,7 @@ use crate::control::{ControllerSettings, Events, PathFollower, StepReport};
 use crate::path::file::AnyPath;
 use crate::scenario::Scenario;
 use crate::scenario::built::{ControllerChoice, Robot, SimPath};
+use crate::sim::{Controller, ControllerError, Measurement};
 use crate::system::urdf::UrdfArm;
 use crate::system::{ArmModel, EulerLagrange, MechanicalModel};
 
@@ -47,6 +48,12 @@ pub struct TorqueFollower<const P: usize = 3> {
     previous: Option<f64>,
     singular_threshold: f64,
     status: Option<Status>,
+    /// Where η1 is among the controller's log channels (the simulated loop's
+    /// [`Controller`] reports the route's arclength there).
+    eta1_channel: Option<usize>,
+    /// The arclength of the legs done when the last report was computed (its η1 is on
+    /// the leg in use then, before any turn that step made).
+    reported_done: f64,
 }
 
 impl<const P: usize> TorqueFollower<P> {
@@ -107,6 +114,10 @@ impl<const P: usize> TorqueFollower<P> {
             previous: None,
             singular_threshold: settings.redundancy.singular_threshold,
             status: None,
+            eta1_channel: TorqueController::<P>::channel_names()
+                .iter()
+                .position(|c| c == "eta1"),
+            reported_done: 0.0,
         })
     }
 
@@ -180,6 +191,7 @@ impl<const P: usize> TorqueFollower<P> {
         xv.copy_from_slice(qdot);
         let time = t - t0;
         let report = *self.inner.compute(time, &self.x, u)?;
+        self.reported_done = self.legs.done();
         check_command(u)?;
         let finish_scale = self
             .progress
@@ -276,5 +288,28 @@ impl<const P: usize> TorqueFollower<P> {
     /// The controller inside, for what this type does not show (α, β, the model).
     pub fn controller(&self) -> &PathFollower<P, EulerLagrange<ArmModel>, AnyPath<P>> {
         &self.inner
+    }
+}
+
+/// The follower in the simulated loop (a scenario whose path stops at its corners): the
+/// controller's channels, η1 the arclength along the whole route. A singular step is not
+/// an error here: its damped command is applied, as [`PathFollower`] in the loop does.
+impl<const P: usize> Controller for TorqueFollower<P> {
+    fn channels(&self) -> Vec<String> {
+        self.inner.channels()
+    }
+
+    fn step(&mut self, t: f64, meas: &Measurement, u: &mut [f64]) -> Result<(), ControllerError> {
+        match TorqueFollower::step(self, t, meas.q.as_slice(), meas.qdot.as_slice(), u) {
+            Ok(_) | Err(StepError::Singular { .. }) => Ok(()),
+            Err(e) => Err(format!("t = {t:.3} s: {e}").into()),
+        }
+    }
+
+    fn report(&self, out: &mut [f64]) {
+        self.inner.report(out);
+        if let Some(i) = self.eta1_channel {
+            out[i] += self.reported_done;
+        }
     }
 }

@@ -8,6 +8,7 @@
 //! * [`speed_plan`] — the speed profile along the path (`[controller.speed_plan]`),
 //!   planned on a pilot lap of the model.
 
+mod corner_stops;
 pub mod mobile_measures;
 pub mod runner;
 pub mod speed_plan;

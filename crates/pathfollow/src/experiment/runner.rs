@@ -183,6 +183,15 @@ pub fn run(s: &Scenario, hooks: RunHooks) -> Result<Outcome, ScenarioError> {
                 arm.model.limits(),
             ))
         }
+        (Robot::Urdf(arm), SimPath::Stops(stops), ControllerChoice::PathFollowing(settings)) => {
+            super::corner_stops::run(sim, &arm.model, stops, settings, hooks)
+        }
+        (Robot::Arm(model), SimPath::Stops(stops), ControllerChoice::PathFollowing(settings)) => {
+            super::corner_stops::run(sim, model, stops, settings, hooks)
+        }
+        (_, SimPath::Stops(_), _) => Err(unsupported(
+            "a path with corner stops is followed by kind = \"path_following\" on a fixed-base URDF or planar arm",
+        )),
         _ => Err(unsupported("this robot, path and controller do not go together")),
     }
 }
@@ -454,7 +463,7 @@ fn velocity<M: MechanicalModel + Clone>(
 }
 
 /// [`simulate`] on `plant`, pushed when the scenario has a `[simulation.push]`.
-fn simulate_pushed<M: MechanicalModel, C: Controller>(
+pub(super) fn simulate_pushed<M: MechanicalModel, C: Controller>(
     sim: &Simulation,
     plant: crate::system::Plant<M>,
     x0: &[f64],
@@ -472,7 +481,7 @@ fn simulate_pushed<M: MechanicalModel, C: Controller>(
 }
 
 /// The plant state of an arm plant at the scenario's x(0) = (q, q̇).
-fn arm_state<M: MechanicalModel>(
+pub(super) fn arm_state<M: MechanicalModel>(
     sim: &Simulation,
     plant: &crate::system::Plant<M>,
 ) -> Result<Vec<f64>, ScenarioError> {
@@ -609,7 +618,7 @@ fn simulate<P: PhysicalPlant, C: Controller>(
 }
 
 /// The measures and extras of a run against `curve`.
-fn finish<const P: usize>(
+pub(super) fn finish<const P: usize>(
     sim: &Simulation,
     log: Log,
     times: Option<&[f64]>,

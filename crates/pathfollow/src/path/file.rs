@@ -20,7 +20,7 @@
 //! default: each corner replaced by a C⁴ polynomial blend that passes the corner point at
 //! `corner_tolerance`, default 1 mm, or less where the legs are short; `"stop"`: C⁰
 //! corners, which no tube coordinates go through — one path to follow is refused at
-//! `path.corners`, and the embedded followers take the file as its legs
+//! `path.corners`, and scenarios and the embedded followers take the file as its legs
 //! ([`PathSpec::corner_stops_in`], [`crate::path::stops`]), at rest at each corner).
 //! `kind = "gcode"` reads the straight moves of a G-code-like program
 //! ([`super::gcode`]) from `program` (a file relative to the file holding the table) into
@@ -132,10 +132,10 @@ pub enum CornerMode {
     /// Replace each corner by a C⁴ polynomial blend within `corner_tolerance`.
     #[default]
     Blend,
-    /// Keep the C⁰ corners and stop at each: the embedded followers
-    /// (`TorqueFollower`, `KinematicFollower`) follow the legs one by one, at rest at
-    /// each corner; refused as one path to follow (a scenario's), since the tube
-    /// coordinates need C³.
+    /// Keep the C⁰ corners and stop at each: a scenario (`path_following` on a
+    /// fixed-base arm) and the embedded followers (`TorqueFollower`, `KinematicFollower`)
+    /// follow the legs one by one, at rest at each corner; refused as one path (`path
+    /// sample`), since the tube coordinates need C³.
     Stop,
 }
 
@@ -195,8 +195,8 @@ pub struct PathSpec {
     /// Spline / polyline waypoints (each of dimension P).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub waypoints: Option<Vec<Vec<f64>>>,
-    /// Polyline / G-code: "blend" (default) or "stop" at the corners (the embedded
-    /// followers only).
+    /// Polyline / G-code: "blend" (default) or "stop" at the corners (each leg followed
+    /// to rest at its end).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub corners: Option<CornerMode>,
     /// Polyline / G-code with blended corners: how far the path may pass from a corner
@@ -409,9 +409,9 @@ impl PathSpec {
             return Err(issue(
                 "path.corners",
                 "with corners = \"stop\" the path is only C^0 at its corners (Remark 4.2.4): no tube \
-                 coordinates go through them, so it is not one path to follow. The embedded followers \
-                 (`TorqueFollower`, `KinematicFollower`) take such a path file and follow it leg by leg, \
-                 at rest at each corner; to follow it as one path, blend the corners (corners = \"blend\")",
+                 coordinates go through them, so it is not one path to follow. A scenario and the embedded \
+                 followers (`TorqueFollower`, `KinematicFollower`) take such a path and follow it leg by \
+                 leg, at rest at each corner; to follow it as one path, blend the corners (corners = \"blend\")",
             ));
         }
         let program = program.as_ref();

@@ -67,6 +67,9 @@ pub enum ScenarioError {
     /// `[controller.speed_plan]` could not plan a profile.
     #[error(transparent)]
     SpeedPlan(#[from] crate::experiment::speed_plan::SpeedPlanError),
+    /// The embedded follower that runs a path with corner stops could not be built.
+    #[error("follower: {0}")]
+    Follower(Box<crate::embed::BuildError>),
     /// The run was interrupted (SIGINT) at simulated time `t` (s).
     #[error("interrupted at t = {t} s")]
     Interrupted {

@@ -7,7 +7,8 @@ use super::path::{LevelSetCircleSpec, SimPath};
 use super::robot::Robot;
 use super::simulation::{InitialSpec, SimulationSpec};
 use crate::path::file::PathSpec;
-use crate::path::file::{AnyPath, LoadedPath, PathVisitor};
+use crate::path::file::{AnyPath, LoadedPath, PathByDimension, PathVisitor};
+use crate::path::orientation_spec::PathOrientation;
 use crate::path::{Curve, Vector};
 use crate::source::{Issue, issue};
 use crate::system::ik::start_configuration;
@@ -115,7 +116,28 @@ fn fixed(
             wrist,
             guess,
         } => {
-            let y = near_path_target(path.loaded(), *segment, *lambda, offset, p)?;
+            let y = match path {
+                // With corner stops a segment is a leg, a straight line of its own.
+                SimPath::Stops(stops) => {
+                    let leg = stops.legs.get(*segment).ok_or_else(|| {
+                        issue(
+                            "simulation.initial.segment",
+                            format!(
+                                "the path has {} legs (corner stops), got segment {segment}",
+                                stops.legs.len()
+                            ),
+                        )
+                    })?;
+                    near_path_target(Some((leg, None)), 0, *lambda, offset, p)?
+                }
+                _ => near_path_target(
+                    path.loaded().map(|l| (&l.path, l.orientation.as_ref())),
+                    *segment,
+                    *lambda,
+                    offset,
+                    p,
+                )?,
+            };
             let q = match robot {
                 Robot::Urdf(arm) => {
                     if wrist.is_some() {
@@ -269,13 +291,13 @@ fn start_length(key: &str, v: f64) -> Result<(), Issue> {
 /// The start target of `near_path`: σ(segment, λ) + offset, with the offset's length and
 /// finiteness checked against the output dimension `p`.
 fn near_path_target(
-    path: Option<&LoadedPath>,
+    path: Option<(&PathByDimension, Option<&PathOrientation>)>,
     segment: usize,
     lambda: f64,
     offset: &[f64],
     p: usize,
 ) -> Result<Vec<f64>, Issue> {
-    let Some(path) = path else {
+    let Some((path, orientation)) = path else {
         return Err(issue("simulation.initial.kind", "near_path needs a curve path"));
     };
     if offset.len() != p {
@@ -290,14 +312,14 @@ fn near_path_target(
     if !lambda.is_finite() {
         return Err(issue("simulation.initial.lambda", "must be finite"));
     }
-    let [mut y, _] = path.path.visit(Jet { segment, lambda })?;
+    let [mut y, _] = path.visit(Jet { segment, lambda })?;
     for (y, o) in y.iter_mut().zip(offset) {
         *y += o;
     }
     // A pose path: the commanded orientation there turned by the offset's last three
     // entries (a rotation vector in the commanded frame, rad), as the pose output's
     // rotation vector log R.
-    if let Some(orientation) = &path.orientation {
+    if let Some(orientation) = orientation {
         let turn = nalgebra::Vector3::new(offset[3], offset[4], offset[5]);
         let r = orientation.path.rotation(segment, lambda) * crate::path::so3::exp(&turn);
         y.extend(crate::path::so3::log(&r).iter());

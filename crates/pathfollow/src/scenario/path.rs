@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use super::controller::TubeKind;
 use super::robot::Robot;
 use super::robot::RobotSpec;
-use crate::path::file::LoadedPath;
 use crate::path::file::{CurveKind, PathSpec};
+use crate::path::file::{LoadedPath, LoadedStops};
 use crate::source::{Issue, issue};
 
 /// The path of `[path]` for `robot` (`spec`: its `[robot]` table, named in errors) with
@@ -27,6 +27,9 @@ pub enum SimPath {
     },
     /// The output line itself (P = 1, Example 3).
     Axis,
+    /// A polyline with a stop at each corner (Remark 4.2.4, `corners = "stop"`): its legs,
+    /// followed one after another ([`crate::path::stops`]).
+    Stops(LoadedStops),
 }
 
 impl SimPath {
@@ -34,7 +37,7 @@ impl SimPath {
     pub fn loaded(&self) -> Option<&LoadedPath> {
         match self {
             SimPath::Frame(p) | SimPath::LevelSet { path: p, .. } => Some(p),
-            SimPath::Axis => None,
+            SimPath::Axis | SimPath::Stops(_) => None,
         }
     }
 
@@ -96,7 +99,11 @@ pub(super) fn build(
                 ),
             ));
         }
-        crate::path::file::load(&resolved).map_err(|e| issue("path.file", e.to_string()))?
+        let at_file = |e: crate::source::SpecError| issue("path.file", e.to_string());
+        if let Some(stops) = crate::path::file::load_corner_stops(&resolved).map_err(at_file)? {
+            return stops_path(stops, p, model, tube, "path.file");
+        }
+        crate::path::file::load(&resolved).map_err(at_file)?
     } else {
         let Some(kind) = table.kind else {
             return Err(issue("path.kind", "missing: give `kind` (or `file`)"));
@@ -120,6 +127,14 @@ pub(super) fn build(
                 "path.kind",
                 "a robot with one output (two_blocks) follows the axis: use kind = \"axis\"",
             ));
+        }
+        if let Some(stops) = table.corner_stops_in(base)? {
+            let key = if kind == CurveKind::Gcode {
+                "path.program"
+            } else {
+                "path.waypoints"
+            };
+            return stops_path(stops, p, model, tube, key);
         }
         table.build_in(base)?
     };
@@ -210,4 +225,29 @@ pub(super) fn with_pose_output(robot: Robot, path: &SimPath) -> Result<(Robot, u
             "a pose path is followed by a URDF arm's tool frame (robot model = \"urdf\"); this robot has no orientation output",
         )),
     }
+}
+
+/// A path with corner stops for a robot with P = `p` outputs (`model` names it), its
+/// dimension checked at `key`; only on the path's moving frame.
+fn stops_path(
+    stops: LoadedStops,
+    p: usize,
+    model: &str,
+    tube: TubeKind,
+    key: &str,
+) -> Result<SimPath, Issue> {
+    let d = stops.legs.first().map_or(0, |l| l.dimension());
+    if d != p {
+        return Err(issue(
+            key,
+            format!("the path is in R^{d} but the robot `{model}` has P = {p} outputs"),
+        ));
+    }
+    if tube != TubeKind::Frame {
+        return Err(issue(
+            "controller.tube",
+            "a path with corner stops is followed on its legs' frames (tube = \"frame\")",
+        ));
+    }
+    Ok(SimPath::Stops(stops))
 }
