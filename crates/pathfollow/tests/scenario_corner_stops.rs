@@ -9,6 +9,7 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
+use pathfollow::path::TubeMap;
 use pathfollow::scenario::load::load_file;
 
 const SQUARE: [[f64; 3]; 4] = [
@@ -136,4 +137,18 @@ fn bad_corner_stop_scenarios_are_clear_errors_naming_the_key() {
         assert!(err.contains(key) && err.contains(says), "{err}");
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_embedded_follower_of_a_corner_stop_scenario_has_its_legs() {
+    let dir = temp("embed");
+    let s = load_file(&scenario(&dir)).expect("the scenario loads");
+    let _ = std::fs::remove_dir_all(&dir);
+    let follower: pathfollow::embed::TorqueFollower =
+        pathfollow::embed::TorqueFollower::from_scenario(&s, &pathfollow::embed::StatusOptions::default())
+            .expect("the follower");
+    // A closed route goes round for ever; its first leg is 0.1 m.
+    assert_eq!(follower.remaining(), f64::INFINITY);
+    assert_eq!(follower.legs_done(), 0);
+    assert!((follower.controller().path().length() - 0.1).abs() < 1e-12);
 }

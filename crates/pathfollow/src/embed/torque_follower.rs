@@ -122,8 +122,9 @@ impl<const P: usize> TorqueFollower<P> {
     }
 
     /// The path follower of a scenario file or built-in (`[robot]` a URDF or planar arm,
-    /// `[controller] kind = "path_following"` on the path's frame): its robot, path and
-    /// controller settings; the plant, sensors and simulation tables are not used.
+    /// `[controller] kind = "path_following"` on the path's frame, or on the legs of a
+    /// path with corner stops): its robot, path and controller settings; the plant,
+    /// sensors and simulation tables are not used.
     pub fn from_scenario(scenario: &Scenario, status: &StatusOptions) -> Result<Self, BuildError> {
         let sim = scenario.simulation()?;
         let ControllerChoice::PathFollowing(settings) = &sim.controller else {
@@ -140,12 +141,13 @@ impl<const P: usize> TorqueFollower<P> {
                 });
             }
         };
-        let SimPath::Frame(loaded) = &sim.path else {
-            return Err(BuildError::Unsupported {
-                what: "the torque follower follows a path on its moving frame",
-            });
-        };
-        Self::with_settings(model, loaded, settings, status)
+        match &sim.path {
+            SimPath::Frame(loaded) => Self::with_settings(model, loaded, settings, status),
+            SimPath::Stops(stops) => Self::with_settings(model, stops, settings, status),
+            _ => Err(BuildError::Unsupported {
+                what: "the torque follower follows a path on its moving frame, or one with corner stops",
+            }),
+        }
     }
 
     /// Starts (or restarts) the run at the measured (q, q̇): the global search for the
